@@ -1,0 +1,172 @@
+// The library's store: one interface that SQL engines implement (SQLite now, PostgreSQL later).
+// Everything above the store (CLI, server, query snapshot builder) uses only this header.
+//
+// Thread-safety: a Store object is used by one thread at a time (the server's writer thread
+// owns one; readers open their own read-only stores). Every write method is atomic: it commits
+// fully or changes nothing, and returns a Status naming the problem. Inside WriteBatch the write
+// methods run in savepoints of the one batch transaction instead.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/behavior.h"
+#include "core/configuration.h"
+#include "core/context.h"
+#include "core/experience.h"
+#include "core/library.h"
+#include "core/schema.h"
+#include "core/stats.h"
+#include "core/status.h"
+
+namespace bblib {
+
+enum class SyncMode { kFull, kNormal };
+
+struct OpenOptions {
+  bool read_only = false;   // open an existing file read-only (merge inputs, readers)
+  bool create = true;       // create the file (and run migrations) when it does not exist
+  SyncMode sync = SyncMode::kFull;
+  int busy_timeout_ms = 5000;
+  // Hold the library's writer lock for the store's lifetime (the server, CLI writes). A second
+  // holder is refused with kFailedPrecondition naming the file and the holder's pid.
+  bool hold_writer_lock = false;
+};
+
+// What to do with a known name whose content differs.
+enum class NamePolicy {
+  kConflict,  // refuse with kConflict (HTTP)
+  kRename,    // store the incoming one as `name~<hash8>` (import and merge, SPEC section 2)
+};
+
+struct PutReport {
+  std::string name;  // the name it is stored under (renamed when the policy renamed it)
+  std::string hash;  // content address
+  bool created = false;  // the content was new to the library
+  bool renamed = false;
+};
+
+struct EvaluationRecord {
+  std::string configuration;       // primary name of the configuration
+  std::string configuration_hash;
+  Context context;
+  std::string setup;
+  EvaluationStats stats;
+};
+
+struct RecordReport {
+  std::int64_t stored = 0;
+  std::int64_t duplicates = 0;
+  std::vector<EvaluationRecord> evaluations;  // each touched evaluation once, after the write
+};
+
+struct ApplyReport {
+  std::int64_t behaviors_added = 0;
+  std::int64_t configurations_added = 0;
+  std::int64_t contexts_added = 0;
+  std::int64_t evaluations_added = 0;
+  std::int64_t experiences_added = 0;
+  std::int64_t aggregates_added = 0;
+  std::int64_t duplicates = 0;             // contributions the library already had
+  std::vector<std::string> renames;        // "casebase: behavior a -> a~1234abcd"
+  std::vector<EvaluationRecord> evaluations;  // each touched evaluation once, after the write
+};
+
+struct ForgetReport {
+  std::int64_t experiences_removed = 0;
+  std::int64_t aggregates_removed = 0;
+  std::int64_t evaluations_recomputed = 0;
+  std::int64_t evaluations_removed = 0;  // evaluations left without contributions
+  std::vector<EvaluationRecord> evaluations;  // recomputed ones, after the write
+};
+
+struct Counts {
+  std::int64_t behaviors = 0;
+  std::int64_t configurations = 0;
+  std::int64_t contexts = 0;
+  std::int64_t evaluations = 0;
+  std::int64_t experiences = 0;
+  std::int64_t aggregates = 0;
+  std::int64_t failures = 0;  // sum of the evaluations' failures
+};
+
+struct EvaluationFilter {
+  std::string setup;          // empty: all; otherwise SetupMatches(setup, evaluation setup)
+  std::string configuration;  // empty: all; a name of the configuration
+  std::int64_t offset = 0;
+  std::int64_t limit = -1;    // -1: no limit
+};
+
+class Store {
+ public:
+  virtual ~Store() = default;
+
+  // The library's UUID (created with the database) and its schema (migration) version.
+  virtual const std::string& uuid() const = 0;
+  virtual int schema_version() const = 0;
+  virtual const std::string& location() const = 0;  // path or URL, for messages
+
+  // Case bases, in name order.
+  virtual Result<std::vector<Schema>> ListCaseBases() = 0;
+  virtual Result<Schema> GetCaseBase(const std::string& casebase) = 0;  // kNotFound
+  virtual Status CreateCaseBase(const Schema& schema) = 0;  // validates; kConflict when known
+  // Schema growth (SPEC section 3): appends a feature; existing ones never change.
+  virtual Status AddStateFeature(const std::string& casebase, const StateFeature& feature) = 0;
+  virtual Status AddPerformanceFeature(const std::string& casebase,
+                                       const PerformanceFeature& feature) = 0;
+
+  // Behaviors and configurations (validated; a configuration's behaviors must be known).
+  virtual Result<PutReport> PutBehavior(const std::string& casebase, const Behavior& behavior,
+                                        NamePolicy policy) = 0;
+  virtual Result<Behavior> GetBehavior(const std::string& casebase, const std::string& name) = 0;
+  virtual Result<std::vector<Behavior>> ListBehaviors(const std::string& casebase) = 0;
+  virtual Result<PutReport> PutConfiguration(const std::string& casebase,
+                                             const ConfigurationSpec& configuration,
+                                             NamePolicy policy) = 0;
+  virtual Result<ConfigurationSpec> GetConfiguration(const std::string& casebase,
+                                                     const std::string& name) = 0;
+  virtual Result<std::vector<ConfigurationSpec>> ListConfigurations(
+      const std::string& casebase) = 0;
+
+  // Appends experiences to the log and updates their evaluations, all or nothing. A known
+  // (origin, experience_id) with the same content is a duplicate; with other content the whole
+  // call fails with kConflict (details: index). Validation errors carry details.index.
+  virtual Result<RecordReport> RecordExperiences(const std::string& casebase,
+                                                 const std::vector<Experience>& experiences) = 0;
+
+  // Import and merge: creates missing case bases (an existing one must have the same schema),
+  // adds behaviors and configurations by content (kRename on name clashes), and copies
+  // contributions by their keys (known keys are duplicates, never counted twice). All or nothing.
+  virtual Result<ApplyReport> Apply(const LibraryContent& content) = 0;
+
+  // Everything the library holds (one case base, or all when `casebase` is empty), sorted
+  // deterministically: behaviors and configurations by name, experiences by (origin, id),
+  // aggregates by digest.
+  virtual Result<LibraryContent> Read(const std::string& casebase) = 0;
+
+  // Removes a source's contributions and recomputes the evaluations they touched.
+  virtual Result<ForgetReport> Forget(const std::string& casebase, const std::string& source) = 0;
+
+  virtual Result<std::vector<EvaluationRecord>> ListEvaluations(
+      const std::string& casebase, const EvaluationFilter& filter) = 0;
+  virtual Result<Counts> Count(const std::string& casebase) = 0;
+
+  // Runs `ops` in one transaction (group commit), each op in its own savepoint: an op that
+  // fails is rolled back alone and its Status returned at its index; the others commit
+  // together. A failure of the commit itself fails the whole call.
+  virtual Result<std::vector<Status>> WriteBatch(
+      const std::vector<std::function<Status(Store&)>>& ops) = 0;
+
+  // A consistent copy of the library at `out_path` (SQLite's online backup), at any time.
+  virtual Status Backup(const std::string& out_path) = 0;
+};
+
+// Opens a library by path (SQLite; PostgreSQL URLs come later). Checks the file
+// (`quick_check` for read-only opens), runs migrations for writable opens and refuses a database
+// newer than this code or one that is not a bblib library, naming the file.
+Result<std::unique_ptr<Store>> OpenStore(const std::string& location, const OpenOptions& options);
+
+}  // namespace bblib
