@@ -16,6 +16,7 @@
 #include "core/behavior.h"
 #include "core/configuration.h"
 #include "core/context.h"
+#include "core/evaluation.h"
 #include "core/experience.h"
 #include "core/library.h"
 #include "core/schema.h"
@@ -47,14 +48,6 @@ struct PutReport {
   std::string hash;  // content address
   bool created = false;  // the content was new to the library
   bool renamed = false;
-};
-
-struct EvaluationRecord {
-  std::string configuration;       // primary name of the configuration
-  std::string configuration_hash;
-  Context context;
-  std::string setup;
-  EvaluationStats stats;
 };
 
 struct RecordReport {
