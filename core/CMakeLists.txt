@@ -6,6 +6,7 @@ add_library(bblib_core
   experience.cc
   graph.cc
   library.cc
+  maturity.cc
   schema.cc
   sha256.cc
   stats.cc
