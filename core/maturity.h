@@ -45,7 +45,9 @@ struct Coverage {
   std::vector<FeatureCoverage> features;
   std::int64_t visited_contexts = 0;  // distinct full contexts (contexts lacking a feature excluded)
   double joint_bins = 0;              // product of the features' bin counts
-  double joint_ratio() const { return joint_bins > 0 ? visited_contexts / joint_bins : 0; }
+  double joint_ratio() const {
+    return joint_bins > 0 ? static_cast<double>(visited_contexts) / joint_bins : 0;
+  }
 };
 
 struct Maturity {
