@@ -16,6 +16,7 @@
 #include "core/behavior.h"
 #include "core/configuration.h"
 #include "core/context.h"
+#include "core/counts.h"
 #include "core/evaluation.h"
 #include "core/experience.h"
 #include "core/library.h"
@@ -74,16 +75,6 @@ struct ForgetReport {
   std::int64_t evaluations_recomputed = 0;
   std::int64_t evaluations_removed = 0;  // evaluations left without contributions
   std::vector<EvaluationRecord> evaluations;  // recomputed ones, after the write
-};
-
-struct Counts {
-  std::int64_t behaviors = 0;
-  std::int64_t configurations = 0;
-  std::int64_t contexts = 0;
-  std::int64_t evaluations = 0;
-  std::int64_t experiences = 0;
-  std::int64_t aggregates = 0;
-  std::int64_t failures = 0;  // sum of the evaluations' failures
 };
 
 struct EvaluationFilter {
