@@ -1,0 +1,143 @@
+// `bblib`: the command-line tool on library files (SPEC section 7). The only file that
+// includes CLI11; every command is a function in commands.h.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <string>
+
+#include "clients/cli/commands.h"
+
+namespace {
+
+using bblib::cli::DbOptions;
+
+void AddDb(CLI::App* app, DbOptions* db, bool with_sync = true) {
+  app->add_option("--db", db->db, "library file")->capture_default_str();
+  if (with_sync) {
+    app->add_option("--sync", db->sync, "SQLite synchronous mode: full (power-loss safe) or normal")
+        ->check(CLI::IsMember({"full", "normal"}))
+        ->capture_default_str();
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace cli = bblib::cli;
+  CLI::App app{"bblib: the behavior library of walking robots (stores behaviors, the contexts "
+               "they were tried in and how they performed; merges, queries and reports)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "bblib 0.1.0");
+  int code = 0;
+
+  cli::InitOptions init;
+  auto* c_init = app.add_subcommand("init", "create a library with a case base");
+  AddDb(c_init, &init.db);
+  c_init->add_option("--schema", init.schema,
+                     "case base schema (JSON or YAML); default: the reference case base hexapod");
+  c_init->callback([&] { code = cli::RunInit(init); });
+
+  cli::ImportOptions import;
+  auto* c_import = app.add_subcommand(
+      "import", "import paper YAML, bblib library documents (JSON/YAML) and Bagel graphs");
+  AddDb(c_import, &import.db);
+  c_import->add_option("--casebase", import.casebase, "case base")->capture_default_str();
+  c_import->add_option("--source", import.source,
+                       "source tag of imported evaluations (default: the file's stem)");
+  c_import->add_option("files", import.files, "files to import")->required();
+  c_import->callback([&] { code = cli::RunImport(import); });
+
+  cli::ExportOptions export_options;
+  auto* c_export = app.add_subcommand("export", "export a library (deterministic output)");
+  AddDb(c_export, &export_options.db, false);
+  c_export->add_option("--casebase", export_options.casebase,
+                       "case base (default: all for json/yaml, hexapod for paper)");
+  c_export->add_option("--format", export_options.format, "json, yaml or paper")
+      ->check(CLI::IsMember({"json", "yaml", "paper"}))
+      ->capture_default_str();
+  c_export->add_option("--out", export_options.out, "output file (default: stdout)");
+  c_export->callback([&] { code = cli::RunExport(export_options); });
+
+  cli::MergeOptions merge;
+  auto* c_merge = app.add_subcommand(
+      "merge", "merge libraries into OUT exactly and idempotently; prints the sizes");
+  c_merge->add_option("--into", merge.into, "the library to merge into (new or existing)")
+      ->required();
+  c_merge->add_option("--sync", merge.sync, "full or normal")
+      ->check(CLI::IsMember({"full", "normal"}));
+  c_merge->add_option("inputs", merge.inputs, "libraries to merge (opened read-only)")
+      ->required();
+  c_merge->callback([&] { code = cli::RunMerge(merge); });
+
+  cli::StatsOptions stats;
+  auto* c_stats = app.add_subcommand("stats", "maturity statistics of a case base");
+  AddDb(c_stats, &stats.db, false);
+  c_stats->add_option("--casebase", stats.casebase, "case base")->capture_default_str();
+  c_stats->add_option("--setup", stats.setup, "only evaluations of this setup (sim admits sim:*)");
+  c_stats->add_flag("--json", stats.json, "print JSON");
+  c_stats->callback([&] { code = cli::RunStats(stats); });
+
+  cli::ForgetOptions forget;
+  auto* c_forget = app.add_subcommand(
+      "forget", "remove a source's contributions and recompute the evaluations they touched");
+  AddDb(c_forget, &forget.db);
+  c_forget->add_option("--casebase", forget.casebase, "case base")->capture_default_str();
+  c_forget->add_option("--source", forget.source, "operator or run name")->required();
+  c_forget->callback([&] { code = cli::RunForget(forget); });
+
+  auto* c_schema = app.add_subcommand("schema", "change a case base's schema");
+  c_schema->require_subcommand(1);
+  cli::AddFeatureOptions feature;
+  auto* c_add = c_schema->add_subcommand(
+      "add-feature", "add a state or performance feature (existing ones never change)");
+  AddDb(c_add, &feature.db);
+  c_add->add_option("--casebase", feature.casebase, "case base")->capture_default_str();
+  c_add->add_option("--role", feature.role, "state or performance")
+      ->required()
+      ->check(CLI::IsMember({"state", "performance"}));
+  c_add->add_option("--name", feature.name, "feature name")->required();
+  c_add->add_option("--unit", feature.unit, "unit")->required();
+  c_add->add_option("--min", feature.min, "range minimum")->required();
+  c_add->add_option("--max", feature.max, "range maximum")->required();
+  c_add->add_option("--step", feature.step, "discretization step (state features)");
+  c_add->add_option("--weight", feature.weight, "default weight (state features)")
+      ->capture_default_str();
+  c_add->add_option("--kind", feature.kind, "action or meta (performance features)")
+      ->check(CLI::IsMember({"action", "meta"}))
+      ->capture_default_str();
+  c_add->add_option("--optimum", feature.optimum, "min or max (meta features)")
+      ->check(CLI::IsMember({"min", "max"}));
+  c_add->add_option("--alias", feature.aliases, "another name of the feature");
+  c_add->callback([&] { code = cli::RunAddFeature(feature); });
+
+  cli::BackupOptions backup;
+  auto* c_backup = app.add_subcommand(
+      "backup", "consistent copy of a library (SQLite online backup; works while a server runs)");
+  c_backup->add_option("--db", backup.db, "library file")->capture_default_str();
+  c_backup->add_option("--out", backup.out, "the copy")->required();
+  c_backup->callback([&] { code = cli::RunBackup(backup); });
+
+  cli::QueryOptions query;
+  auto* c_query = app.add_subcommand(
+      "query", "case-based reasoning: which configuration to run in a context for a task");
+  AddDb(c_query, &query.db, false);
+  c_query->add_option("--casebase", query.casebase, "case base")->capture_default_str();
+  c_query->add_option("--json", query.json_file, "the query body (SPEC section 5), - for stdin")
+      ->required();
+  c_query->add_flag("--table", query.table, "print a readable table instead of JSON");
+  c_query->callback([&] { code = cli::RunQuery(query); });
+
+  cli::CheckGraphOptions check;
+  auto* c_check = app.add_subcommand(
+      "check-graph", "interval analysis of a Bagel graph: output ranges and singularities");
+  c_check->add_option("file", check.file, "Bagel graph (YAML)")->required();
+  c_check->add_option("--input", check.inputs, "input range NAME=LO:HI (repeatable)");
+  c_check->callback([&] { code = cli::RunCheckGraph(check); });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return code;
+}
