@@ -146,6 +146,10 @@ class Store {
 
   // A consistent copy of the library at `out_path` (SQLite's online backup), at any time.
   virtual Status Backup(const std::string& out_path) = 0;
+
+  // Moves committed WAL content into the main file (the server calls it when idle). Engines
+  // without a WAL to manage keep the default.
+  virtual Status Checkpoint() { return Status::Ok(); }
 };
 
 // Opens a library by path (SQLite; PostgreSQL URLs come later). Checks the file
