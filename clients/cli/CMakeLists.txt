@@ -1,5 +1,5 @@
 # The `bblib` command-line tool. CLI11 is included by main.cc only (it costs ~7 s per file).
-foreach(dependency bblib_storage bblib_protocol bblib_query bblib_graph)
+foreach(dependency bblib_storage bblib_protocol bblib_query bblib_graph bblib_http)
   if(NOT TARGET ${dependency})
     message(STATUS "bblib CLI not built yet: ${dependency} is missing")
     return()
@@ -21,4 +21,4 @@ if(TARGET CLI11::CLI11)
   target_link_libraries(bblib PRIVATE CLI11::CLI11)
 endif()
 target_link_libraries(bblib PRIVATE bblib_storage bblib_protocol bblib_query bblib_graph
-                      bblib_warnings)
+                      bblib_http bblib_warnings)

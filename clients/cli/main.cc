@@ -2,10 +2,12 @@
 // includes CLI11; every command is a function in commands.h.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
 #include "clients/cli/commands.h"
+#include "server/serve.h"
 
 namespace {
 
@@ -133,6 +135,38 @@ int main(int argc, char** argv) {
   c_check->add_option("file", check.file, "Bagel graph (YAML)")->required();
   c_check->add_option("--input", check.inputs, "input range NAME=LO:HI (repeatable)");
   c_check->callback([&] { code = cli::RunCheckGraph(check); });
+
+  bblib::ServeOptions serve;
+  std::string serve_sync = "full";
+  int serve_threads = 8;
+  auto* c_serve = app.add_subcommand(
+      "serve", "the HTTP/JSON server (SPEC section 5); holds the library while it runs");
+  c_serve->add_option("--db", serve.service.db, "library file (created with hexapod when new)")
+      ->capture_default_str();
+  c_serve->add_option("--host", serve.http.host, "address to bind (non-loopback needs --token)")
+      ->capture_default_str();
+  c_serve->add_option("--port", serve.http.port, "port (0: chosen by the OS)")
+      ->capture_default_str();
+  c_serve->add_option("--token", serve.http.token, "bearer token required for writes");
+  c_serve->add_option("--read-token", serve.http.read_token, "bearer token required for reads");
+  c_serve->add_option("--sync", serve_sync, "full (power-loss safe, default) or normal")
+      ->check(CLI::IsMember({"full", "normal"}));
+  c_serve->add_flag("--read-only", serve.service.read_only, "refuse every write");
+  c_serve->add_option("--threads", serve_threads, "request worker threads")
+      ->check(CLI::Range(1, 512))
+      ->capture_default_str();
+  c_serve->add_option("--allow-host", serve.http.allowed_hosts,
+                      "another Host header value to accept (behind a proxy)");
+  c_serve->add_option("--cors-origin", serve.http.cors_origin,
+                      "send CORS headers for this origin (none by default)");
+  c_serve->add_option("--port-file", serve.port_file, "write the bound port to this file");
+  c_serve->add_flag("!--no-log", serve.http.log_requests, "no per-request log lines");
+  c_serve->callback([&] {
+    serve.service.sync = serve_sync == "normal" ? bblib::SyncMode::kNormal : bblib::SyncMode::kFull;
+    serve.http.threads = static_cast<std::size_t>(serve_threads);
+    serve.service.read_connections = static_cast<std::size_t>(std::max(2, serve_threads / 2));
+    code = bblib::RunServe(serve);
+  });
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,34 @@
+// `bblib check-graph FILE --input NAME=LO:HI ...`: interval analysis of a Bagel graph. Exit code
+// 0 when no singularity is possible on the given ranges, 3 when some is (so scripts can tell a
+// flagged graph from a broken command), 1 on errors.
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "clients/cli/commands.h"
+#include "graph/interval_analysis.h"
+#include "protocol/bagel_yaml.h"
+
+namespace bblib::cli {
+
+int RunCheckGraph(const CheckGraphOptions& options) {
+  std::ifstream in(options.file, std::ios::binary);
+  if (!in.good()) return Fail(NotFound("cannot read " + options.file));
+  std::ostringstream text;
+  text << in.rdbuf();
+  auto graph = ParseBagelGraph(text.str(), options.file);
+  if (!graph.ok()) return Fail(graph.status());
+  std::map<std::string, Interval> ranges;
+  for (const auto& input : options.inputs) {
+    auto range = ParseInputRange(input);
+    if (!range.ok()) return Fail(range.status().Prefixed("--input " + input));
+    ranges[range->first] = range->second;
+  }
+  auto report = CheckGraph(*graph, ranges);
+  if (!report.ok()) return Fail(report.status().Prefixed(options.file));
+  std::fputs(RenderGraphCheck(*report).c_str(), stdout);
+  return report->ok() ? 0 : 3;
+}
+
+}  // namespace bblib::cli

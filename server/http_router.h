@@ -1,0 +1,60 @@
+// The HTTP API's route table (SPEC section 5) and a matcher over path segments, independent of
+// cpp-httplib so it can be tested and fuzzed alone. Knows which routes write (need the write
+// token) and the body cap of each. Thread-safe (immutable after construction).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace bblib {
+
+enum class RouteId {
+  kHealth,
+  kMetrics,
+  kCaseBases,
+  kCaseBase,
+  kBehaviors,
+  kBehavior,
+  kConfigurations,
+  kConfiguration,
+  kExperiences,
+  kQuery,
+  kEvaluations,
+  kStats,
+  kImport,
+  kExport,
+};
+
+struct RouteMatch {
+  enum class Kind { kFound, kNoPath, kWrongMethod };
+  Kind kind = Kind::kNoPath;
+  RouteId route = RouteId::kHealth;
+  std::string pattern;             // "/v1/casebases/{cb}/behaviors/{name}" (metrics label)
+  std::vector<std::string> params;  // decoded path parameters, in pattern order
+  std::string allowed;             // "GET, POST" (Allow header) for kWrongMethod
+  bool writes = false;             // POST / DELETE: needs the write token
+  std::size_t body_cap = 0;        // bytes
+};
+
+class HttpRouter {
+ public:
+  explicit HttpRouter(std::size_t body_cap, std::size_t import_body_cap);
+
+  // `path` is the request path without the query string, percent-decoded by the caller.
+  RouteMatch Match(std::string_view method, std::string_view path) const;
+
+ private:
+  struct Route {
+    RouteId id;
+    std::string method;
+    std::string pattern;
+    std::vector<std::string> segments;  // "{x}" matches one non-empty segment
+  };
+  std::vector<Route> routes_;
+  std::size_t body_cap_;
+  std::size_t import_body_cap_;
+};
+
+}  // namespace bblib

@@ -1,0 +1,262 @@
+#include "server/http_server.h"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+
+#include "core/canonical.h"
+#include "server/http_guard.h"
+#include "server/http_router.h"
+#include "server/http_routes.h"
+#include "server/metrics.h"
+#include "server/service.h"
+
+namespace bblib {
+
+int HttpStatusFor(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk: return 200;
+    case StatusCode::kInvalidArgument: return 400;
+    case StatusCode::kUnprocessable: return 422;
+    case StatusCode::kNotFound: return 404;
+    case StatusCode::kConflict: return 409;
+    case StatusCode::kFailedPrecondition: return 409;
+    case StatusCode::kTooLarge: return 413;
+    case StatusCode::kUnavailable: return 503;
+    case StatusCode::kDataLoss: return 500;
+    case StatusCode::kInternal: return 500;
+  }
+  return 500;
+}
+
+namespace {
+
+// Per-request state from the pre-routing handler to the handler and the logger. cpp-httplib
+// serves one request at a time on a worker thread, from headers to logging.
+struct RequestState {
+  std::chrono::steady_clock::time_point start;
+  RouteMatch match;
+};
+thread_local RequestState tls_request;
+
+}  // namespace
+
+std::string ErrorBody(const std::string& code, const std::string& message,
+                      const std::map<std::string, std::string>& details) {
+  std::string out = "{\"error\":{\"code\":" + JsonQuote(code) + ",\"details\":{";
+  bool first = true;
+  for (const auto& [key, value] : details) {
+    if (!first) out += ",";
+    first = false;
+    out += JsonQuote(key) + ":" + JsonQuote(value);
+  }
+  out += "},\"message\":" + JsonQuote(message) + "}}";
+  return out;
+}
+
+void SendJson(httplib::Response& res, int status, const std::string& body) {
+  res.status = status;
+  res.set_content(body, "application/json");
+}
+
+void SendError(httplib::Response& res, int http_status, const std::string& code,
+               const std::string& message, const std::map<std::string, std::string>& details) {
+  SendJson(res, http_status, ErrorBody(code, message, details));
+}
+
+void SendStatus(httplib::Response& res, const Status& status) {
+  int http = HttpStatusFor(status.code());
+  if (status.code() == StatusCode::kUnavailable) res.set_header("Retry-After", "1");
+  // Internal failures keep their detail in the log, never in the response.
+  if (http == 500) {
+    std::fprintf(stderr, "bblib serve: internal error: %s\n", status.ToString().c_str());
+    SendError(res, 500, "internal", "internal error", {});
+    return;
+  }
+  SendError(res, http, StatusCodeName(status.code()), status.message(), status.details());
+}
+
+struct HttpServer::Impl {
+  Service* service;
+  Metrics* metrics;
+  HttpOptions options;
+  HttpRouter router;
+  httplib::Server server;
+  int port = 0;
+
+  Impl(Service* s, Metrics* m, HttpOptions o)
+      : service(s),
+        metrics(m),
+        options(std::move(o)),
+        router(options.body_cap, options.import_body_cap) {}
+
+  httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
+  void Handle(const httplib::Request& req, httplib::Response& res);
+  void Log(const httplib::Request& req, const httplib::Response& res);
+  void Configure();
+};
+
+httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Request& req,
+                                                            httplib::Response& res) {
+  using HR = httplib::Server::HandlerResponse;
+  tls_request.start = std::chrono::steady_clock::now();
+  tls_request.match = router.Match(req.method, req.path);
+  const RouteMatch& match = tls_request.match;
+  if (!options.cors_origin.empty()) {
+    res.set_header("Access-Control-Allow-Origin", options.cors_origin);
+    res.set_header("Vary", "Origin");
+    if (req.method == "OPTIONS") {
+      res.set_header("Access-Control-Allow-Methods", "GET, POST, DELETE");
+      res.set_header("Access-Control-Allow-Headers", "Authorization, Content-Type");
+      res.status = 204;
+      return HR::Handled;
+    }
+  }
+  if (!HostAllowed(req.get_header_value("Host"), options.host, port, options.allowed_hosts)) {
+    SendError(res, 403, "forbidden_host",
+              "the Host header does not name this server (DNS rebinding protection)", {});
+    return HR::Handled;
+  }
+  if (match.kind == RouteMatch::Kind::kNoPath) {
+    SendError(res, 404, "not_found", "no such route: " + req.path, {});
+    return HR::Handled;
+  }
+  if (match.kind == RouteMatch::Kind::kWrongMethod) {
+    res.set_header("Allow", match.allowed);
+    SendError(res, 405, "method_not_allowed",
+              req.method + " is not allowed here (allowed: " + match.allowed + ")", {});
+    return HR::Handled;
+  }
+  if (options.read_only && match.writes) {
+    SendError(res, 403, "read_only", "this server is read-only (--read-only)", {});
+    return HR::Handled;
+  }
+  AuthConfig auth{options.token, options.read_token};
+  if (auto failure = CheckAuth(auth, match.writes, req.get_header_value("Authorization"))) {
+    if (failure->http_status == 401) res.set_header("WWW-Authenticate", "Bearer");
+    SendError(res, failure->http_status, failure->http_status == 401 ? "unauthorized" : "forbidden",
+              failure->status.message(), {});
+    return HR::Handled;
+  }
+  if (auto failure = CheckBodyFraming(req.get_header_value("Transfer-Encoding"),
+                                      req.get_header_value("Content-Encoding"),
+                                      req.get_header_value("Content-Length"), match.body_cap)) {
+    SendError(res, failure->http_status, failure->http_status == 413 ? "too_large" : "bad_body",
+              failure->status.message(), {});
+    // The body is not read: close the connection rather than parse it as the next request.
+    res.set_header("Connection", "close");
+    return HR::Handled;
+  }
+  return HR::Unhandled;
+}
+
+void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& res) {
+  const RouteMatch& match = tls_request.match;
+  if (match.kind != RouteMatch::Kind::kFound) {
+    SendError(res, 404, "not_found", "no such route: " + req.path, {});
+    return;
+  }
+  RouteReply reply = HandleRoute(*service, *metrics, match, req.method, req.body,
+                                 [&](const std::string& key) {
+                                   return req.has_param(key.c_str())
+                                              ? std::optional<std::string>(
+                                                    req.get_param_value(key.c_str()))
+                                              : std::nullopt;
+                                 },
+                                 req.get_header_value("Content-Type"));
+  if (!reply.status.ok()) {
+    SendStatus(res, reply.status);
+    return;
+  }
+  res.status = reply.http_status;
+  res.set_content(reply.body, reply.content_type);
+}
+
+void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response& res) {
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                 tls_request.start)
+                       .count();
+  const RouteMatch& match = tls_request.match;
+  std::string route = match.kind == RouteMatch::Kind::kFound ? match.pattern : "unmatched";
+  if (metrics != nullptr) metrics->ObserveRequest(route, req.method, res.status, seconds);
+  if (!options.log_requests) return;
+  std::time_t now = std::time(nullptr);
+  char when[32];
+  std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  std::fprintf(stderr, "ts=%s method=%s route=%s status=%d bytes_in=%zu bytes_out=%zu ms=%.3f\n",
+               when, req.method.c_str(), JsonQuote(route).c_str(), res.status, req.body.size(),
+               res.body.size(), seconds * 1e3);
+}
+
+void HttpServer::Impl::Configure() {
+  server.set_tcp_nodelay(true);
+  server.set_keep_alive_max_count(static_cast<std::size_t>(options.keep_alive_max));
+  server.set_keep_alive_timeout(options.keep_alive_timeout_s);
+  server.set_read_timeout(options.read_timeout_s, 0);
+  server.set_write_timeout(options.write_timeout_s, 0);
+  // A global guard above every route's cap; the pre-routing handler enforces the route's own.
+  server.set_payload_max_length(options.import_body_cap + 1);
+  std::size_t threads = options.threads;
+  server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  server.set_pre_routing_handler(
+      [this](const httplib::Request& req, httplib::Response& res) { return PreRoute(req, res); });
+  auto handler = [this](const httplib::Request& req, httplib::Response& res) { Handle(req, res); };
+  server.Get(".*", handler);
+  server.Post(".*", handler);
+  server.Delete(".*", handler);
+  server.set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+        SendError(res, 500, "internal", "internal error", {});
+      });
+  server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    // cpp-httplib's own failures (400 for a malformed request, 413 over the global cap ...).
+    if (res.body.empty()) {
+      SendError(res, res.status, res.status == 413 ? "too_large" : "bad_request",
+                res.status == 413 ? "the body is too large" : "malformed request", {});
+    }
+    (void)req;
+  });
+  server.set_logger(
+      [this](const httplib::Request& req, const httplib::Response& res) { Log(req, res); });
+}
+
+HttpServer::HttpServer(Service* service, Metrics* metrics, HttpOptions options)
+    : impl_(std::make_unique<Impl>(service, metrics, std::move(options))) {
+  impl_->Configure();
+}
+
+HttpServer::~HttpServer() { Stop(); }
+
+Result<int> HttpServer::Bind() {
+  const auto& o = impl_->options;
+  if (!IsLoopbackHost(o.host) && o.token.empty()) {
+    return FailedPrecondition("binding " + o.host +
+                              " (not loopback) needs --token so that writes are protected");
+  }
+  if (o.port < 0 || o.port > 65535) return InvalidArgument("port out of range", "--port");
+  int port = o.port == 0 ? impl_->server.bind_to_any_port(o.host)
+                         : (impl_->server.bind_to_port(o.host, o.port) ? o.port : -1);
+  if (port < 0) {
+    return Status(StatusCode::kUnavailable,
+                  "cannot listen on " + o.host + ":" + std::to_string(o.port));
+  }
+  impl_->port = port;
+  return port;
+}
+
+Status HttpServer::Serve() {
+  if (!impl_->server.listen_after_bind()) {
+    return Status(StatusCode::kUnavailable, "the listening socket failed");
+  }
+  return Status::Ok();
+}
+
+void HttpServer::Stop() {
+  if (impl_->server.is_running()) impl_->server.stop();
+}
+
+bool HttpServer::running() const { return impl_->server.is_running(); }
+
+}  // namespace bblib

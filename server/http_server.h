@@ -1,0 +1,63 @@
+// HttpServer: the HTTP/JSON adapter of SPEC section 5 on cpp-httplib. It routes requests to the
+// Service, maps Status codes to HTTP statuses in one table, and enforces what can be checked
+// from the headers before a body is read (route, method, token, Host, body framing and cap).
+// Every response, errors included, is JSON with the one error body; no internal text leaks.
+//
+// Thread-safety: Serve() blocks on the calling thread and handles requests on a pool of
+// `threads` workers; Stop() may be called from any thread (a signal watcher) and makes Serve()
+// return after in-flight requests finish.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+
+namespace bblib {
+
+class Metrics;
+class Service;
+
+struct HttpOptions {
+  std::string host = "127.0.0.1";
+  int port = 8080;  // 0: an OS-chosen port
+  std::size_t threads = 8;
+  std::string token;       // writes
+  std::string read_token;  // reads
+  std::vector<std::string> allowed_hosts;  // further Host header values to accept
+  std::string cors_origin;                 // empty: no CORS headers
+  std::size_t body_cap = 8u << 20;
+  std::size_t import_body_cap = 256u << 20;
+  int keep_alive_max = 100;
+  // Idle keep-alive connections hold a worker; a short timeout keeps shutdown under 2 s.
+  int keep_alive_timeout_s = 1;
+  int read_timeout_s = 5;
+  int write_timeout_s = 5;
+  bool log_requests = true;
+  bool read_only = false;  // writes get 403 (the service refuses them too)
+};
+
+// Maps a Status code to its HTTP status (the one table).
+int HttpStatusFor(StatusCode code);
+
+class HttpServer {
+ public:
+  HttpServer(Service* service, Metrics* metrics, HttpOptions options);
+  ~HttpServer();
+
+  // Checks the options (a non-loopback host needs a token) and binds; returns the bound port.
+  Result<int> Bind();
+  // Serves until Stop(); returns an error when listening fails.
+  Status Serve();
+  void Stop();
+  bool running() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bblib

@@ -1,0 +1,106 @@
+#include "server/metrics.h"
+
+#include <cstdio>
+
+#include "core/canonical.h"
+
+namespace bblib {
+
+void Metrics::Observe(Histogram& h, const double* bounds, std::size_t n, double value) {
+  if (h.buckets.empty()) h.buckets.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (value <= bounds[i]) {
+      ++h.buckets[i];
+      break;
+    }
+  }
+  ++h.count;
+  h.sum += value;
+}
+
+void Metrics::ObserveRequest(const std::string& route, const std::string& method, int status,
+                             double seconds) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++requests_[{route, method}][status];
+  Observe(latency_[route], kLatencyBuckets.data(), kLatencyBuckets.size(), seconds);
+}
+
+void Metrics::ObserveBatch(std::size_t operations) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  Observe(batches_, kBatchBuckets.data(), kBatchBuckets.size(), static_cast<double>(operations));
+}
+
+void Metrics::SetGauge(const std::string& name, const std::string& labels, double value) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  gauges_[{name, labels}] = value;
+}
+
+namespace {
+
+// Escapes a label value (backslash, quote, newline) as the text format requires.
+std::string Label(const std::string& value) {
+  std::string out;
+  for (char c : value) {
+    if (c == '\\' || c == '"') out.push_back('\\');
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+void RenderHistogram(std::string& out, const std::string& name, const std::string& labels,
+                     const std::vector<std::uint64_t>& buckets, const double* bounds,
+                     std::size_t n, std::uint64_t count, double sum) {
+  std::uint64_t cumulative = 0;
+  std::string sep = labels.empty() ? "" : labels + ",";
+  for (std::size_t i = 0; i < n; ++i) {
+    cumulative += i < buckets.size() ? buckets[i] : 0;
+    out += name + "_bucket{" + sep + "le=\"" + FormatNumber(bounds[i]) + "\"} " +
+           std::to_string(cumulative) + "\n";
+  }
+  out += name + "_bucket{" + sep + "le=\"+Inf\"} " + std::to_string(count) + "\n";
+  std::string braces = labels.empty() ? "" : "{" + labels + "}";
+  out += name + "_sum" + braces + " " + FormatNumber(sum) + "\n";
+  out += name + "_count" + braces + " " + std::to_string(count) + "\n";
+}
+
+}  // namespace
+
+std::string Metrics::Render() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string out;
+  out += "# HELP bblib_http_requests_total HTTP requests by route, method and status.\n";
+  out += "# TYPE bblib_http_requests_total counter\n";
+  for (const auto& [key, statuses] : requests_) {
+    for (const auto& [status, count] : statuses) {
+      out += "bblib_http_requests_total{route=\"" + Label(key.first) + "\",method=\"" +
+             Label(key.second) + "\",status=\"" + std::to_string(status) + "\"} " +
+             std::to_string(count) + "\n";
+    }
+  }
+  out += "# HELP bblib_http_request_duration_seconds Request latency by route.\n";
+  out += "# TYPE bblib_http_request_duration_seconds histogram\n";
+  for (const auto& [route, h] : latency_) {
+    RenderHistogram(out, "bblib_http_request_duration_seconds", "route=\"" + Label(route) + "\"",
+                    h.buckets, kLatencyBuckets.data(), kLatencyBuckets.size(), h.count, h.sum);
+  }
+  out += "# HELP bblib_group_commit_batch_size Operations per committed write transaction.\n";
+  out += "# TYPE bblib_group_commit_batch_size histogram\n";
+  RenderHistogram(out, "bblib_group_commit_batch_size", "", batches_.buckets, kBatchBuckets.data(),
+                  kBatchBuckets.size(), batches_.count, batches_.sum);
+  std::string last;
+  for (const auto& [key, value] : gauges_) {
+    if (key.first != last) {
+      out += "# TYPE " + key.first + " gauge\n";
+      last = key.first;
+    }
+    std::string braces = key.second.empty() ? "" : "{" + key.second + "}";
+    out += key.first + braces + " " + FormatNumber(value) + "\n";
+  }
+  return out;
+}
+
+}  // namespace bblib

@@ -1,0 +1,273 @@
+#include "server/service.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "server/metrics.h"
+#include "server/snapshot_registry.h"
+
+namespace bblib {
+
+Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Metrics* metrics) {
+  std::unique_ptr<Service> service(new Service());
+  service->options_ = options;
+  service->metrics_ = metrics;
+  bool is_new = !std::filesystem::exists(options.db);
+  if (is_new && options.read_only) {
+    return NotFound(options.db + " does not exist (a read-only server needs a library)");
+  }
+  OpenOptions open;
+  open.create = true;
+  open.sync = options.sync;
+  open.hold_writer_lock = true;
+  BBLIB_ASSIGN_OR_RETURN(std::unique_ptr<Store> store, OpenStore(options.db, open));
+  if (is_new) BBLIB_RETURN_IF_ERROR(store->CreateCaseBase(ReferenceHexapodSchema()));
+  service->uuid_ = store->uuid();
+  service->schema_version_ = store->schema_version();
+  BBLIB_RETURN_IF_ERROR(service->RefreshSchemas(*store));
+  // Snapshots are built from the write connection once; later writes update them.
+  service->snapshots_ = std::make_unique<SnapshotRegistry>();
+  service->batch_deltas_ = std::make_unique<SnapshotDeltas>();
+  for (const auto& schema : service->schemas_) {
+    BBLIB_RETURN_IF_ERROR(service->snapshots_->Build(*store, schema));
+  }
+  BBLIB_ASSIGN_OR_RETURN(service->readers_,
+                         ReadPool::Open(options.db, std::max<std::size_t>(1, options.read_connections)));
+  Service* self = service.get();
+  service->writer_ = std::make_unique<WriteQueue>(
+      std::move(store), options.queue,
+      [self](Store& s, bool committed, std::size_t size) { self->OnCommit(s, committed, size); },
+      [](Store& s) { (void)s.Checkpoint(); });
+  return service;
+}
+
+Service::~Service() { Stop(); }
+
+void Service::Stop() {
+  if (writer_) writer_->Stop();
+}
+
+Status Service::CheckWritable() const {
+  if (options_.read_only) return FailedPrecondition("the server is read-only (--read-only)");
+  return Status::Ok();
+}
+
+Status Service::RefreshSchemas(Store& store) {
+  BBLIB_ASSIGN_OR_RETURN(std::vector<Schema> schemas, store.ListCaseBases());
+  std::unique_lock lock(schemas_mutex_);
+  schemas_ = std::move(schemas);
+  return Status::Ok();
+}
+
+Status Service::Write(const std::function<Status(Store&, SnapshotDeltas*)>& op) {
+  BBLIB_RETURN_IF_ERROR(CheckWritable());
+  return writer_->Submit([this, &op](Store& store) -> Status {
+    SnapshotDeltas deltas;
+    Status status = op(store, &deltas);
+    if (status.ok()) {
+      for (auto& [casebase, delta] : deltas) {
+        SnapshotDelta& into = (*batch_deltas_)[casebase];
+        for (auto& e : delta.evaluations) into.evaluations.push_back(std::move(e));
+        for (auto& c : delta.configurations) into.configurations.push_back(std::move(c));
+        for (auto& b : delta.behaviors) into.behaviors.push_back(std::move(b));
+        into.rebuild = into.rebuild || delta.rebuild;
+      }
+    }
+    return status;
+  });
+}
+
+void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
+  SnapshotDeltas deltas;
+  deltas.swap(*batch_deltas_);
+  if (!committed) return;
+  if (metrics_ != nullptr) metrics_->ObserveBatch(batch_size);
+  bool schemas_changed = false;
+  for (const auto& [casebase, delta] : deltas) schemas_changed = schemas_changed || delta.rebuild;
+  if (schemas_changed) (void)RefreshSchemas(store);
+  std::vector<Schema> schemas;
+  {
+    std::shared_lock lock(schemas_mutex_);
+    schemas = schemas_;
+  }
+  SnapshotDeltas incremental;
+  for (auto& [casebase, delta] : deltas) {
+    if (!delta.rebuild) {
+      incremental.emplace(casebase, std::move(delta));
+      continue;
+    }
+    for (const auto& schema : schemas) {
+      if (schema.name == casebase) (void)snapshots_->Build(store, schema);
+    }
+  }
+  snapshots_->Apply(store, incremental);
+}
+
+Result<Health> Service::GetHealth() {
+  Health health;
+  health.uuid = uuid_;
+  health.schema_version = schema_version_;
+  BBLIB_ASSIGN_OR_RETURN(std::vector<Schema> schemas, ListCaseBases());
+  auto lease = readers_->Acquire();
+  for (const auto& schema : schemas) {
+    BBLIB_ASSIGN_OR_RETURN(Counts counts, lease->Count(schema.name));
+    health.casebases.emplace_back(schema.name, counts);
+  }
+  return health;
+}
+
+Result<std::vector<Schema>> Service::ListCaseBases() {
+  std::shared_lock lock(schemas_mutex_);
+  return schemas_;
+}
+
+Result<Schema> Service::GetCaseBase(const std::string& casebase) {
+  std::shared_lock lock(schemas_mutex_);
+  for (const auto& schema : schemas_) {
+    if (schema.name == casebase) return schema;
+  }
+  return NotFound("no case base '" + casebase + "'");
+}
+
+Result<Counts> Service::Count(const std::string& casebase) {
+  auto lease = readers_->Acquire();
+  return lease->Count(casebase);
+}
+
+Status Service::CreateCaseBase(const Schema& schema) {
+  return Write([&](Store& store, SnapshotDeltas* deltas) {
+    BBLIB_RETURN_IF_ERROR(store.CreateCaseBase(schema));
+    (*deltas)[schema.name].rebuild = true;
+    return Status::Ok();
+  });
+}
+
+Status Service::AddStateFeature(const std::string& casebase, const StateFeature& feature) {
+  return Write([&](Store& store, SnapshotDeltas* deltas) {
+    BBLIB_RETURN_IF_ERROR(store.AddStateFeature(casebase, feature));
+    (*deltas)[casebase].rebuild = true;
+    return Status::Ok();
+  });
+}
+
+Status Service::AddPerformanceFeature(const std::string& casebase, const PerformanceFeature& feature) {
+  return Write([&](Store& store, SnapshotDeltas* deltas) {
+    BBLIB_RETURN_IF_ERROR(store.AddPerformanceFeature(casebase, feature));
+    (*deltas)[casebase].rebuild = true;
+    return Status::Ok();
+  });
+}
+
+Result<PutReport> Service::PutBehavior(const std::string& casebase, const Behavior& behavior) {
+  PutReport report;
+  BBLIB_RETURN_IF_ERROR(Write([&](Store& store, SnapshotDeltas* deltas) {
+    BBLIB_ASSIGN_OR_RETURN(report, store.PutBehavior(casebase, behavior, NamePolicy::kConflict));
+    (*deltas)[casebase].behaviors.push_back(behavior);
+    return Status::Ok();
+  }));
+  return report;
+}
+
+Result<Behavior> Service::GetBehavior(const std::string& casebase, const std::string& name) {
+  auto lease = readers_->Acquire();
+  return lease->GetBehavior(casebase, name);
+}
+
+Result<std::vector<Behavior>> Service::ListBehaviors(const std::string& casebase) {
+  auto lease = readers_->Acquire();
+  return lease->ListBehaviors(casebase);
+}
+
+Result<PutReport> Service::PutConfiguration(const std::string& casebase,
+                                            const ConfigurationSpec& spec) {
+  PutReport report;
+  BBLIB_RETURN_IF_ERROR(Write([&](Store& store, SnapshotDeltas* deltas) {
+    BBLIB_ASSIGN_OR_RETURN(report, store.PutConfiguration(casebase, spec, NamePolicy::kConflict));
+    BBLIB_ASSIGN_OR_RETURN(ConfigurationSpec stored, store.GetConfiguration(casebase, report.name));
+    (*deltas)[casebase].configurations.push_back(std::move(stored));
+    return Status::Ok();
+  }));
+  return report;
+}
+
+Result<ConfigurationSpec> Service::GetConfiguration(const std::string& casebase,
+                                                    const std::string& name) {
+  auto lease = readers_->Acquire();
+  return lease->GetConfiguration(casebase, name);
+}
+
+Result<std::vector<ConfigurationSpec>> Service::ListConfigurations(const std::string& casebase) {
+  auto lease = readers_->Acquire();
+  return lease->ListConfigurations(casebase);
+}
+
+Result<RecordReport> Service::RecordExperiences(const std::string& casebase,
+                                                std::vector<ExperienceWrite> writes) {
+  RecordReport report;
+  BBLIB_RETURN_IF_ERROR(Write([&](Store& store, SnapshotDeltas* deltas) -> Status {
+    SnapshotDelta& delta = (*deltas)[casebase];
+    std::vector<Experience> experiences;
+    experiences.reserve(writes.size());
+    for (std::size_t i = 0; i < writes.size(); ++i) {
+      auto& write = writes[i];
+      if (write.has_inline) {
+        for (const auto& behavior : write.definitions) {
+          auto put = store.PutBehavior(casebase, behavior, NamePolicy::kConflict);
+          if (!put.ok()) return put.status().With("index", std::to_string(i));
+          delta.behaviors.push_back(behavior);
+        }
+        auto put = store.PutConfiguration(casebase, write.configuration, NamePolicy::kConflict);
+        if (!put.ok()) return put.status().With("index", std::to_string(i));
+        BBLIB_ASSIGN_OR_RETURN(ConfigurationSpec stored,
+                               store.GetConfiguration(casebase, put->name));
+        delta.configurations.push_back(std::move(stored));
+      }
+      experiences.push_back(std::move(write.experience));
+    }
+    BBLIB_ASSIGN_OR_RETURN(report, store.RecordExperiences(casebase, experiences));
+    delta.evaluations = report.evaluations;
+    return Status::Ok();
+  }));
+  return report;
+}
+
+Result<std::vector<EvaluationRecord>> Service::ListEvaluations(const std::string& casebase,
+                                                               const EvaluationFilter& filter) {
+  auto lease = readers_->Acquire();
+  return lease->ListEvaluations(casebase, filter);
+}
+
+Result<ForgetReport> Service::Forget(const std::string& casebase, const std::string& source) {
+  ForgetReport report;
+  BBLIB_RETURN_IF_ERROR(Write([&](Store& store, SnapshotDeltas* deltas) -> Status {
+    BBLIB_ASSIGN_OR_RETURN(report, store.Forget(casebase, source));
+    SnapshotDelta& delta = (*deltas)[casebase];
+    delta.evaluations = report.evaluations;
+    // Removed evaluations are not in the report: rebuild that snapshot instead.
+    delta.rebuild = report.evaluations_removed > 0;
+    return Status::Ok();
+  }));
+  return report;
+}
+
+Result<ApplyReport> Service::Import(const LibraryContent& content) {
+  ApplyReport report;
+  BBLIB_RETURN_IF_ERROR(Write([&](Store& store, SnapshotDeltas* deltas) -> Status {
+    BBLIB_ASSIGN_OR_RETURN(report, store.Apply(content));
+    // An import may create case bases and touch many evaluations: rebuild what it names.
+    for (const auto& casebase : content.casebases) (*deltas)[casebase.schema.name].rebuild = true;
+    return Status::Ok();
+  }));
+  return report;
+}
+
+Result<LibraryContent> Service::Export(const std::string& casebase) {
+  auto lease = readers_->Acquire();
+  return lease->Read(casebase);
+}
+
+Result<Answer> Service::Query(const std::string& casebase, const QueryRequest& request) {
+  return snapshots_->Query(casebase, request);
+}
+
+}  // namespace bblib

@@ -1,0 +1,115 @@
+// Service: bblib's use cases behind the HTTP adapter, with no HTTP or JSON types. It owns the
+// one writer (WriteQueue over a write Store holding the library's lock), a pool of read-only
+// connections for reads, a schema cache, and the query snapshots (updated on the writer thread
+// after every committed write, before the write is acknowledged).
+//
+// Thread-safe: every method may be called from any request thread. Errors are Status values
+// with the codes the HTTP adapter maps (core/status.h).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <shared_mutex>
+#include <string>
+#include <vector>
+
+#include "core/library.h"
+#include "core/query_request.h"
+#include "server/read_pool.h"
+#include "server/write_queue.h"
+#include "storage/store.h"
+
+namespace bblib {
+
+class Metrics;
+class SnapshotRegistry;
+struct SnapshotDelta;
+using SnapshotDeltas = std::map<std::string, SnapshotDelta>;
+
+struct ServiceOptions {
+  std::string db = "./bblib.db";
+  SyncMode sync = SyncMode::kFull;
+  bool read_only = false;           // refuse every write with kFailedPrecondition
+  std::size_t read_connections = 4;
+  WriteQueueOptions queue;
+};
+
+// An experience as posted: the experience plus an optional inline configuration.
+struct ExperienceWrite {
+  Experience experience;
+  bool has_inline = false;
+  ConfigurationSpec configuration;   // when has_inline
+  std::vector<Behavior> definitions;  // when has_inline
+};
+
+struct Health {
+  std::string uuid;
+  int schema_version = 0;
+  std::vector<std::pair<std::string, Counts>> casebases;
+};
+
+class Service {
+ public:
+  // Opens (creating with the reference case base when new) the library and builds the query
+  // snapshots. `metrics` may be null; it must outlive the service.
+  static Result<std::unique_ptr<Service>> Open(const ServiceOptions& options, Metrics* metrics);
+  ~Service();
+
+  // Drains and commits queued writes, checkpoints the WAL, releases the library. Idempotent.
+  void Stop();
+
+  Result<Health> GetHealth();
+  Result<std::vector<Schema>> ListCaseBases();
+  Result<Schema> GetCaseBase(const std::string& casebase);  // from the cache; kNotFound
+  Result<Counts> Count(const std::string& casebase);
+  Status CreateCaseBase(const Schema& schema);
+  Status AddStateFeature(const std::string& casebase, const StateFeature& feature);
+  Status AddPerformanceFeature(const std::string& casebase, const PerformanceFeature& feature);
+
+  Result<PutReport> PutBehavior(const std::string& casebase, const Behavior& behavior);
+  Result<Behavior> GetBehavior(const std::string& casebase, const std::string& name);
+  Result<std::vector<Behavior>> ListBehaviors(const std::string& casebase);
+  Result<PutReport> PutConfiguration(const std::string& casebase, const ConfigurationSpec& spec);
+  Result<ConfigurationSpec> GetConfiguration(const std::string& casebase, const std::string& name);
+  Result<std::vector<ConfigurationSpec>> ListConfigurations(const std::string& casebase);
+
+  // All or nothing: inline configurations (and their definitions) are stored with the batch.
+  Result<RecordReport> RecordExperiences(const std::string& casebase,
+                                         std::vector<ExperienceWrite> writes);
+  Result<std::vector<EvaluationRecord>> ListEvaluations(const std::string& casebase,
+                                                        const EvaluationFilter& filter);
+  Result<ForgetReport> Forget(const std::string& casebase, const std::string& source);
+  Result<ApplyReport> Import(const LibraryContent& content);
+  Result<LibraryContent> Export(const std::string& casebase);
+
+  Result<Answer> Query(const std::string& casebase, const QueryRequest& request);
+
+  const std::string& uuid() const { return uuid_; }
+  int schema_version() const { return schema_version_; }
+
+ private:
+  Service() = default;
+  Status CheckWritable() const;
+  Status RefreshSchemas(Store& store);
+  // Runs `op` on the writer; `delta` collects what to apply to the snapshots after the commit
+  // (kept only when the op succeeds).
+  Status Write(const std::function<Status(Store&, SnapshotDeltas*)>& op);
+  void OnCommit(Store& store, bool committed, std::size_t batch_size);
+
+  ServiceOptions options_;
+  Metrics* metrics_ = nullptr;
+  std::string uuid_;
+  int schema_version_ = 0;
+  std::unique_ptr<ReadPool> readers_;
+  std::unique_ptr<WriteQueue> writer_;
+  std::unique_ptr<SnapshotRegistry> snapshots_;
+
+  mutable std::shared_mutex schemas_mutex_;
+  std::vector<Schema> schemas_;  // every case base, in name order
+
+  // Writer-thread only: what the successful ops of the batch being committed changed.
+  std::unique_ptr<SnapshotDeltas> batch_deltas_;
+};
+
+}  // namespace bblib

@@ -1,0 +1,86 @@
+// WriteQueue: the server's one writer. A thread owns the write Store; request threads Submit()
+// write operations and block until the batch holding theirs is committed (group commit: every
+// operation queued while the previous batch committed goes into the next transaction, up to
+// `max_batch` operations or `max_wait` of gathering). Each operation runs in its own savepoint,
+// so one failing request does not fail the others. After a commit and before any submitter is
+// answered, `on_commit` runs on the writer thread (the server updates its query snapshot there),
+// so an acknowledged write is visible to the next query. When idle, the queue calls
+// `on_idle` once per idle period (WAL checkpoints).
+//
+// Thread-safe: Submit may be called from any thread. Stop() drains what is queued, commits it,
+// and joins the thread; Submit after Stop fails with kUnavailable.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "core/status.h"
+#include "storage/store.h"
+
+namespace bblib {
+
+struct WriteQueueOptions {
+  std::size_t max_batch = 256;                       // operations per transaction
+  // Extra gathering time for a batch. 0 (the default) takes what queued while the previous
+  // batch committed, which already groups concurrent writers without adding latency.
+  std::chrono::microseconds max_wait{0};
+  std::chrono::milliseconds idle_after{500};         // quiet time before on_idle runs
+};
+
+class WriteQueue {
+ public:
+  using Operation = std::function<Status(Store&)>;
+  // Runs on the writer thread after each batch, before its submitters are answered, with the
+  // write store (reads there see the commit): `committed` is false when the commit failed
+  // (then every op of the batch fails and nothing is durable).
+  using CommitHook = std::function<void(Store& store, bool committed, std::size_t batch_size)>;
+  using IdleHook = std::function<void(Store&)>;
+
+  WriteQueue(std::unique_ptr<Store> store, WriteQueueOptions options, CommitHook on_commit,
+             IdleHook on_idle);
+  ~WriteQueue();
+  WriteQueue(const WriteQueue&) = delete;
+  WriteQueue& operator=(const WriteQueue&) = delete;
+
+  // Queues `op` and waits until its batch is committed; returns the op's Status, or the
+  // commit's failure. The op runs on the writer thread and may fill outputs it captured.
+  Status Submit(Operation op);
+
+  // Stops accepting, commits everything queued, joins the writer thread. Idempotent.
+  void Stop();
+
+  // Batches committed and operations written since start (for /metrics).
+  std::uint64_t batches() const;
+  std::uint64_t operations() const;
+
+ private:
+  struct Job {
+    Operation op;
+    std::promise<Status> done;
+  };
+
+  void Run();
+
+  std::unique_ptr<Store> store_;
+  const WriteQueueOptions options_;
+  const CommitHook on_commit_;
+  const IdleHook on_idle_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::unique_ptr<Job>> queue_;
+  bool stopping_ = false;
+  std::uint64_t batches_ = 0;
+  std::uint64_t operations_ = 0;
+  std::thread thread_;
+};
+
+}  // namespace bblib

@@ -1,0 +1,74 @@
+#include "server/http_guard.h"
+
+#include <gtest/gtest.h>
+
+#include "server/http_router.h"
+
+namespace bblib {
+namespace {
+
+TEST(HttpGuardTest, ConstantTimeEquals) {
+  EXPECT_TRUE(ConstantTimeEquals("secret", "secret"));
+  EXPECT_FALSE(ConstantTimeEquals("secret", "secreT"));
+  EXPECT_FALSE(ConstantTimeEquals("secret", "secret2"));
+  EXPECT_TRUE(ConstantTimeEquals("", ""));
+}
+
+TEST(HttpGuardTest, AuthNeedsTheRightToken) {
+  AuthConfig none;
+  EXPECT_FALSE(CheckAuth(none, true, "").has_value());
+  AuthConfig write_only{"w", ""};
+  EXPECT_FALSE(CheckAuth(write_only, false, "").has_value());  // reads open
+  EXPECT_EQ(CheckAuth(write_only, true, "")->http_status, 401);
+  EXPECT_EQ(CheckAuth(write_only, true, "Bearer x")->http_status, 403);
+  EXPECT_EQ(CheckAuth(write_only, true, "Basic w")->http_status, 401);
+  EXPECT_FALSE(CheckAuth(write_only, true, "Bearer w").has_value());
+  AuthConfig both{"w", "r"};
+  EXPECT_FALSE(CheckAuth(both, false, "Bearer r").has_value());
+  EXPECT_FALSE(CheckAuth(both, false, "Bearer w").has_value());
+  EXPECT_EQ(CheckAuth(both, true, "Bearer r")->http_status, 403);
+}
+
+TEST(HttpGuardTest, HostHeaderMustNameTheLoopbackServer) {
+  EXPECT_TRUE(HostAllowed("127.0.0.1:8080", "127.0.0.1", 8080, {}));
+  EXPECT_TRUE(HostAllowed("localhost:8080", "127.0.0.1", 8080, {}));
+  EXPECT_TRUE(HostAllowed("localhost", "127.0.0.1", 8080, {}));
+  EXPECT_TRUE(HostAllowed("[::1]:8080", "127.0.0.1", 8080, {}));
+  EXPECT_FALSE(HostAllowed("localhost:9090", "127.0.0.1", 8080, {}));
+  EXPECT_FALSE(HostAllowed("evil.example:8080", "127.0.0.1", 8080, {}));
+  EXPECT_FALSE(HostAllowed("", "127.0.0.1", 8080, {}));
+  EXPECT_TRUE(HostAllowed("robot.lab:8080", "127.0.0.1", 8080, {"robot.lab:8080"}));
+  EXPECT_TRUE(HostAllowed("anything", "0.0.0.0", 8080, {}));  // public bind: the token guards
+}
+
+TEST(HttpGuardTest, BodyFraming) {
+  EXPECT_FALSE(CheckBodyFraming("", "", "100", 1000).has_value());
+  EXPECT_FALSE(CheckBodyFraming("", "identity", "", 1000).has_value());
+  EXPECT_EQ(CheckBodyFraming("chunked", "", "", 1000)->http_status, 411);
+  EXPECT_EQ(CheckBodyFraming("", "gzip", "10", 1000)->http_status, 415);
+  EXPECT_EQ(CheckBodyFraming("", "", "1001", 1000)->http_status, 413);
+  EXPECT_EQ(CheckBodyFraming("", "", "-5", 1000)->http_status, 400);
+  EXPECT_EQ(CheckBodyFraming("", "", "12abc", 1000)->http_status, 400);
+}
+
+TEST(HttpRouterTest, MatchesRoutesMethodsAndParameters) {
+  HttpRouter router(100, 1000);
+  auto m = router.Match("GET", "/v1/casebases/hexapod/behaviors/planar~1a2b3c4d");
+  ASSERT_EQ(m.kind, RouteMatch::Kind::kFound);
+  EXPECT_EQ(m.route, RouteId::kBehavior);
+  EXPECT_EQ(m.params, (std::vector<std::string>{"hexapod", "planar~1a2b3c4d"}));
+  EXPECT_FALSE(m.writes);
+  auto post = router.Match("POST", "/v1/casebases/hexapod/experiences");
+  EXPECT_TRUE(post.writes);
+  EXPECT_EQ(post.body_cap, 100u);
+  EXPECT_EQ(router.Match("POST", "/v1/casebases/hexapod/import").body_cap, 1000u);
+  EXPECT_FALSE(router.Match("POST", "/v1/casebases/hexapod/query").writes);
+  auto wrong = router.Match("PUT", "/v1/casebases/hexapod/experiences");
+  EXPECT_EQ(wrong.kind, RouteMatch::Kind::kWrongMethod);
+  EXPECT_EQ(wrong.allowed, "DELETE, POST");
+  EXPECT_EQ(router.Match("GET", "/v1/casebases//behaviors").kind, RouteMatch::Kind::kNoPath);
+  EXPECT_EQ(router.Match("GET", "/v1/nothing").kind, RouteMatch::Kind::kNoPath);
+}
+
+}  // namespace
+}  // namespace bblib

@@ -1,0 +1,324 @@
+// The HTTP API in-process: every route, its status codes and error bodies, and that a refused
+// request leaves the library unchanged.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/server/server_fixture.h"
+
+namespace bblib {
+namespace {
+
+using nlohmann::json;
+using testing::ExperienceJson;
+using testing::TestServer;
+
+const char* kPattern =
+    R"({"name": "pattern", "type": "parameter",
+        "parameters": {"walking_speed": {"SpeedX": 50, "LengthFactor": 0.5}, "posture": {"BodyHeight": 0.25}}})";
+const char* kWalk = R"({"name": "walk", "merge_type": "wta", "behaviors": {"pattern": 1}})";
+
+json Body(const httplib::Result& r) { return json::parse(r->body); }
+
+void ExpectError(const httplib::Result& r, int status, const std::string& code,
+                 const std::string& field = "") {
+  ASSERT_TRUE(r) << "no response";
+  EXPECT_EQ(r->status, status) << r->body;
+  json body = json::parse(r->body);
+  ASSERT_TRUE(body.contains("error")) << r->body;
+  EXPECT_EQ(body["error"]["code"], code) << r->body;
+  EXPECT_TRUE(body["error"]["message"].is_string());
+  if (!field.empty()) EXPECT_EQ(body["error"]["details"]["field"], field) << r->body;
+}
+
+std::int64_t Experiences(TestServer& server) {
+  return server.service().Count("hexapod")->experiences;
+}
+
+void Seed(TestServer& server) {
+  auto client = server.Client();
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json")->status,
+            201);
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/configurations", kWalk, "application/json")->status,
+            201);
+}
+
+TEST(HttpTest, HealthAndCaseBases) {
+  TestServer server;
+  auto client = server.Client();
+  auto health = client.Get("/v1/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  json body = Body(health);
+  EXPECT_EQ(body["status"], "ok");
+  EXPECT_EQ(body["library"].get<std::string>().size(), 36u);
+  EXPECT_TRUE(body["casebases"].contains("hexapod"));
+  auto list = client.Get("/v1/casebases");
+  EXPECT_EQ(Body(list)["casebases"][0]["name"], "hexapod");
+  auto one = client.Get("/v1/casebases/hexapod");
+  EXPECT_EQ(Body(one)["schema"]["state_features"].size(), 4u);
+  ExpectError(client.Get("/v1/casebases/nope"), 404, "not_found");
+}
+
+TEST(HttpTest, UnknownRoutesAndMethods) {
+  TestServer server;
+  auto client = server.Client();
+  ExpectError(client.Get("/v2/whatever"), 404, "not_found");
+  auto wrong = client.Delete("/v1/health");
+  ExpectError(wrong, 405, "method_not_allowed");
+  EXPECT_EQ(wrong->get_header_value("Allow"), "GET");
+}
+
+TEST(HttpTest, CreateCaseBaseValidates) {
+  TestServer server;
+  auto client = server.Client();
+  const char* schema = R"({"name": "quad",
+    "state_features": [{"name": "slope", "unit": "deg", "min": -30, "max": 30, "step": 5}],
+    "performance_features": [{"name": "speed", "unit": "m/s", "min": 0, "max": 2, "kind": "action"}]})";
+  EXPECT_EQ(client.Post("/v1/casebases", schema, "application/json")->status, 201);
+  ExpectError(client.Post("/v1/casebases", schema, "application/json"), 409, "conflict");
+  const char* bad = R"({"name": "bad",
+    "state_features": [{"name": "slope", "unit": "deg", "min": 30, "max": -30, "step": 5}],
+    "performance_features": [{"name": "speed", "unit": "m/s", "min": 0, "max": 2, "kind": "action"}]})";
+  ExpectError(client.Post("/v1/casebases", bad, "application/json"), 422, "unprocessable");
+  EXPECT_EQ(Body(client.Get("/v1/casebases"))["casebases"].size(), 2u);
+}
+
+TEST(HttpTest, BehaviorsAreIdempotentAndConflictsAre409) {
+  TestServer server;
+  auto client = server.Client();
+  EXPECT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json")->status,
+            201);
+  EXPECT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json")->status,
+            200);
+  std::string other = kPattern;
+  other.replace(other.find("50"), 2, "60");
+  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", other, "application/json"), 409,
+              "conflict");
+  auto read = client.Get("/v1/casebases/hexapod/behaviors/pattern");
+  ASSERT_EQ(read->status, 200);
+  EXPECT_EQ(Body(read)["parameters"]["walking_speed"]["SpeedX"], 50);
+  EXPECT_EQ(Body(client.Get("/v1/casebases/hexapod/behaviors"))["behaviors"].size(), 1u);
+  ExpectError(client.Get("/v1/casebases/hexapod/behaviors/missing"), 404, "not_found");
+  ExpectError(client.Post("/v1/casebases/hexapod/configurations",
+                          R"({"name": "c", "merge_type": "wta", "behaviors": {"missing": 1}})",
+                          "application/json"),
+              422, "unprocessable");
+}
+
+TEST(HttpTest, ExperiencesAreDurableIdempotentAndConflictsAre409) {
+  TestServer server;
+  Seed(server);
+  auto client = server.Client();
+  auto first = client.Post("/v1/casebases/hexapod/experiences", ExperienceJson("e1", 45),
+                           "application/json");
+  ASSERT_EQ(first->status, 201) << first->body;
+  json body = Body(first);
+  EXPECT_EQ(body["stored"], 1);
+  EXPECT_EQ(body["duplicates"], 0);
+  ASSERT_EQ(body["evaluations"].size(), 1u);
+  EXPECT_EQ(body["evaluations"][0]["n"], 1);
+  EXPECT_EQ(body["evaluations"][0]["context"]["slope_x"], 5);
+  auto retry = client.Post("/v1/casebases/hexapod/experiences", ExperienceJson("e1", 45),
+                           "application/json");
+  EXPECT_EQ(retry->status, 200);
+  EXPECT_EQ(Body(retry)["duplicates"], 1);
+  ExpectError(client.Post("/v1/casebases/hexapod/experiences", ExperienceJson("e1", 46),
+                          "application/json"),
+              409, "conflict");
+  EXPECT_EQ(Experiences(server), 1);
+}
+
+TEST(HttpTest, BatchesAreAllOrNothing) {
+  TestServer server;
+  Seed(server);
+  auto client = server.Client();
+  std::string bad = ExperienceJson("b2", 45);
+  bad.replace(bad.find("\"epd\""), 5, "\"epx\"");
+  std::string batch = "{\"experiences\": [" + ExperienceJson("b0", 40) + "," +
+                      ExperienceJson("b1", 41) + "," + bad + "]}";
+  auto refused = client.Post("/v1/casebases/hexapod/experiences", batch, "application/json");
+  ExpectError(refused, 422, "unprocessable");
+  EXPECT_EQ(Body(refused)["error"]["details"]["index"], "2");
+  EXPECT_EQ(Experiences(server), 0);
+  std::string good = "{\"experiences\": [" + ExperienceJson("b0", 40) + "," +
+                     ExperienceJson("b1", 41) + "," + ExperienceJson("b2", 42) + "]}";
+  auto stored = client.Post("/v1/casebases/hexapod/experiences", good, "application/json");
+  ASSERT_EQ(stored->status, 201) << stored->body;
+  EXPECT_EQ(Body(stored)["stored"], 3);
+  EXPECT_EQ(Body(stored)["evaluations"].size(), 1u);  // one evaluation touched, listed once
+  EXPECT_EQ(Body(stored)["evaluations"][0]["n"], 3);
+}
+
+TEST(HttpTest, MalformedBodiesAre400AndChangeNothing) {
+  TestServer server;
+  Seed(server);
+  auto client = server.Client();
+  ExpectError(client.Post("/v1/casebases/hexapod/experiences", "{not json", "application/json"),
+              400, "invalid_argument");
+  std::string wrong_type = ExperienceJson("x", 45);
+  wrong_type.replace(wrong_type.find("0.73"), 4, "\"a\"");
+  ExpectError(client.Post("/v1/casebases/hexapod/experiences", wrong_type, "application/json"),
+              400, "invalid_argument");
+  std::string deep(100000, '[');
+  ExpectError(client.Post("/v1/casebases/hexapod/experiences", deep, "application/json"), 400,
+              "invalid_argument");
+  std::string overflow = ExperienceJson("x", 45);
+  overflow.replace(overflow.find("0.73"), 4, "1e999");
+  auto r = client.Post("/v1/casebases/hexapod/experiences", overflow, "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400) << r->body;
+  EXPECT_EQ(Experiences(server), 0);
+}
+
+TEST(HttpTest, InlineConfigurationIsStoredWithTheExperience) {
+  TestServer server;
+  auto client = server.Client();
+  std::string body = ExperienceJson("i1", 45, "inline_walk");
+  std::string inline_config =
+      std::string(R"({"name": "inline_walk", "merge_type": "wta", "behaviors": {"pattern": 1},
+                      "definitions": [)") +
+      kPattern + "]}";
+  body.replace(body.find("\"inline_walk\""), 13, inline_config);
+  auto r = client.Post("/v1/casebases/hexapod/experiences", body, "application/json");
+  ASSERT_EQ(r->status, 201) << r->body;
+  EXPECT_EQ(client.Get("/v1/casebases/hexapod/configurations/inline_walk")->status, 200);
+}
+
+TEST(HttpTest, QueryAnswersFromTheSnapshotAfterEachWrite) {
+  TestServer server;
+  Seed(server);
+  auto client = server.Client();
+  const char* query = R"({"state": {"step_hazard": 0.04, "slope_x": 5, "slope_y": 0, "roughness": 0.1},
+                          "task": {"velocity_x": {"value": 45, "weight": 1}}})";
+  auto empty = client.Post("/v1/casebases/hexapod/query", query, "application/json");
+  ASSERT_EQ(empty->status, 200) << empty->body;
+  EXPECT_TRUE(Body(empty)["choice"].is_null());
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/experiences", ExperienceJson("q1", 45),
+                        "application/json")
+                ->status,
+            201);
+  auto answer = client.Post("/v1/casebases/hexapod/query", query, "application/json");
+  ASSERT_EQ(answer->status, 200) << answer->body;
+  json body = Body(answer);
+  EXPECT_EQ(body["choice"]["configuration"], "walk");
+  EXPECT_EQ(body["candidates"].size(), 1u);
+  ExpectError(client.Post("/v1/casebases/hexapod/query", R"({"state": {"nope": 1}})",
+                          "application/json"),
+              422, "unprocessable");
+}
+
+TEST(HttpTest, EvaluationsStatsExportAndForget) {
+  TestServer server;
+  Seed(server);
+  auto client = server.Client();
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(client.Post("/v1/casebases/hexapod/experiences",
+                          ExperienceJson("s" + std::to_string(i), 40 + i, "walk",
+                                         i == 2 ? "op2" : "op1", 5.0 * i),
+                          "application/json")
+                  ->status,
+              201);
+  }
+  auto evals = client.Get("/v1/casebases/hexapod/evaluations?setup=sim&limit=2");
+  ASSERT_EQ(evals->status, 200) << evals->body;
+  EXPECT_EQ(Body(evals)["evaluations"].size(), 2u);
+  EXPECT_EQ(Body(evals)["next_offset"], 2);
+  ExpectError(client.Get("/v1/casebases/hexapod/evaluations?limit=-1"), 400, "invalid_argument");
+  auto stats = client.Get("/v1/casebases/hexapod/stats");
+  ASSERT_EQ(stats->status, 200);
+  EXPECT_EQ(Body(stats)["counts"]["experiences"], 3);
+  auto exported = client.Get("/v1/casebases/hexapod/export");
+  ASSERT_EQ(exported->status, 200);
+  auto forget = client.Delete("/v1/casebases/hexapod/experiences?source=op1");
+  ASSERT_EQ(forget->status, 200) << forget->body;
+  EXPECT_EQ(Body(forget)["experiences_removed"], 2);
+  EXPECT_EQ(Experiences(server), 1);
+  ExpectError(client.Delete("/v1/casebases/hexapod/experiences"), 400, "invalid_argument");
+  // Importing the export gives the forgotten experiences back, and only once.
+  auto imported = client.Post("/v1/casebases/hexapod/import", exported->body, "application/json");
+  ASSERT_EQ(imported->status, 200) << imported->body;
+  EXPECT_EQ(Experiences(server), 3);
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/import", exported->body, "application/json")->status,
+            200);
+  EXPECT_EQ(Experiences(server), 3);
+}
+
+TEST(HttpTest, TokensGuardWritesAndReads) {
+  HttpOptions options;
+  options.token = "write-secret";
+  options.read_token = "read-secret";
+  TestServer server(options);
+  auto client = server.Client();
+  ExpectError(client.Get("/v1/health"), 401, "unauthorized");
+  httplib::Headers read = {{"Authorization", "Bearer read-secret"}};
+  httplib::Headers write = {{"Authorization", "Bearer write-secret"}};
+  httplib::Headers wrong = {{"Authorization", "Bearer nope"}};
+  EXPECT_EQ(client.Get("/v1/health", read)->status, 200);
+  EXPECT_EQ(client.Get("/v1/health", write)->status, 200);
+  ExpectError(client.Get("/v1/health", wrong), 403, "forbidden");
+  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", read, kPattern, "application/json"),
+              403, "forbidden");
+  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json"), 401,
+              "unauthorized");
+  EXPECT_EQ(
+      client.Post("/v1/casebases/hexapod/behaviors", write, kPattern, "application/json")->status,
+      201);
+}
+
+TEST(HttpTest, FramingAndHostAreCheckedBeforeTheBody) {
+  TestServer server;
+  std::string host = "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\n";
+  std::string chunked = server.Raw("POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n" + host +
+                                   "Transfer-Encoding: chunked\r\nContent-Type: application/json"
+                                   "\r\n\r\n5\r\n{\"a\":\r\n0\r\n\r\n");
+  EXPECT_NE(chunked.find("HTTP/1.1 411"), std::string::npos) << chunked;
+  std::string gzip = server.Raw("POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n" + host +
+                                "Content-Encoding: gzip\r\nContent-Length: 4\r\n\r\nabcd");
+  EXPECT_NE(gzip.find("HTTP/1.1 415"), std::string::npos) << gzip;
+  std::string big = server.Raw("POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n" + host +
+                               "Content-Length: 999999999\r\n\r\n{}");
+  EXPECT_NE(big.find("HTTP/1.1 413"), std::string::npos) << big;
+  EXPECT_NE(big.find("too_large"), std::string::npos) << big;
+  std::string rebinding = server.Raw("GET /v1/health HTTP/1.1\r\nHost: evil.example:" +
+                                     std::to_string(server.port()) + "\r\n\r\n");
+  EXPECT_NE(rebinding.find("HTTP/1.1 403"), std::string::npos) << rebinding;
+  std::string local = server.Raw("GET /v1/health HTTP/1.1\r\nHost: localhost:" +
+                                 std::to_string(server.port()) + "\r\nConnection: close\r\n\r\n");
+  EXPECT_NE(local.find("HTTP/1.1 200"), std::string::npos) << local;
+  EXPECT_EQ(local.find("Access-Control-Allow-Origin"), std::string::npos);
+  EXPECT_EQ(server.service().Count("hexapod")->behaviors, 0);
+}
+
+TEST(HttpTest, ReadOnlyServerRefusesWrites) {
+  testing::TempDir dir;
+  std::string db = dir.File("shared.db");
+  {
+    TestServer writable({}, {}, db);
+    Seed(writable);
+  }
+  ServiceOptions read_only;
+  read_only.read_only = true;
+  TestServer server({}, read_only, db);
+  auto client = server.Client();
+  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json"), 403,
+              "read_only");
+  EXPECT_EQ(client.Get("/v1/casebases/hexapod/configurations/walk")->status, 200);
+  EXPECT_EQ(Body(client.Get("/v1/casebases/hexapod/behaviors"))["behaviors"].size(), 1u);
+}
+
+TEST(HttpTest, MetricsCountRequests) {
+  TestServer server;
+  auto client = server.Client();
+  ASSERT_EQ(client.Get("/v1/health")->status, 200);
+  auto metrics = client.Get("/metrics");
+  ASSERT_EQ(metrics->status, 200);
+  EXPECT_NE(metrics->body.find("bblib_http_requests_total{route=\"/v1/health\",method=\"GET\","
+                               "status=\"200\"} 1"),
+            std::string::npos)
+      << metrics->body;
+  EXPECT_NE(metrics->body.find("bblib_http_request_duration_seconds_bucket"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bblib

@@ -1,0 +1,89 @@
+#include "tests/server/server_fixture.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+
+#include "core/check.h"
+
+namespace bblib::testing {
+
+TestServer::TestServer(HttpOptions http, ServiceOptions service, std::string db) {
+  db_ = db.empty() ? dir_.File("lib.db") : db;
+  service.db = db_;
+  auto opened = Service::Open(service, &metrics_);
+  BBLIB_CHECK(opened.ok());
+  service_ = std::move(opened).value();
+  http.host = "127.0.0.1";
+  http.port = 0;
+  http.log_requests = false;
+  http.read_only = service.read_only;
+  http_ = std::make_unique<HttpServer>(service_.get(), &metrics_, http);
+  auto port = http_->Bind();
+  BBLIB_CHECK(port.ok());
+  port_ = *port;
+  thread_ = std::thread([this] { (void)http_->Serve(); });
+  for (int i = 0; i < 500 && !http_->running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  BBLIB_CHECK(http_->running());
+}
+
+TestServer::~TestServer() { Shutdown(); }
+
+void TestServer::Shutdown() {
+  if (http_) http_->Stop();
+  if (thread_.joinable()) thread_.join();
+  if (service_) service_->Stop();
+}
+
+httplib::Client TestServer::Client() const {
+  httplib::Client client("127.0.0.1", port_);
+  client.set_read_timeout(10, 0);
+  return client;
+}
+
+std::string TestServer::Raw(const std::string& request) const {
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  BBLIB_CHECK(fd >= 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port_));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  BBLIB_CHECK(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0);
+  std::size_t sent = 0;
+  while (sent < request.size()) {
+    ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) break;
+    sent += static_cast<std::size_t>(n);
+  }
+  ::shutdown(fd, SHUT_WR);
+  std::string response;
+  char buffer[4096];
+  while (true) {
+    ssize_t n = ::recv(fd, buffer, sizeof(buffer), 0);
+    if (n <= 0) break;
+    response.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return response;
+}
+
+std::string ExperienceJson(const std::string& id, double velocity_x,
+                           const std::string& configuration, const std::string& source,
+                           double slope_x) {
+  return "{\"experience_id\": \"" + id + "\", \"configuration\": \"" + configuration +
+         "\", \"setup\": \"sim\", \"source\": \"" + source +
+         "\", \"outcome\": \"ok\", \"state\": {\"step_hazard\": 0.04, \"slope_x\": " +
+         std::to_string(slope_x) +
+         ", \"slope_y\": -1.0, \"roughness\": 0.12}, \"performance\": {\"velocity_x\": {\"mean\": " +
+         std::to_string(velocity_x) +
+         ", \"std\": 3.1}, \"velocity_y\": 1, \"turn_rate\": 0, \"body_height\": 250, "
+         "\"body_width\": 890, \"ssm\": 140, \"dsa\": 20, \"epd\": 0.73, \"power\": 119, "
+         "\"body_vibration\": 4}}";
+}
+
+}  // namespace bblib::testing

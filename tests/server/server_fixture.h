@@ -1,0 +1,48 @@
+// An in-process bblib server on an OS-chosen 127.0.0.1 port over a temporary library, and a
+// raw-socket helper for requests cpp-httplib's client will not send (bad framing, bad Host).
+#pragma once
+
+#include <httplib.h>
+
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "server/http_server.h"
+#include "server/metrics.h"
+#include "server/service.h"
+#include "tests/testing/temp_dir.h"
+
+namespace bblib::testing {
+
+class TestServer {
+ public:
+  // `db`: the library file (default: a new one in a temporary directory).
+  explicit TestServer(HttpOptions http = {}, ServiceOptions service = {}, std::string db = "");
+  ~TestServer();
+
+  int port() const { return port_; }
+  Service& service() { return *service_; }
+  const std::string& db() const { return db_; }
+  httplib::Client Client() const;
+  // Sends raw bytes and returns the raw response (status line, headers, body).
+  std::string Raw(const std::string& request) const;
+  // Stops the HTTP server and the service (the library is released).
+  void Shutdown();
+
+ private:
+  TempDir dir_;
+  std::string db_;
+  Metrics metrics_;
+  std::unique_ptr<Service> service_;
+  std::unique_ptr<HttpServer> http_;
+  std::thread thread_;
+  int port_ = 0;
+};
+
+// A complete hexapod experience body with the given id and velocity.
+std::string ExperienceJson(const std::string& id, double velocity_x,
+                           const std::string& configuration = "walk",
+                           const std::string& source = "op1", double slope_x = 3.0);
+
+}  // namespace bblib::testing
