@@ -53,6 +53,12 @@ HttpRouter::HttpRouter(std::size_t body_cap, std::size_t import_body_cap)
   }
 }
 
+std::vector<std::pair<std::string, std::string>> HttpRouter::Routes() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& route : routes_) out.emplace_back(route.method, route.pattern);
+  return out;
+}
+
 RouteMatch HttpRouter::Match(std::string_view method, std::string_view path) const {
   RouteMatch match;
   std::vector<std::string> parts = Split(path);

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace bblib {
@@ -44,6 +45,8 @@ class HttpRouter {
 
   // `path` is the request path without the query string, percent-decoded by the caller.
   RouteMatch Match(std::string_view method, std::string_view path) const;
+  // Every (method, pattern) served, for the OpenAPI consistency test.
+  std::vector<std::pair<std::string, std::string>> Routes() const;
 
  private:
   struct Route {

@@ -19,7 +19,7 @@ endfunction()
 
 add_subdirectory(testing)
 
-foreach(component core storage protocol query graph server clients cli bench sim_runner)
+foreach(component core storage protocol query graph server clients cli python bench sim_runner)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()
