@@ -7,6 +7,7 @@ add_library(bblib_core
   graph.cc
   library.cc
   maturity.cc
+  query_request.cc
   schema.cc
   sha256.cc
   stats.cc

@@ -1,0 +1,55 @@
+#include "query/block.h"
+
+#include <algorithm>
+
+#include "core/check.h"
+
+namespace bblib::query {
+
+std::shared_ptr<const Block> Block::Make(std::vector<Slot> slots,
+                                         const std::vector<std::vector<float>>& normalized) {
+  auto block = std::make_shared<Block>();
+  const std::size_t features = normalized.size();
+  const auto size = static_cast<std::uint32_t>(slots.size());
+  block->size = size;
+  block->capacity = std::max<std::uint32_t>(kLane, (size + kLane - 1) / kLane * kLane);
+  block->state_features = features;
+  block->state.assign(features * block->capacity, 0.0f);
+  block->lo.assign(features, 2.0f);
+  block->hi.assign(features, -1.0f);
+  block->has_missing.assign(features, 0);
+  block->setup.assign(block->capacity, 0);
+
+  // Hot arrays: normalized bin centers feature-major, the bounding box, setup ids.
+  for (std::uint32_t j = 0; j < size; ++j) {
+    const Slot& slot = slots[j];
+    BBLIB_CHECK(slot.bins.size() == features);
+    for (std::size_t f = 0; f < features; ++f) {
+      float value = kMissingValue;
+      if (slot.bins[f] >= 0) {
+        BBLIB_CHECK(static_cast<std::size_t>(slot.bins[f]) < normalized[f].size());
+        value = normalized[f][static_cast<std::size_t>(slot.bins[f])];
+        block->lo[f] = std::min(block->lo[f], value);
+        block->hi[f] = std::max(block->hi[f], value);
+      } else {
+        block->has_missing[f] = 1;
+      }
+      block->state[f * block->capacity + j] = value;
+    }
+    block->setup[j] = slot.setup;
+    block->setup_bits |= std::uint64_t{1} << std::min<std::uint16_t>(slot.setup, 63);
+  }
+
+  // Configuration runs: slots of one configuration are adjacent.
+  for (std::uint32_t j = 0; j < size; ++j) {
+    if (j == 0 || slots[j].config != slots[j - 1].config) {
+      block->configs.push_back(slots[j].config);
+      block->offsets.push_back(j);
+    }
+  }
+  block->offsets.push_back(size);
+  block->slots = std::move(slots);
+  return block;
+}
+
+}  // namespace bblib::query

@@ -1,0 +1,53 @@
+// One block of a query snapshot: the evaluations of a few whole configurations, stored as a
+// structure of arrays. The hot part (normalized fp32 state values, feature-major so that one
+// feature of the block's slots is contiguous, plus a bounding box per feature) is what the scan
+// reads; the cold part (bins, counts, statistics) is read only for the few configurations that
+// the exact phase evaluates. A Block is immutable once built and shared between snapshots.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/stats.h"
+
+namespace bblib::query {
+
+// The value stored for a state feature that a context lacks. Normalized values lie in [0, 1],
+// so (q - kMissingValue)^2 >= 49 marks the slot as missing without a branch.
+inline constexpr float kMissingValue = 8.0f;
+// Slots are padded to a multiple of kLane so that the inner loops have a fixed width.
+inline constexpr std::uint32_t kLane = 16;
+
+// One evaluation as the snapshot holds it (the builder's and the updater's unit of work).
+struct Slot {
+  std::uint32_t config = 0;   // configuration id
+  std::vector<int> bins;      // schema state order, -1 where missing (size = state features)
+  std::uint16_t setup = 0;    // id in the snapshot's setup table
+  std::int64_t n = 0;
+  std::int64_t failures = 0;
+  std::vector<FeatureStats> stats;  // schema performance order (size = performance features)
+};
+
+struct Block {
+  std::uint32_t capacity = 0;  // slots including padding, a multiple of kLane
+  std::uint32_t size = 0;      // used slots
+  std::size_t state_features = 0;
+  std::vector<float> state;    // state_features * capacity; slot j of feature f at f*capacity+j
+  std::vector<float> lo, hi;   // per feature, over present values (lo > hi: none present)
+  std::vector<std::uint8_t> has_missing;  // per feature: some slot lacks it
+  std::vector<std::uint16_t> setup;       // per slot (capacity entries, padding 0)
+  std::uint64_t setup_bits = 0;           // bit min(id, 63) for each setup present
+  std::vector<std::uint32_t> configs;     // configuration ids, in block order
+  std::vector<std::uint32_t> offsets;     // configs.size() + 1 slot offsets
+  std::vector<Slot> slots;                // cold data, `size` entries
+
+  // Builds a block from slots grouped by configuration (each configuration's slots adjacent).
+  // `normalized[f][bin]` is the normalized bin center of state feature f.
+  static std::shared_ptr<const Block> Make(std::vector<Slot> slots,
+                                           const std::vector<std::vector<float>>& normalized);
+};
+
+}  // namespace bblib::query

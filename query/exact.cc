@@ -1,0 +1,118 @@
+#include "query/exact.h"
+
+#include <cmath>
+
+namespace bblib::query {
+
+double StateSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Slot& slot) {
+  // SPEC section 4 eq. 1: Sim_e = 1 - sum_i w_i (s_i - s_i^e)^2 / sum_i w_i.
+  if (query.state_features.empty()) return 1.0;
+  const auto& normalized = snapshot.normalized();
+  double sum = 0;
+  for (std::size_t a = 0; a < query.state_features.size(); ++a) {
+    std::size_t f = query.state_features[a];
+    int bin = slot.bins[f];
+    double error = query.missing_error;
+    if (bin >= 0) {
+      double d = query.state_targets[a] - normalized[f][static_cast<std::size_t>(bin)];
+      error = d * d;
+    }
+    sum += query.state_weights[a] * error;
+  }
+  return 1.0 - sum / query.state_weight_sum;
+}
+
+double TaskSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Slot& slot) {
+  // SPEC section 4 eq. 4: Sim^Task = 1 - sum_j w_j (p_j - p_j^e)^2 / sum_j w_j on e's means.
+  if (query.task_features.empty()) return 1.0;
+  const Schema& schema = snapshot.schema();
+  double sum = 0;
+  for (std::size_t a = 0; a < query.task_features.size(); ++a) {
+    std::size_t j = query.task_features[a];
+    const FeatureStats& stats = slot.stats[j];
+    double error = query.missing_error;
+    if (!stats.empty()) {
+      double d = query.task_targets[a] - schema.performance[j].Normalize(stats.mean);
+      error = d * d;
+    }
+    sum += query.task_weights[a] * error;
+  }
+  return 1.0 - sum / query.task_weight_sum;
+}
+
+std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
+                                                  const PreparedQuery& query,
+                                                  std::uint32_t block_index,
+                                                  std::size_t position) {
+  const Block& block = *snapshot.blocks()[block_index];
+  const std::uint32_t begin = block.offsets[position];
+  const std::uint32_t end = block.offsets[position + 1];
+  const bool prefer_real = query.request->prefer_real;
+
+  // Step 1: admitted evaluations; with prefer_real a sim one yields to a real one of the
+  // same context (slots of a configuration are sorted by bins, so twins are adjacent runs).
+  auto admitted = [&](std::uint32_t j) {
+    const Slot& slot = block.slots[j];
+    if (!query.admitted[slot.setup]) return false;
+    if (!prefer_real || !query.is_sim[slot.setup]) return true;
+    for (std::uint32_t t = begin; t < end; ++t) {
+      const Slot& other = block.slots[t];
+      if (query.admitted[other.setup] && query.is_real[other.setup] && other.bins == slot.bins) {
+        return false;
+      }
+    }
+    return true;
+  };
+
+  // Steps 2-3: Sim^State = max_e Sim_e; e_max among the ties by n, context, setup name.
+  double best = -1;
+  std::vector<std::pair<std::uint32_t, double>> sims;
+  for (std::uint32_t j = begin; j < end; ++j) {
+    if (!admitted(j)) continue;
+    double sim = StateSimilarity(snapshot, query, block.slots[j]);
+    sims.emplace_back(j, sim);
+    best = std::max(best, sim);
+  }
+  if (sims.empty()) return std::nullopt;
+  const auto& setups = snapshot.setups();
+  std::uint32_t e_max = 0;
+  bool have = false;
+  for (const auto& [j, sim] : sims) {
+    if (sim < best - kStateTie) continue;
+    if (!have) {
+      e_max = j;
+      have = true;
+      continue;
+    }
+    const Slot& a = block.slots[j];
+    const Slot& b = block.slots[e_max];
+    bool better = a.n != b.n ? a.n > b.n
+                  : a.bins != b.bins ? a.bins < b.bins
+                                     : setups[a.setup] < setups[b.setup];
+    if (better) e_max = j;
+  }
+
+  // Steps 4-6: task similarity on e_max's means, the product, criticism.
+  const Slot& chosen = block.slots[e_max];
+  ConfigResult result;
+  result.config = block.configs[position];
+  result.block = block_index;
+  result.slot = e_max;
+  result.state_similarity = best;
+  result.task_similarity = TaskSimilarity(snapshot, query, chosen);
+  result.similarity = result.state_similarity * result.task_similarity;
+  result.failure_rate = chosen.n > 0 ? static_cast<double>(chosen.failures) /
+                                           static_cast<double>(chosen.n)
+                                     : 0.0;
+  result.rejected = query.request->criticize && result.failure_rate > query.request->max_failure_rate;
+  result.name = &snapshot.config(result.config).spec.name;
+  return result;
+}
+
+bool RanksBefore(const ConfigResult& a, const ConfigResult& b) {
+  if (std::abs(a.similarity - b.similarity) > kRankTie) return a.similarity > b.similarity;
+  if (a.state_similarity != b.state_similarity) return a.state_similarity > b.state_similarity;
+  return *a.name < *b.name;
+}
+
+}  // namespace bblib::query

@@ -1,0 +1,133 @@
+#include "query/retrieve.h"
+
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+#include "query/answer_builder.h"
+#include "query/exact.h"
+#include "query/scan.h"
+
+namespace bblib::query {
+namespace {
+
+// The configurations evaluated exactly, and the pruning threshold they imply.
+class Pool {
+ public:
+  Pool(int k, double min_relative) : k_(static_cast<std::size_t>(k)), min_relative_(min_relative) {}
+
+  // A lower bound of the Sim of the last candidate the answer will return: the current k-th
+  // survivor's Sim, and min_relative_similarity times the best survivor's (SPEC section 4
+  // step 7). Configurations with Sim < threshold - kRankTie rank below every candidate.
+  double threshold() const { return threshold_; }
+
+  void Add(const ConfigResult& result) {
+    results_.push_back(result);
+    if (!result.rejected) {
+      best_ = std::max(best_, result.similarity);
+      auto at = std::lower_bound(top_.begin(), top_.end(), result.similarity, std::greater<>());
+      top_.insert(at, result.similarity);
+      if (top_.size() > k_) top_.pop_back();
+      double kth = top_.size() == k_ ? top_.back() : -std::numeric_limits<double>::infinity();
+      threshold_ = std::max(kth, min_relative_ * best_);
+    }
+    if (results_.size() > 4 * k_ + 4096) Compact();
+  }
+
+  std::vector<ConfigResult> Take() {
+    Compact();
+    return std::move(results_);
+  }
+
+ private:
+  void Compact() {
+    double cut = threshold_ - kRankTie;
+    std::erase_if(results_, [cut](const ConfigResult& r) { return r.similarity < cut; });
+  }
+
+  std::size_t k_;
+  double min_relative_;
+  double best_ = -std::numeric_limits<double>::infinity();
+  double threshold_ = -std::numeric_limits<double>::infinity();
+  std::vector<double> top_;  // the best survivors' Sim, descending, at most k
+  std::vector<ConfigResult> results_;
+};
+
+}  // namespace
+
+Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
+                        const RetrieveOptions& options, RetrieveStats* stats) {
+  BBLIB_ASSIGN_OR_RETURN(PreparedQuery query,
+                         PrepareQuery(request, snapshot.schema(), snapshot.setups()));
+  RetrieveStats local;
+  RetrieveStats& counters = stats ? *stats : local;
+  counters = {};
+
+  const auto& blocks = snapshot.blocks();
+  Pool pool(request.k, request.min_relative_similarity);
+  std::vector<float> sims;
+
+  // Scans one block: fp32 Sim_e of every slot, then per configuration the exact phase when
+  // its bound max_e Sim_e + slack can reach the threshold (Sim <= Sim^State).
+  auto scan = [&](std::uint32_t b) {
+    const Block& block = *blocks[b];
+    if (!query.all_admitted && !(block.setup_bits & query.admitted_bits)) {
+      ++counters.blocks_skipped;
+      return;
+    }
+    ++counters.blocks_scanned;
+    if (sims.size() < block.capacity) sims.resize(block.capacity);
+    ScanBlock(block, query, sims.data());
+    for (std::size_t c = 0; c + 1 < block.offsets.size(); ++c) {
+      float bound = -1.0f;
+      for (std::uint32_t j = block.offsets[c]; j < block.offsets[c + 1]; ++j) {
+        bound = std::max(bound, sims[j]);
+      }
+      if (bound < 0 || bound + kScanSlack < pool.threshold() - kRankTie) continue;
+      ++counters.configurations_evaluated;
+      if (auto result = EvaluateConfiguration(snapshot, query, b, c)) pool.Add(*result);
+    }
+  };
+
+  const auto count = static_cast<std::uint32_t>(blocks.size());
+  if (!options.block_pruning) {
+    for (std::uint32_t b = 0; b < count; ++b) {
+      if (b + 1 < count) PrefetchBlock(*blocks[b + 1], query);
+      scan(b);
+    }
+  } else {
+    // Bounds of every block; the most promising few first, so the threshold rises early, then
+    // the rest in order, skipping blocks whose bound cannot reach the threshold.
+    std::vector<float> bounds(count);
+    for (std::uint32_t b = 0; b < count; ++b) bounds[b] = BlockUpperBound(*blocks[b], query);
+    std::vector<std::uint32_t> seeds(count);
+    for (std::uint32_t b = 0; b < count; ++b) seeds[b] = b;
+    const std::size_t seed_count = std::min<std::size_t>(4, count);
+    std::partial_sort(seeds.begin(), seeds.begin() + static_cast<std::ptrdiff_t>(seed_count),
+                      seeds.end(), [&](std::uint32_t a, std::uint32_t b) {
+                        return bounds[a] != bounds[b] ? bounds[a] > bounds[b] : a < b;
+                      });
+    seeds.resize(seed_count);
+    std::vector<std::uint8_t> done(count, 0);
+    for (std::uint32_t b : seeds) {
+      done[b] = 1;
+      scan(b);
+    }
+    auto reachable = [&](std::uint32_t b) {
+      return bounds[b] + kScanSlack >= pool.threshold() - kRankTie;
+    };
+    for (std::uint32_t b = 0; b < count; ++b) {
+      if (done[b]) continue;
+      if (!reachable(b)) {
+        ++counters.blocks_skipped;
+        continue;
+      }
+      if (b + 1 < count && !done[b + 1] && reachable(b + 1)) PrefetchBlock(*blocks[b + 1], query);
+      scan(b);
+    }
+  }
+
+  return BuildAnswer(snapshot, query, pool.Take());
+}
+
+}  // namespace bblib::query

@@ -1,0 +1,38 @@
+// Retrieve: the case-based-reasoning query of SPEC section 4 on one snapshot.
+//
+//   Result<Answer> answer = Retrieve(*snapshot, request);
+//
+// How (docs/query.md): an fp32 scan over the snapshot's blocks bounds each configuration's
+// Sim^State from above; configurations whose bound can still reach the current k-th survivor
+// (Sim <= Sim^State) are evaluated exactly in double (query/exact.h), and with block pruning
+// whole blocks whose bounding box cannot reach it are skipped. Both prunings are exact: the
+// answer equals that of a full evaluation, whatever the order, and is the same byte for byte
+// for the same snapshot content, request and seed.
+// Thread-safety: pure function of its arguments; any number of threads may call it at once.
+// Failure: kInvalidArgument / kUnprocessable for a request that does not fit the schema
+// (query/prepared_query.h); "no candidate" is not an error but an answer without choice.
+#pragma once
+
+#include <cstddef>
+
+#include "core/query_request.h"
+#include "core/status.h"
+#include "query/snapshot.h"
+
+namespace bblib::query {
+
+struct RetrieveOptions {
+  bool block_pruning = true;  // skip blocks by bounding box (off: scan every block)
+};
+
+// What a query did, for benchmarks and tests.
+struct RetrieveStats {
+  std::size_t blocks_scanned = 0;
+  std::size_t blocks_skipped = 0;
+  std::size_t configurations_evaluated = 0;  // exactly, in double
+};
+
+Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
+                        const RetrieveOptions& options = {}, RetrieveStats* stats = nullptr);
+
+}  // namespace bblib::query

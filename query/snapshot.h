@@ -1,0 +1,97 @@
+// The immutable in-memory snapshot of one case base that queries run on (docs/query.md).
+//
+// Built from core values only (the schema, the configurations, the behaviors they name and the
+// evaluations), it holds the evaluations in Blocks (query/block.h) of whole configurations,
+// ordered along a Morton curve of the configurations' mean contexts so that a block's bounding
+// box is tight. Apply() produces the next snapshot from this one and a batch of updated
+// evaluations and new or changed configurations, sharing every block and per-configuration
+// chunk it does not touch: an experience costs the copy of one block plus O(blocks) pointers.
+//
+//   auto snapshot = Snapshot::Build(schema, configurations, behaviors, evaluations);
+//   auto next = (*snapshot)->Apply(report.evaluations, {}, {});
+//
+// Ownership: snapshots are handed out as shared_ptr<const Snapshot>; blocks and chunks are
+// shared between generations and freed with the last snapshot that uses them.
+// Thread-safety: a Snapshot is immutable, so any number of threads may query it and call
+// Apply() on it at once (Apply never modifies `this`). SnapshotHolder publishes the current one.
+// Failure: Build and Apply return kUnprocessable for an evaluation naming an unknown
+// configuration, a configuration naming an unknown behavior, or a context or statistics that do
+// not fit the schema; a failed Apply leaves the snapshot as it was (it is const).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/behavior.h"
+#include "core/configuration.h"
+#include "core/evaluation.h"
+#include "core/schema.h"
+#include "core/status.h"
+#include "query/block.h"
+#include "query/chunked_vector.h"
+#include "query/parameters.h"
+
+namespace bblib::query {
+
+inline constexpr std::uint32_t kNoBlock = 0xffffffffu;
+// Blocks are filled to kBlockSlots evaluations; an update that grows one past kMaxBlockSlots
+// splits it (a configuration is never split across blocks).
+inline constexpr std::uint32_t kBlockSlots = 128;
+inline constexpr std::uint32_t kMaxBlockSlots = 256;
+
+struct ConfigInfo {
+  ConfigurationSpec spec;
+  ParameterMap parameters;  // resolved (query/parameters.h)
+  std::string layout;       // ParameterLayout(topology, parameters)
+};
+
+class Snapshot {
+ public:
+  static Result<std::shared_ptr<const Snapshot>> Build(
+      const Schema& schema, const std::vector<ConfigurationSpec>& configurations,
+      const std::vector<Behavior>& behaviors, const std::vector<EvaluationRecord>& evaluations);
+
+  // The next snapshot: `configurations` are added or replace the one of the same name,
+  // `behaviors` join the index used to resolve parameters, and each evaluation replaces the one
+  // with its (configuration, context, setup), is added when new, or is removed when its n is 0
+  // (an evaluation left without contributions). Within one call the last record of a key wins.
+  Result<std::shared_ptr<const Snapshot>> Apply(
+      const std::vector<EvaluationRecord>& evaluations,
+      const std::vector<ConfigurationSpec>& configurations = {},
+      const std::vector<Behavior>& behaviors = {}) const;
+
+  const Schema& schema() const { return *schema_; }
+  std::size_t evaluation_count() const { return evaluation_count_; }
+  std::size_t configuration_count() const { return configs_.size(); }
+  std::size_t block_count() const { return blocks_.size(); }
+  // How many of this snapshot's blocks `other` shares (the same object): a test of sharing.
+  std::size_t SharedBlocks(const Snapshot& other) const;
+
+  // For the engine (query/retrieve.cc).
+  const std::vector<std::shared_ptr<const Block>>& blocks() const { return blocks_; }
+  const ConfigInfo& config(std::uint32_t id) const { return configs_[id]; }
+  const std::vector<std::string>& setups() const { return *setups_; }
+  // Normalized bin centers: normalized()[f][bin] = Normalize(BinCenter(bin)), in double.
+  const std::vector<std::vector<double>>& normalized() const { return *normalized_; }
+
+ private:
+  Snapshot() = default;
+  class Updater;  // query/snapshot_update.cc
+
+  std::shared_ptr<const Schema> schema_;
+  std::shared_ptr<const std::vector<std::vector<double>>> normalized_;
+  std::shared_ptr<const std::vector<std::vector<float>>> normalized_f_;
+  std::shared_ptr<const BehaviorIndex> behaviors_;
+  std::shared_ptr<const std::unordered_map<std::string, std::uint32_t>> config_ids_;
+  std::shared_ptr<const std::vector<std::string>> setups_;
+  ChunkedVector<ConfigInfo, 256> configs_;
+  ChunkedVector<std::uint32_t, 4096> config_block_;  // block of each configuration or kNoBlock
+  std::vector<std::shared_ptr<const Block>> blocks_;
+  std::size_t evaluation_count_ = 0;
+};
+
+}  // namespace bblib::query

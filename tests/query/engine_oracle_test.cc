@@ -1,0 +1,98 @@
+// The engine against the brute-force oracle on random libraries, for every option.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+#include "answer_matchers.h"
+#include "oracle.h"
+#include "query/engine.h"
+#include "random_library.h"
+
+namespace bblib::testing {
+namespace {
+
+struct Variant {
+  const char* name;
+  RandomLibraryOptions options;
+};
+
+void RunVariant(const Variant& variant, int libraries, int queries) {
+  int compared = 0, with_choice = 0;
+  for (int l = 0; l < libraries; ++l) {
+    RandomLibrary lib = MakeRandomLibrary(1000 + static_cast<std::uint64_t>(l), variant.options);
+    auto snapshot =
+        query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+    ASSERT_TRUE(snapshot.ok()) << snapshot.status().ToString();
+    for (int i = 0; i < queries; ++i) {
+      QueryRequest request = MakeRandomQuery(static_cast<std::uint64_t>(l * 1000 + i), lib.schema);
+      OracleResult oracle =
+          OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, lib.evaluations, request);
+      std::string label = std::string(variant.name) + " library " + std::to_string(l) +
+                          " query " + std::to_string(i);
+      for (bool pruning : {true, false}) {
+        query::RetrieveOptions options;
+        options.block_pruning = pruning;
+        auto answer = query::Retrieve(**snapshot, request, options);
+        ASSERT_TRUE(answer.ok()) << answer.status().ToString();
+        if (!ExpectSameAnswer(*answer, oracle, label + (pruning ? " pruned" : " full"))) return;
+        if (answer->choice) ++with_choice;
+      }
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, libraries * queries);
+  EXPECT_GT(with_choice, compared / 2);  // the random queries mostly have an answer
+}
+
+TEST(EngineOracleTest, ContinuousLibraries) {
+  RunVariant({"continuous", {}}, 6, 60);
+}
+
+TEST(EngineOracleTest, CoarseLibrariesWithManyTies) {
+  RandomLibraryOptions options;
+  options.coarse = true;
+  RunVariant({"coarse", options}, 6, 60);
+}
+
+TEST(EngineOracleTest, MissingFeaturesBothPolicies) {
+  RandomLibraryOptions options;
+  options.missing_rate = 0.2;
+  RunVariant({"missing", options}, 6, 60);
+}
+
+TEST(EngineOracleTest, LargeConfigurationsAndHighFailureRates) {
+  RandomLibraryOptions options;
+  options.configurations = 400;
+  options.max_evaluations_per_configuration = 12;
+  options.failure_rate = 0.3;
+  RunVariant({"large", options}, 2, 40);
+}
+
+TEST(EngineOracleTest, EveryBallparkWithTheSameSeedIsRepeatable) {
+  RandomLibrary lib = MakeRandomLibrary(7, {});
+  auto snapshot =
+      query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+  ASSERT_TRUE(snapshot.ok());
+  for (auto method : {BallparkMethod::kRandom, BallparkMethod::kWeighted}) {
+    std::set<std::string> picks;
+    for (std::uint64_t seed = 0; seed < 40; ++seed) {
+      QueryRequest request = MakeRandomQuery(3, lib.schema);
+      request.ballpark = method;
+      request.criticize = false;
+      request.k = 6;
+      request.min_relative_similarity = 0;
+      request.seed = seed;
+      auto first = query::Retrieve(**snapshot, request);
+      auto second = query::Retrieve(**snapshot, request);
+      ASSERT_TRUE(first.ok() && second.ok());
+      ASSERT_TRUE(first->choice && second->choice);
+      EXPECT_EQ(*first->choice->configuration, *second->choice->configuration);
+      picks.insert(*first->choice->configuration);
+    }
+    EXPECT_GT(picks.size(), 2u) << "draws over 40 seeds should pick several candidates";
+  }
+}
+
+}  // namespace
+}  // namespace bblib::testing
