@@ -108,8 +108,13 @@ Result<Slot> Snapshot::Updater::MakeSlot(const EvaluationRecord& record, std::ui
 }
 
 void Snapshot::Updater::Upsert(std::vector<Slot>& slots, Slot slot) {
-  auto it = std::lower_bound(slots.begin(), slots.end(), slot, SlotLess);
-  bool found = it != slots.end() && !SlotLess(slot, *it);
+  // The configuration's run of slots (blocks keep configurations in Morton order, not by id),
+  // then the position by (bins, setup) within it.
+  auto same = [&](const Slot& s) { return s.config == slot.config; };
+  auto run_begin = std::find_if(slots.begin(), slots.end(), same);
+  auto run_end = std::find_if_not(run_begin, slots.end(), same);
+  auto it = std::lower_bound(run_begin, run_end, slot, SlotLess);
+  bool found = it != run_end && !SlotLess(slot, *it);
   if (found) {
     if (slot.n == 0) {
       slots.erase(it);

@@ -1,0 +1,201 @@
+// Incremental snapshot updates equal a rebuild, share what they do not touch, and refuse bad
+// input without changing anything.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <random>
+#include <tuple>
+
+#include "answer_matchers.h"
+#include "oracle.h"
+#include "query/engine.h"
+#include "random_library.h"
+
+namespace bblib::testing {
+namespace {
+
+using Key = std::tuple<std::string, std::vector<int>, std::string>;
+Key KeyOf(const EvaluationRecord& e) { return {e.configuration, e.context.bins, e.setup}; }
+
+void ExpectIdenticalAnswers(const query::Snapshot& a, const query::Snapshot& b, const Schema& schema,
+                            int queries) {
+  for (int i = 0; i < queries; ++i) {
+    QueryRequest q = MakeRandomQuery(static_cast<std::uint64_t>(500 + i), schema);
+    auto x = query::Retrieve(a, q);
+    auto y = query::Retrieve(b, q);
+    ASSERT_TRUE(x.ok() && y.ok());
+    ASSERT_EQ(x->candidates.size(), y->candidates.size()) << "query " << i;
+    for (std::size_t c = 0; c < x->candidates.size(); ++c) {
+      EXPECT_EQ(x->candidates[c].configuration, y->candidates[c].configuration);
+      EXPECT_EQ(x->candidates[c].similarity, y->candidates[c].similarity);  // bit for bit
+      EXPECT_EQ(x->candidates[c].evaluation.n, y->candidates[c].evaluation.n);
+    }
+    ASSERT_EQ(x->choice.has_value(), y->choice.has_value());
+    if (x->choice) {
+      EXPECT_EQ(x->choice->parameters, y->choice->parameters);
+    }
+    EXPECT_EQ(x->rejected.size(), y->rejected.size());
+  }
+}
+
+TEST(SnapshotUpdateTest, IncrementalUpdatesEqualARebuild) {
+  RandomLibraryOptions options;
+  options.configurations = 300;
+  RandomLibrary lib = MakeRandomLibrary(21, options);
+  std::mt19937_64 rng(5);
+
+  // Base: the first 200 configurations and 80% of their evaluations.
+  std::vector<ConfigurationSpec> base_configs(lib.configurations.begin(),
+                                              lib.configurations.begin() + 200);
+  std::vector<ConfigurationSpec> later_configs(lib.configurations.begin() + 200,
+                                               lib.configurations.end());
+  std::map<Key, EvaluationRecord> state;  // what the library holds, for the rebuild
+  std::vector<EvaluationRecord> base, later;
+  for (const auto& e : lib.evaluations) {
+    bool known = e.configuration < later_configs.front().name;
+    if (known && rng() % 5 != 0) {
+      base.push_back(e);
+      state[KeyOf(e)] = e;
+    } else {
+      later.push_back(e);
+    }
+  }
+  auto snapshot = query::Snapshot::Build(lib.schema, base_configs, lib.behaviors, base);
+  ASSERT_TRUE(snapshot.ok());
+  std::shared_ptr<const query::Snapshot> current = *snapshot;
+
+  // One experience at a time (an updated evaluation), as the server applies them.
+  for (int i = 0; i < 200; ++i) {
+    EvaluationRecord e = base[rng() % base.size()];
+    e = state[KeyOf(e)];
+    e.stats.n += 1;
+    e.stats.failures += static_cast<std::int64_t>(rng() % 2);
+    e.stats.features[0].mean += 3;
+    state[KeyOf(e)] = e;
+    auto next = current->Apply({e});
+    ASSERT_TRUE(next.ok()) << next.status().ToString();
+    EXPECT_GE((*next)->SharedBlocks(*current), current->block_count() - 1);  // one block copied
+    current = *next;
+  }
+  // New evaluations of known and new configurations, in three groups of batches; the first
+  // batch of a group brings the group's configurations.
+  std::map<std::string, std::size_t> config_group;
+  for (std::size_t c = 0; c < later_configs.size(); ++c) config_group[later_configs[c].name] = c * 3 / later_configs.size();
+  std::vector<std::vector<EvaluationRecord>> groups(3);
+  for (const auto& e : later) {
+    auto found = config_group.find(e.configuration);
+    groups[found == config_group.end() ? rng() % 3 : found->second].push_back(e);
+  }
+  for (std::size_t g = 0; g < 3; ++g) {
+    std::vector<ConfigurationSpec> configs;
+    for (const auto& c : later_configs) {
+      if (config_group[c.name] == g) configs.push_back(c);
+    }
+    for (std::size_t from = 0; from < groups[g].size() || !configs.empty(); from += 37) {
+      std::vector<EvaluationRecord> batch;
+      for (std::size_t i = from; i < groups[g].size() && i < from + 37; ++i) {
+        batch.push_back(groups[g][i]);
+        state[KeyOf(groups[g][i])] = groups[g][i];
+      }
+      auto next = current->Apply(batch, configs);
+      ASSERT_TRUE(next.ok()) << next.status().ToString();
+      current = *next;
+      configs.clear();
+    }
+  }
+  const std::size_t next_config = later_configs.size();
+  // Removals: evaluations left without contributions (n = 0).
+  std::vector<EvaluationRecord> removals;
+  for (auto& [key, e] : state) {
+    if (rng() % 10 == 0) {
+      EvaluationRecord gone = e;
+      gone.stats = {};
+      removals.push_back(gone);
+    }
+  }
+  for (const auto& gone : removals) state.erase(KeyOf(gone));
+  auto next = current->Apply(removals);
+  ASSERT_TRUE(next.ok());
+  current = *next;
+
+  std::vector<EvaluationRecord> all;
+  std::vector<ConfigurationSpec> all_configs = base_configs;
+  all_configs.insert(all_configs.end(), later_configs.begin(), later_configs.begin() +
+                                                                   static_cast<std::ptrdiff_t>(next_config));
+  for (auto& [key, e] : state) all.push_back(e);
+  auto rebuilt = query::Snapshot::Build(lib.schema, all_configs, lib.behaviors, all);
+  ASSERT_TRUE(rebuilt.ok());
+  EXPECT_EQ(current->evaluation_count(), all.size());
+  EXPECT_EQ(current->configuration_count(), all_configs.size());
+  ExpectIdenticalAnswers(*current, **rebuilt, lib.schema, 80);
+
+  // And both agree with the oracle on the final content.
+  for (int i = 0; i < 20; ++i) {
+    QueryRequest q = MakeRandomQuery(static_cast<std::uint64_t>(900 + i), lib.schema);
+    auto answer = query::Retrieve(*current, q);
+    ASSERT_TRUE(answer.ok());
+    ExpectSameAnswer(*answer, OracleRetrieve(lib.schema, all_configs, lib.behaviors, all, q),
+                     "updated query " + std::to_string(i));
+  }
+}
+
+TEST(SnapshotUpdateTest, AGrowingConfigurationSplitsItsBlockAndStaysExact) {
+  RandomLibrary lib = MakeRandomLibrary(8, {});
+  auto snapshot = query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+  ASSERT_TRUE(snapshot.ok());
+  std::shared_ptr<const query::Snapshot> current = *snapshot;
+  std::size_t blocks = current->block_count();
+  std::vector<EvaluationRecord> all = lib.evaluations;
+  std::mt19937_64 rng(3);
+  std::set<Key> keys;
+  for (const auto& e : all) keys.insert(KeyOf(e));
+  for (int i = 0; i < 600; ++i) {
+    EvaluationRecord e = lib.evaluations[rng() % 4];  // a few configurations grow
+    for (std::size_t f = 0; f < e.context.bins.size(); ++f) {
+      e.context.bins[f] = static_cast<int>(rng() % static_cast<std::uint64_t>(lib.schema.state[f].MaxBin() + 1));
+    }
+    if (!keys.insert(KeyOf(e)).second) continue;
+    all.push_back(e);
+    auto next = current->Apply({e});
+    ASSERT_TRUE(next.ok());
+    current = *next;
+  }
+  EXPECT_GT(current->block_count(), blocks);
+  EXPECT_EQ(current->evaluation_count(), all.size());
+  for (int i = 0; i < 30; ++i) {
+    QueryRequest q = MakeRandomQuery(static_cast<std::uint64_t>(i), lib.schema);
+    auto answer = query::Retrieve(*current, q);
+    ASSERT_TRUE(answer.ok());
+    ExpectSameAnswer(*answer, OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, all, q),
+                     "grown query " + std::to_string(i));
+  }
+}
+
+TEST(SnapshotUpdateTest, BadUpdatesAreRefusedAndChangeNothing) {
+  RandomLibrary lib = MakeRandomLibrary(4, {});
+  auto snapshot = query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+  ASSERT_TRUE(snapshot.ok());
+  query::SnapshotHolder holder(*snapshot);
+
+  EvaluationRecord unknown = lib.evaluations[0];
+  unknown.configuration = "no_such_configuration";
+  Status status = holder.Update({lib.evaluations[1], unknown});
+  EXPECT_EQ(status.code(), StatusCode::kUnprocessable);
+  EXPECT_EQ(status.details().at("field"), "/evaluations/1/configuration");
+  EXPECT_EQ(holder.Get(), *snapshot);
+
+  EvaluationRecord bad_bin = lib.evaluations[0];
+  bad_bin.context.bins[0] = 1000;
+  EXPECT_EQ(holder.Update({bad_bin}).code(), StatusCode::kUnprocessable);
+  ConfigurationSpec missing_behavior = lib.configurations[0];
+  missing_behavior.name = "new_one";
+  missing_behavior.behaviors = {{"no_such_behavior", 1}};
+  EXPECT_EQ(holder.Update({}, {missing_behavior}).code(), StatusCode::kUnprocessable);
+  EXPECT_EQ(holder.Get(), *snapshot);
+  EXPECT_EQ(holder.Get()->configuration_count(), lib.configurations.size());
+}
+
+}  // namespace
+}  // namespace bblib::testing
