@@ -1,0 +1,201 @@
+#include "storage/contribution_writer.h"
+
+#include <cmath>
+#include <utility>
+
+#include "core/canonical.h"
+#include "core/sha256.h"
+
+namespace bblib {
+
+std::string AggregateContentDigest(const Schema& schema, const Aggregate& aggregate,
+                                   const std::string& configuration_hash) {
+  std::string text = "configuration=" + configuration_hash + "\nsetup=" + aggregate.setup +
+                     "\nsource=" + aggregate.source + "\ncontext=" +
+                     aggregate.context.Key(schema) + "\nn=" + std::to_string(aggregate.stats.n) +
+                     "\nfailures=" + std::to_string(aggregate.stats.failures) + "\n";
+  for (std::size_t i = 0; i < aggregate.stats.features.size(); ++i) {
+    const FeatureStats& f = aggregate.stats.features[i];
+    if (f.count == 0 && f.cycle_count == 0) continue;
+    text += schema.performance[i].name + "=" + std::to_string(f.count) + "," +
+            FormatNumber(f.mean) + "," + FormatNumber(f.m2) + "," +
+            std::to_string(f.cycle_count) + "," + FormatNumber(f.cycle_mean) + "\n";
+  }
+  return Sha256Hex(text);
+}
+
+Status ContributionWriter::Start() {
+  // Experiences and aggregates share one id sequence: the fold order of their evaluations.
+  BBLIB_ASSIGN_OR_RETURN(
+      std::int64_t last,
+      connection_->QueryInt("SELECT max(coalesce((SELECT max(id) FROM experiences), 0), "
+                            "coalesce((SELECT max(id) FROM aggregates), 0))"));
+  next_id_ = last + 1;
+  return Status::Ok();
+}
+
+Result<std::int64_t> ContributionWriter::ContextId(const Context& context) {
+  std::string key = context.Key(casebase_->schema);
+  auto found = context_cache_->find(key);
+  if (found != context_cache_->end()) return found->second;
+  bool created = false;
+  BBLIB_ASSIGN_OR_RETURN(std::int64_t id,
+                         FindOrCreateContext(connection_, *casebase_, context, &created));
+  if (created) ++contexts_added_;
+  context_cache_->emplace(key, id);
+  return id;
+}
+
+Result<ContributionWriter::Touched*> ContributionWriter::Evaluation(
+    const ConfigRef& configuration, const Context& context, std::int64_t context_id,
+    const std::string& setup) {
+  EvaluationKey key{configuration.id, context_id, setup};
+  auto found = index_.find(key);
+  if (found != index_.end()) return &touched_[found->second];
+  Touched touched;
+  touched.configuration = configuration;
+  touched.context = context;
+  touched.setup = setup;
+  BBLIB_ASSIGN_OR_RETURN(auto existing, LoadEvaluation(connection_, *casebase_, key));
+  if (existing) {
+    touched.id = existing->first;
+    touched.stats = std::move(existing->second);
+  } else {
+    BBLIB_ASSIGN_OR_RETURN(touched.id, InsertEvaluation(connection_, key));
+    touched.stats.features.resize(casebase_->schema.performance.size());
+    ++evaluations_added_;
+  }
+  index_.emplace(key, touched_.size());
+  touched_.push_back(std::move(touched));
+  return &touched_.back();
+}
+
+Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::string& origin,
+                                               std::int64_t committed_at_ms,
+                                               const ConfigRef& configuration,
+                                               const std::string& digest, std::size_t index) {
+  {
+    BBLIB_ASSIGN_OR_RETURN(
+        Statement stmt,
+        connection_->Prepare("SELECT digest FROM experiences WHERE casebase_id = ? AND "
+                             "origin = ? AND experience_id = ?"));
+    stmt.Bind(1, casebase_->id).Bind(2, origin).Bind(3, e.experience_id);
+    BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (row) {
+      if (stmt.Text(0) == digest) return false;
+      return Status(StatusCode::kConflict,
+                    "experience_id '" + e.experience_id + "' (index " + std::to_string(index) +
+                        ") is already stored with other content",
+                    {{"index", std::to_string(index)}, {"field", "/experience_id"}});
+    }
+  }
+  Context context = Context::Discretize(casebase_->schema, e.state);
+  BBLIB_ASSIGN_OR_RETURN(std::int64_t context_id, ContextId(context));
+  BBLIB_ASSIGN_OR_RETURN(Touched * touched,
+                         Evaluation(configuration, context, context_id, e.setup));
+  std::int64_t id = next_id_++;
+  {
+    BBLIB_ASSIGN_OR_RETURN(
+        Statement stmt,
+        connection_->Prepare("INSERT INTO experiences (id, casebase_id, origin, experience_id, "
+                             "digest, configuration_id, setup, source, outcome, "
+                             "committed_at_ms, evaluation_id) "
+                             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+    stmt.Bind(1, id).Bind(2, casebase_->id).Bind(3, origin).Bind(4, e.experience_id);
+    stmt.Bind(5, digest).Bind(6, configuration.id).Bind(7, e.setup).Bind(8, e.source);
+    stmt.Bind(9, std::string_view(OutcomeName(e.outcome))).Bind(10, committed_at_ms);
+    stmt.Bind(11, touched->id);
+    BBLIB_RETURN_IF_ERROR(stmt.Run());
+  }
+  for (std::size_t i = 0; i < e.state.size(); ++i) {
+    if (std::isnan(e.state[i])) continue;
+    BBLIB_ASSIGN_OR_RETURN(
+        Statement stmt, connection_->Prepare("INSERT INTO experience_state (experience_id, "
+                                             "feature_id, value) VALUES (?, ?, ?)"));
+    stmt.Bind(1, id).Bind(2, casebase_->state_ids[i]).Bind(3, e.state[i]);
+    BBLIB_RETURN_IF_ERROR(stmt.Run());
+  }
+  std::vector<std::pair<double, double>> values(e.performance.size());
+  for (std::size_t i = 0; i < e.performance.size(); ++i) {
+    values[i] = {e.performance[i].mean, e.performance[i].std};
+    if (std::isnan(e.performance[i].mean)) continue;
+    BBLIB_ASSIGN_OR_RETURN(
+        Statement stmt,
+        connection_->Prepare("INSERT INTO experience_performance (experience_id, feature_id, "
+                             "mean, std) VALUES (?, ?, ?, ?)"));
+    stmt.Bind(1, id).Bind(2, casebase_->performance_ids[i]).Bind(3, e.performance[i].mean);
+    if (std::isnan(e.performance[i].std)) {
+      stmt.BindNull(4);
+    } else {
+      stmt.Bind(4, e.performance[i].std);
+    }
+    BBLIB_RETURN_IF_ERROR(stmt.Run());
+  }
+  AddExperienceValues(e.outcome == Outcome::kFailure, values, &touched->stats);
+  return true;
+}
+
+Result<bool> ContributionWriter::AddAggregate(const Aggregate& a, const ConfigRef& configuration,
+                                              std::size_t index) {
+  Context context = a.context;
+  context.bins.resize(casebase_->schema.state.size(), Context::kMissing);
+  Aggregate padded = a;
+  padded.context = context;
+  padded.stats.features.resize(casebase_->schema.performance.size());
+  std::string content = AggregateContentDigest(casebase_->schema, padded, configuration.hash);
+  {
+    BBLIB_ASSIGN_OR_RETURN(
+        Statement stmt, connection_->Prepare("SELECT content FROM aggregates WHERE "
+                                             "casebase_id = ? AND digest = ?"));
+    stmt.Bind(1, casebase_->id).Bind(2, a.digest);
+    BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (row) {
+      if (stmt.Text(0) == content) return false;
+      return Status(StatusCode::kConflict,
+                    "aggregate " + a.digest.substr(0, 12) + " (index " + std::to_string(index) +
+                        ") is already stored with other content",
+                    {{"index", std::to_string(index)}});
+    }
+  }
+  BBLIB_ASSIGN_OR_RETURN(std::int64_t context_id, ContextId(context));
+  BBLIB_ASSIGN_OR_RETURN(Touched * touched, Evaluation(configuration, context, context_id, a.setup));
+  std::int64_t id = next_id_++;
+  {
+    BBLIB_ASSIGN_OR_RETURN(
+        Statement stmt,
+        connection_->Prepare("INSERT INTO aggregates (id, casebase_id, digest, content, "
+                             "configuration_id, setup, source, context_id, n, failures, "
+                             "committed_at_ms, evaluation_id) "
+                             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+    stmt.Bind(1, id).Bind(2, casebase_->id).Bind(3, a.digest).Bind(4, content);
+    stmt.Bind(5, configuration.id).Bind(6, a.setup).Bind(7, a.source).Bind(8, context_id);
+    stmt.Bind(9, a.stats.n).Bind(10, a.stats.failures).Bind(11, a.committed_at_ms);
+    stmt.Bind(12, touched->id);
+    BBLIB_RETURN_IF_ERROR(stmt.Run());
+  }
+  for (std::size_t i = 0; i < padded.stats.features.size(); ++i) {
+    const FeatureStats& f = padded.stats.features[i];
+    if (f.count == 0 && f.cycle_count == 0) continue;
+    BBLIB_ASSIGN_OR_RETURN(
+        Statement stmt,
+        connection_->Prepare("INSERT INTO aggregate_stats (aggregate_id, feature_id, count, "
+                             "mean, m2, cycle_count, cycle_mean) VALUES (?, ?, ?, ?, ?, ?, ?)"));
+    stmt.Bind(1, id).Bind(2, casebase_->performance_ids[i]).Bind(3, f.count).Bind(4, f.mean);
+    stmt.Bind(5, f.m2).Bind(6, f.cycle_count).Bind(7, f.cycle_mean);
+    BBLIB_RETURN_IF_ERROR(stmt.Run());
+  }
+  touched->stats = EvaluationStats::Merge(touched->stats, padded.stats);
+  return true;
+}
+
+Result<std::vector<EvaluationRecord>> ContributionWriter::Finish() {
+  std::vector<EvaluationRecord> out;
+  out.reserve(touched_.size());
+  for (const Touched& t : touched_) {
+    BBLIB_RETURN_IF_ERROR(SaveEvaluation(connection_, *casebase_, t.id, t.stats));
+    out.push_back({t.configuration.name, t.configuration.hash, t.context, t.setup, t.stats});
+  }
+  return out;
+}
+
+}  // namespace bblib

@@ -1,0 +1,79 @@
+// Adds contributions (experiences and imported aggregates) to one case base within one open
+// write transaction: appends them to their tables and pools them into their evaluations. Each
+// touched evaluation is read once and written once (Finish), so a batch does per-evaluation,
+// not per-experience, work for the statistics. Contribution ids come from one sequence shared by
+// experiences and aggregates, which fixes the fold order of evaluation_table.h.
+//
+// Ownership: borrows the connection, the case base and the context cache (name key -> row id),
+// all of which must outlive the writer. Thread-compatible. A failing call leaves the
+// transaction to be rolled back by the caller.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/evaluation.h"
+#include "core/experience.h"
+#include "storage/casebase_table.h"
+#include "storage/content_table.h"
+#include "storage/evaluation_table.h"
+#include "storage/sqlite_connection.h"
+
+namespace bblib {
+
+class ContributionWriter {
+ public:
+  ContributionWriter(Connection* connection, const CaseBaseInfo* casebase,
+                     std::map<std::string, std::int64_t>* context_cache)
+      : connection_(connection), casebase_(casebase), context_cache_(context_cache) {}
+
+  // Reads the next contribution id; call once before adding.
+  Status Start();
+
+  // Stores a validated experience under (origin, experience_id) with its commit time (the
+  // experience's own origin and committed_at_ms are not read). Returns false for a duplicate
+  // (same key, same digest); kConflict naming the id and `index` for a known key with another
+  // digest.
+  Result<bool> AddExperience(const Experience& experience, const std::string& origin,
+                             std::int64_t committed_at_ms, const ConfigRef& configuration,
+                             const std::string& digest, std::size_t index);
+  // Stores a validated aggregate (commit time set); false for a duplicate digest, kConflict for
+  // a known digest with other content.
+  Result<bool> AddAggregate(const Aggregate& aggregate, const ConfigRef& configuration,
+                            std::size_t index);
+
+  // Writes every touched evaluation and returns them, in the order first touched.
+  Result<std::vector<EvaluationRecord>> Finish();
+
+  std::int64_t contexts_added() const { return contexts_added_; }
+  std::int64_t evaluations_added() const { return evaluations_added_; }
+
+ private:
+  struct Touched {
+    std::int64_t id = 0;
+    ConfigRef configuration;
+    Context context;
+    std::string setup;
+    EvaluationStats stats;
+  };
+  Result<std::int64_t> ContextId(const Context& context);
+  Result<Touched*> Evaluation(const ConfigRef& configuration, const Context& context,
+                              std::int64_t context_id, const std::string& setup);
+
+  Connection* connection_;
+  const CaseBaseInfo* casebase_;
+  std::map<std::string, std::int64_t>* context_cache_;
+  std::int64_t next_id_ = 0;
+  std::map<EvaluationKey, std::size_t> index_;
+  std::vector<Touched> touched_;
+  std::int64_t contexts_added_ = 0;
+  std::int64_t evaluations_added_ = 0;
+};
+
+// The content digest of an aggregate (everything but its key and commit time).
+std::string AggregateContentDigest(const Schema& schema, const Aggregate& aggregate,
+                                   const std::string& configuration_hash);
+
+}  // namespace bblib

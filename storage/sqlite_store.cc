@@ -1,0 +1,231 @@
+#include "storage/sqlite_store.h"
+
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <utility>
+
+#include "storage/file_check.h"
+#include "storage/migrator.h"
+#include "storage/transaction.h"
+#include "storage/uuid.h"
+
+namespace bblib {
+
+std::int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+namespace {
+
+bool Exists(const std::string& path) {
+  struct stat info {};
+  return ::stat(path.c_str(), &info) == 0;
+}
+
+// A file: URI for `path` (RFC 3986 percent-encoding of the characters SQLite's URI parser
+// treats specially).
+std::string FileUri(const std::string& path) {
+  std::string out = "file:";
+  for (char c : path) {
+    if (c == '%' || c == '?' || c == '#' || c == '&' || c == '=') {
+      char hex[4];
+      std::snprintf(hex, sizeof(hex), "%%%02X", static_cast<unsigned char>(c));
+      out += hex;
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Store>> SqliteStore::Open(const std::string& path,
+                                                 const OpenOptions& options) {
+  std::unique_ptr<SqliteStore> store(new SqliteStore());
+  BBLIB_RETURN_IF_ERROR(store->Initialize(path, options));
+  return std::unique_ptr<Store>(std::move(store));
+}
+
+Status SqliteStore::Initialize(const std::string& path, const OpenOptions& options) {
+  path_ = path;
+  read_only_ = options.read_only;
+  bool memory = path == ":memory:";
+  bool exists = memory || Exists(path);
+  if (!exists && (read_only_ || !options.create)) return NotFound(path + " does not exist");
+  if (options.hold_writer_lock && !read_only_ && !memory) {
+    BBLIB_ASSIGN_OR_RETURN(lock_, WriterLock::Acquire(path));
+  }
+  if (exists && !memory) BBLIB_RETURN_IF_ERROR(CheckSqliteHeader(path));
+  if (read_only_) {
+    // Without a -wal file the database is self-contained: open it immutable, so reading an
+    // input creates no -wal or -shm next to it (docs/storage_format.md).
+    std::string uri = FileUri(path) + "?mode=ro";
+    if (!Exists(path + "-wal")) uri += "&immutable=1";
+    BBLIB_ASSIGN_OR_RETURN(connection_, Connection::Open(uri, SQLITE_OPEN_READONLY, path));
+  } else {
+    int flags = SQLITE_OPEN_READWRITE | (options.create ? SQLITE_OPEN_CREATE : 0);
+    BBLIB_ASSIGN_OR_RETURN(connection_, Connection::Open(path, flags, path));
+  }
+  sqlite3_busy_timeout(connection_->get(), options.busy_timeout_ms);
+  bool is_new = false;
+  BBLIB_RETURN_IF_ERROR(CheckApplicationId(connection_.get(), &is_new));
+  if (read_only_) {
+    if (is_new) return DataLoss(path + " is not a bblib library");
+    BBLIB_ASSIGN_OR_RETURN(auto check, connection_->QueryTexts("PRAGMA quick_check"));
+    if (check.size() != 1 || check[0] != "ok") {
+      return DataLoss(path + " is corrupt (quick_check: " +
+                      (check.empty() ? std::string("no answer") : check[0]) + ")");
+    }
+    BBLIB_ASSIGN_OR_RETURN(std::int64_t version, connection_->QueryInt("PRAGMA user_version"));
+    BBLIB_RETURN_IF_ERROR(CheckNotNewer(path, version, LatestSchemaVersion()));
+    if (version < LatestSchemaVersion()) {
+      return FailedPrecondition(path + " has schema version " + std::to_string(version) +
+                                " and needs migrating to " +
+                                std::to_string(LatestSchemaVersion()) +
+                                ": open it for writing once (any bblib write command)");
+    }
+    schema_version_ = static_cast<int>(version);
+  } else {
+    BBLIB_RETURN_IF_ERROR(connection_->Exec("PRAGMA foreign_keys = ON"));
+    if (is_new) {
+      // A constant of the code, not a value from input.
+      BBLIB_RETURN_IF_ERROR(
+          connection_->Exec("PRAGMA application_id = " + std::to_string(kApplicationId)));
+    }
+    if (!memory) {
+      BBLIB_ASSIGN_OR_RETURN(auto mode, connection_->QueryTexts("PRAGMA journal_mode = WAL"));
+      if (mode.empty() || mode[0] != "wal") return Internal(path + ": cannot enable WAL mode");
+    }
+    BBLIB_RETURN_IF_ERROR(connection_->Exec(options.sync == SyncMode::kFull
+                                                ? "PRAGMA synchronous = FULL"
+                                                : "PRAGMA synchronous = NORMAL"));
+    BBLIB_RETURN_IF_ERROR(Migrate(connection_.get(), EmbeddedMigrations()));
+    BBLIB_RETURN_IF_ERROR(CreateMeta());
+    BBLIB_ASSIGN_OR_RETURN(std::int64_t version, connection_->QueryInt("PRAGMA user_version"));
+    schema_version_ = static_cast<int>(version);
+  }
+  BBLIB_ASSIGN_OR_RETURN(Statement stmt,
+                         connection_->Prepare("SELECT value FROM meta WHERE key = 'uuid'"));
+  BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return DataLoss(path + " has no library UUID");
+  uuid_ = stmt.Text(0);
+  return Status::Ok();
+}
+
+Status SqliteStore::CreateMeta() {
+  BBLIB_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(connection_.get()));
+  BBLIB_ASSIGN_OR_RETURN(Statement find,
+                         connection_->Prepare("SELECT count(*) FROM meta WHERE key = 'uuid'"));
+  BBLIB_ASSIGN_OR_RETURN(bool row, find.Step());
+  if (row && find.Int(0) == 1) return scope.Commit();
+  BBLIB_ASSIGN_OR_RETURN(std::string uuid, NewUuidV4());
+  BBLIB_ASSIGN_OR_RETURN(Statement insert,
+                         connection_->Prepare("INSERT INTO meta (key, value) VALUES (?, ?)"));
+  insert.Bind(1, std::string_view("uuid")).Bind(2, uuid);
+  BBLIB_RETURN_IF_ERROR(insert.Run());
+  BBLIB_ASSIGN_OR_RETURN(Statement created,
+                         connection_->Prepare("INSERT INTO meta (key, value) VALUES (?, ?)"));
+  created.Bind(1, std::string_view("created_at_ms")).Bind(2, std::to_string(NowMs()));
+  BBLIB_RETURN_IF_ERROR(created.Run());
+  return scope.Commit();
+}
+
+Status SqliteStore::RefreshCaches() {
+  bool stale = connection_->rollbacks != seen_rollbacks_;
+  seen_rollbacks_ = connection_->rollbacks;
+  BBLIB_ASSIGN_OR_RETURN(Statement stmt, connection_->Prepare("PRAGMA data_version"));
+  BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  std::int64_t version = row ? stmt.Int(0) : -1;
+  if (version != seen_data_version_) stale = true;
+  seen_data_version_ = version;
+  if (stale) {
+    casebases_.clear();
+    configurations_.clear();
+    contexts_.clear();
+  }
+  return Status::Ok();
+}
+
+Result<const CaseBaseInfo*> SqliteStore::CaseBase(const std::string& name) {
+  auto found = casebases_.find(name);
+  if (found != casebases_.end()) return &found->second;
+  BBLIB_ASSIGN_OR_RETURN(auto info, LoadCaseBase(connection_.get(), name));
+  if (!info) return NotFound("case base '" + name + "' does not exist");
+  return &casebases_.emplace(name, std::move(*info)).first->second;
+}
+
+Result<std::optional<ConfigRef>> SqliteStore::Configuration(const CaseBaseInfo& casebase,
+                                                            const std::string& name) {
+  auto key = std::make_pair(casebase.id, name);
+  auto found = configurations_.find(key);
+  if (found != configurations_.end()) return std::optional<ConfigRef>(found->second);
+  BBLIB_ASSIGN_OR_RETURN(auto ref, FindConfiguration(connection_.get(), casebase.id, name));
+  if (ref) configurations_.emplace(key, *ref);
+  return ref;
+}
+
+Status SqliteStore::RequireWritable() const {
+  if (read_only_) return FailedPrecondition(path_ + " is open read-only");
+  return Status::Ok();
+}
+
+Result<std::vector<Status>> SqliteStore::WriteBatch(
+    const std::vector<std::function<Status(Store&)>>& ops) {
+  BBLIB_RETURN_IF_ERROR(RequireWritable());
+  BBLIB_ASSIGN_OR_RETURN(WriteScope batch, WriteScope::Begin(connection_.get()));
+  std::vector<Status> results;
+  results.reserve(ops.size());
+  for (const auto& op : ops) {
+    BBLIB_ASSIGN_OR_RETURN(WriteScope savepoint, WriteScope::Begin(connection_.get()));
+    Status status;
+    try {
+      status = op(*this);
+    } catch (const std::exception& e) {
+      status = Internal(std::string("a batch operation threw: ") + e.what());
+    }
+    if (status.ok()) status = savepoint.Commit();
+    results.push_back(std::move(status));  // a failed op's savepoint rolls back here
+  }
+  BBLIB_RETURN_IF_ERROR(batch.Commit());
+  return results;
+}
+
+Status SqliteStore::Backup(const std::string& out_path) {
+  if (connection_->InTransaction()) {
+    return FailedPrecondition("cannot back up " + path_ + " inside a write batch");
+  }
+  if (out_path == path_) return InvalidArgument("the backup would overwrite " + path_);
+  std::string temp = out_path + ".tmp";
+  std::remove(temp.c_str());
+  {
+    BBLIB_ASSIGN_OR_RETURN(auto dest, Connection::Open(temp, SQLITE_OPEN_READWRITE |
+                                                                 SQLITE_OPEN_CREATE, out_path));
+    // One step copies everything within one read snapshot of the source; in WAL mode writers
+    // on other connections go on meanwhile.
+    sqlite3_backup* raw = sqlite3_backup_init(dest->get(), "main", connection_->get(), "main");
+    if (raw == nullptr) return dest->Error(sqlite3_errcode(dest->get()));
+    int rc = sqlite3_backup_step(raw, -1);
+    int finish = sqlite3_backup_finish(raw);
+    if (rc != SQLITE_DONE) {
+      std::remove(temp.c_str());
+      return SqliteStatus(rc, sqlite3_errstr(rc), path_).Prefixed("backup");
+    }
+    if (finish != SQLITE_OK) {
+      std::remove(temp.c_str());
+      return dest->Error(finish).Prefixed("backup");
+    }
+  }
+  if (std::rename(temp.c_str(), out_path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    return Internal("cannot move the backup to " + out_path);
+  }
+  return Status::Ok();
+}
+
+}  // namespace bblib

@@ -1,0 +1,100 @@
+// The SQLite implementation of Store (store.h), over one connection. Opening checks the file
+// (header, application_id, quick_check for read-only opens), takes the writer lock when asked,
+// runs the migrations and creates the library's UUID. Writes run in BEGIN IMMEDIATE
+// transactions, or in savepoints inside WriteBatch; reads in one snapshot each.
+//
+// Caches: case base schemas, configuration names and context keys are cached per store and
+// dropped when a transaction rolls back or another connection committed (PRAGMA data_version).
+// Thread-compatible: one thread at a time, as store.h says. Failures are Status values.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "storage/casebase_table.h"
+#include "storage/content_table.h"
+#include "storage/sqlite_connection.h"
+#include "storage/store.h"
+#include "storage/writer_lock.h"
+
+namespace bblib {
+
+class SqliteStore final : public Store {
+ public:
+  static Result<std::unique_ptr<Store>> Open(const std::string& path, const OpenOptions& options);
+
+  const std::string& uuid() const override { return uuid_; }
+  int schema_version() const override { return schema_version_; }
+  const std::string& location() const override { return path_; }
+
+  Result<std::vector<Schema>> ListCaseBases() override;
+  Result<Schema> GetCaseBase(const std::string& casebase) override;
+  Status CreateCaseBase(const Schema& schema) override;
+  Status AddStateFeature(const std::string& casebase, const StateFeature& feature) override;
+  Status AddPerformanceFeature(const std::string& casebase,
+                               const PerformanceFeature& feature) override;
+
+  Result<PutReport> PutBehavior(const std::string& casebase, const Behavior& behavior,
+                                NamePolicy policy) override;
+  Result<Behavior> GetBehavior(const std::string& casebase, const std::string& name) override;
+  Result<std::vector<Behavior>> ListBehaviors(const std::string& casebase) override;
+  Result<PutReport> PutConfiguration(const std::string& casebase,
+                                     const ConfigurationSpec& configuration,
+                                     NamePolicy policy) override;
+  Result<ConfigurationSpec> GetConfiguration(const std::string& casebase,
+                                             const std::string& name) override;
+  Result<std::vector<ConfigurationSpec>> ListConfigurations(const std::string& casebase) override;
+
+  Result<RecordReport> RecordExperiences(const std::string& casebase,
+                                         const std::vector<Experience>& experiences) override;
+  Result<ApplyReport> Apply(const LibraryContent& content) override;
+  Result<LibraryContent> Read(const std::string& casebase) override;
+  Result<ForgetReport> Forget(const std::string& casebase, const std::string& source) override;
+  Result<std::vector<EvaluationRecord>> ListEvaluations(const std::string& casebase,
+                                                        const EvaluationFilter& filter) override;
+  Result<Counts> Count(const std::string& casebase) override;
+  Result<std::vector<Status>> WriteBatch(
+      const std::vector<std::function<Status(Store&)>>& ops) override;
+  Status Backup(const std::string& out_path) override;
+
+ private:
+  SqliteStore() = default;
+  Status Initialize(const std::string& path, const OpenOptions& options);
+  Status CreateMeta();
+
+  // Drops the caches when a rollback or another connection's commit made them stale.
+  Status RefreshCaches();
+  // The case base (cached), or kNotFound naming it.
+  Result<const CaseBaseInfo*> CaseBase(const std::string& name);
+  // A configuration by any of its names (cached), or nullopt.
+  Result<std::optional<ConfigRef>> Configuration(const CaseBaseInfo& casebase,
+                                                 const std::string& name);
+  Status RequireWritable() const;
+  Status AddFeature(const std::string& casebase, const StateFeature* state,
+                    const PerformanceFeature* performance);
+  Result<ApplyReport> ApplyCaseBase(const CaseBaseContent& content, ApplyReport report);
+  Result<std::vector<EvaluationRecord>> ReadEvaluations(const CaseBaseInfo& casebase);
+  Result<CaseBaseContent> ReadCaseBase(const CaseBaseInfo& casebase);
+
+  std::unique_ptr<WriterLock> lock_;
+  std::unique_ptr<Connection> connection_;
+  std::string path_;
+  std::string uuid_;
+  int schema_version_ = 0;
+  bool read_only_ = false;
+
+  std::int64_t seen_rollbacks_ = 0;
+  std::int64_t seen_data_version_ = -1;
+  std::map<std::string, CaseBaseInfo> casebases_;
+  std::map<std::pair<std::int64_t, std::string>, ConfigRef> configurations_;
+  std::map<std::int64_t, std::map<std::string, std::int64_t>> contexts_;  // per case base
+};
+
+// Milliseconds since the epoch (the commit time of experiences).
+std::int64_t NowMs();
+
+}  // namespace bblib

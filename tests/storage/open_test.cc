@@ -1,0 +1,262 @@
+// Opening libraries: reopen, migrations, version checks, refused files, read-only opens, the
+// writer lock.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <random>
+#include <regex>
+
+#include "storage/casebase_table.h"
+#include "storage/file_check.h"
+#include "storage/migrator.h"
+#include "tests/storage/store_fixtures.h"
+#include "tests/testing/temp_dir.h"
+
+namespace bblib::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+void RawExec(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* error = nullptr;
+  int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error);
+  std::string message = error ? error : "";
+  sqlite3_free(error);
+  sqlite3_close(db);
+  ASSERT_EQ(rc, SQLITE_OK) << message;
+}
+
+TEST(OpenTest, ReopenKeepsEverything) {
+  TempDir dir;
+  std::string path = dir.File("lib.db");
+  std::string before, uuid;
+  {
+    auto store = MustOpen(path);
+    Populate(*store);
+    ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(1, 50, "e", "op1")).ok());
+    before = Dump(*store);
+    uuid = store->uuid();
+    EXPECT_EQ(store->schema_version(), LatestSchemaVersion());
+  }
+  auto store = MustOpen(path);
+  EXPECT_EQ(store->uuid(), uuid);
+  EXPECT_EQ(Dump(*store), before);
+  EXPECT_NE(before.find("counts 3 3"), std::string::npos) << before;
+  EXPECT_TRUE(std::regex_match(
+      uuid, std::regex("[0-9a-f]{8}-[0-9a-f]{4}-4[0-9a-f]{3}-[89ab][0-9a-f]{3}-[0-9a-f]{12}")));
+  auto other = MustOpen(dir.File("other.db"));
+  EXPECT_NE(other->uuid(), uuid);
+}
+
+TEST(OpenTest, MigratesADatabaseOfTheFirstSchema) {
+  TempDir dir;
+  std::string path = dir.File("v1.db");
+  {
+    // A library as the first schema made it: migration 1 only, a UUID and a case base.
+    auto connection = Connection::Open(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, path);
+    ASSERT_TRUE(connection.ok());
+    Connection* c = connection->get();
+    ASSERT_TRUE(c->Exec("PRAGMA application_id = " + std::to_string(kApplicationId)).ok());
+    ASSERT_TRUE(Migrate(c, EmbeddedMigrations(), 1).ok());
+    ASSERT_TRUE(c->Exec("INSERT INTO meta VALUES ('uuid', 'aaaaaaaa-bbbb-4ccc-8ddd-eeeeeeeeeeee')").ok());
+    ASSERT_TRUE(InsertCaseBase(c, ReferenceHexapodSchema()).ok());
+    EXPECT_EQ(*c->QueryInt("PRAGMA user_version"), 1);
+  }
+  auto store = MustOpen(path);
+  EXPECT_EQ(store->schema_version(), LatestSchemaVersion());
+  EXPECT_EQ(store->uuid(), "aaaaaaaa-bbbb-4ccc-8ddd-eeeeeeeeeeee");
+  auto schema = store->GetCaseBase("hexapod");
+  ASSERT_TRUE(schema.ok());
+  EXPECT_EQ(*schema, ReferenceHexapodSchema());
+}
+
+TEST(OpenTest, MigrationsApplyInOrderAndAFailingOneRollsBack) {
+  TempDir dir;
+  std::string path = dir.File("m.db");
+  auto connection = Connection::Open(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, path);
+  ASSERT_TRUE(connection.ok());
+  Connection* c = connection->get();
+  std::vector<Migration> migrations = {
+      {1, "0001_a.sql", "CREATE TABLE a (x INTEGER);"},
+      {2, "0002_b.sql", "CREATE TABLE b (y INTEGER); INSERT INTO a VALUES (1);"},
+      {3, "0003_bad.sql", "CREATE TABLE c (z INTEGER); INSERT INTO nowhere VALUES (1);"}};
+  Status status = Migrate(c, migrations);
+  EXPECT_EQ(status.code(), StatusCode::kInternal);
+  EXPECT_NE(status.message().find("migration 0003_bad.sql"), std::string::npos) << status.message();
+  EXPECT_EQ(*c->QueryInt("PRAGMA user_version"), 2);
+  EXPECT_EQ(*c->QueryInt("SELECT count(*) FROM a"), 1);
+  EXPECT_EQ(*c->QueryInt("SELECT count(*) FROM sqlite_schema WHERE name = 'c'"), 0);
+}
+
+TEST(OpenTest, RefusesADatabaseNewerThanTheCode) {
+  TempDir dir;
+  std::string path = dir.File("new.db");
+  { auto store = MustOpen(path); }
+  int newer = LatestSchemaVersion() + 1;
+  RawExec(path, "PRAGMA user_version = " + std::to_string(newer));
+  std::string bytes = ReadFile(path);
+  for (bool read_only : {false, true}) {
+    OpenOptions options;
+    options.read_only = read_only;
+    auto store = OpenStore(path, options);
+    ASSERT_FALSE(store.ok());
+    EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
+    EXPECT_EQ(store.status().message(),
+              path + " has schema version " + std::to_string(newer) +
+                  ", newer than this bblib supports (" + std::to_string(LatestSchemaVersion()) +
+                  "): use a newer bblib");
+    EXPECT_EQ(ReadFile(path), bytes);
+  }
+}
+
+TEST(OpenTest, RefusesRandomBytesAndLeavesThemUnchanged) {
+  TempDir dir;
+  std::string path = dir.File("noise.db");
+  std::mt19937_64 rng(7);
+  std::string noise(8192, '\0');
+  for (char& c : noise) c = static_cast<char>(rng() & 0xff);
+  WriteFile(path, noise);
+  for (bool read_only : {false, true}) {
+    OpenOptions options;
+    options.read_only = read_only;
+    auto store = OpenStore(path, options);
+    ASSERT_FALSE(store.ok());
+    EXPECT_EQ(store.status().code(), StatusCode::kDataLoss);
+    EXPECT_EQ(store.status().message(),
+              path + " is corrupt or not a bblib library: not an SQLite database");
+    EXPECT_EQ(ReadFile(path), noise);
+    EXPECT_FALSE(fs::exists(path + "-wal"));
+  }
+}
+
+TEST(OpenTest, RefusesATruncatedLibraryAndLeavesItUnchanged) {
+  TempDir dir;
+  std::string path = dir.File("cut.db");
+  {
+    auto store = MustOpen(path);
+    Populate(*store);
+    ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(2, 300, "e", "op1")).ok());
+  }
+  std::string full = ReadFile(path);
+  ASSERT_GT(full.size(), 8u * 4096);
+  std::string cut = full.substr(0, full.size() / 2);
+  WriteFile(path, cut);
+  for (bool read_only : {false, true}) {
+    OpenOptions options;
+    options.read_only = read_only;
+    auto store = OpenStore(path, options);
+    ASSERT_FALSE(store.ok());
+    EXPECT_EQ(store.status().code(), StatusCode::kDataLoss);
+    EXPECT_EQ(store.status().message().rfind(path + " is truncated: its header counts", 0), 0u)
+        << store.status().message();
+    EXPECT_EQ(ReadFile(path), cut);
+  }
+}
+
+TEST(OpenTest, RefusesAForeignSqliteFileByName) {
+  TempDir dir;
+  std::string path = dir.File("foreign.db");
+  RawExec(path, "CREATE TABLE notes (text TEXT); INSERT INTO notes VALUES ('hello');");
+  std::string bytes = ReadFile(path);
+  for (bool read_only : {false, true}) {
+    OpenOptions options;
+    options.read_only = read_only;
+    auto store = OpenStore(path, options);
+    ASSERT_FALSE(store.ok());
+    EXPECT_EQ(store.status().code(), StatusCode::kDataLoss);
+    EXPECT_EQ(store.status().message(), path + " is not a bblib library");
+    EXPECT_EQ(ReadFile(path), bytes);
+  }
+}
+
+TEST(OpenTest, ReadOnlyOpenLeavesNoWalAndRefusesWrites) {
+  TempDir dir;
+  std::string path = dir.File("ro.db");
+  {
+    auto store = MustOpen(path);
+    Populate(*store);
+  }
+  ASSERT_FALSE(fs::exists(path + "-wal"));
+  std::string bytes = ReadFile(path);
+  {
+    OpenOptions options;
+    options.read_only = true;
+    auto store = MustOpen(path, options);
+    auto counts = store->Count("hexapod");
+    ASSERT_TRUE(counts.ok());
+    EXPECT_EQ(counts->configurations, 3);
+    Status status = store->CreateCaseBase(ReferenceHexapodSchema());
+    EXPECT_EQ(status.code(), StatusCode::kFailedPrecondition);
+    EXPECT_EQ(status.message(), path + " is open read-only");
+  }
+  EXPECT_FALSE(fs::exists(path + "-wal"));
+  EXPECT_FALSE(fs::exists(path + "-shm"));
+  EXPECT_EQ(ReadFile(path), bytes);
+}
+
+TEST(OpenTest, MissingFilesAreNotCreatedWhenNotAsked) {
+  TempDir dir;
+  std::string path = dir.File("missing.db");
+  OpenOptions read_only;
+  read_only.read_only = true;
+  OpenOptions no_create;
+  no_create.create = false;
+  for (const OpenOptions& options : {read_only, no_create}) {
+    auto store = OpenStore(path, options);
+    ASSERT_FALSE(store.ok());
+    EXPECT_EQ(store.status().code(), StatusCode::kNotFound);
+    EXPECT_EQ(store.status().message(), path + " does not exist");
+    EXPECT_FALSE(fs::exists(path));
+  }
+}
+
+TEST(OpenTest, WriterLockRefusesASecondHolder) {
+  TempDir dir;
+  std::string path = dir.File("locked.db");
+  OpenOptions locked;
+  locked.hold_writer_lock = true;
+  std::string expected = path + " is held by a running bblib server (pid " +
+                         std::to_string(::getpid()) + "); use --server URL";
+  {
+    auto first = MustOpen(path, locked);
+    // flock locks belong to the open file description: a second open in this process conflicts.
+    auto second = OpenStore(path, locked);
+    ASSERT_FALSE(second.ok());
+    EXPECT_EQ(second.status().code(), StatusCode::kFailedPrecondition);
+    EXPECT_EQ(second.status().message(), expected);
+    // Another process is refused the same way.
+    pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      auto refused = OpenStore(path, locked);
+      bool right = !refused.ok() && refused.status().message() == expected;
+      _exit(right ? 0 : 1);
+    }
+    int wstatus = 0;
+    ASSERT_EQ(waitpid(child, &wstatus, 0), child);
+    EXPECT_TRUE(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0);
+    // Readers and backups do not need the lock.
+    OpenOptions reader;
+    reader.read_only = true;
+    auto read = OpenStore(path, reader);
+    EXPECT_TRUE(read.ok()) << read.status().ToString();
+  }
+  auto again = OpenStore(path, locked);
+  EXPECT_TRUE(again.ok()) << again.status().ToString();
+}
+
+TEST(OpenTest, PostgresUrlsAreNotSupportedYet) {
+  auto store = OpenStore("postgresql://user:secret@db/bblib", {});
+  ASSERT_FALSE(store.ok());
+  EXPECT_EQ(store.status().code(), StatusCode::kUnavailable);
+  EXPECT_NE(store.status().message().find("not supported yet"), std::string::npos);
+  EXPECT_EQ(store.status().message().find("secret"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bblib::testing
