@@ -11,20 +11,7 @@
 namespace bblib {
 namespace {
 
-// A YAML scalar for a name or unit: plain where it reads back as the same string, quoted
-// otherwise.
-std::string Scalar(const std::string& text) {
-  bool plain = !text.empty() && text.front() != ' ' && text.back() != ' ';
-  for (char c : text) {
-    auto byte = static_cast<unsigned char>(c);
-    bool safe = std::isalnum(byte) || c == '_' || c == '.' || c == '/' || c == ' ' || c == '-' ||
-                c == '~' || c == '%' || byte >= 0x80;
-    plain = plain && safe;
-  }
-  if (plain && (text.front() == '-' || text.front() == '~' || text.front() == '%')) plain = false;
-  if (plain && !protocol::YamlScalarToJson(text, false).is_string()) plain = false;
-  return plain ? text : JsonQuote(text);
-}
+std::string Scalar(const std::string& text) { return protocol::YamlString(text); }
 
 std::string Number(double value) { return std::isfinite(value) ? FormatNumber(value) : ".nan"; }
 

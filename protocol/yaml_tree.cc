@@ -1,5 +1,6 @@
 #include "protocol/yaml_tree.h"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <set>
@@ -81,10 +82,7 @@ bool IsInteger(const std::string& s) {
   return true;
 }
 
-void EmitString(const std::string& text, std::string* out) {
-  // JsonQuote's escapes (\" \\ \n \r \t \uXXXX) are valid YAML double-quoted escapes too.
-  *out += JsonQuote(text);
-}
+void EmitString(const std::string& text, std::string* out) { *out += YamlString(text); }
 
 void EmitScalar(const Json& value, std::string* out) {
   switch (value.type()) {
@@ -112,15 +110,19 @@ bool IsEmptyContainer(const Json& value) {
   return (value.is_object() || value.is_array()) && value.empty();
 }
 
-void EmitNode(const Json& value, int indent, std::string* out);
+void EmitMap(const Json& map, int indent, bool first_inline, std::string* out);
+void EmitSequence(const Json& sequence, int indent, std::string* out);
 
-// Writes `value` after a "key:" or "-" that is already on the line.
-void EmitAfterIndicator(const Json& value, int indent, std::string* out) {
+// Writes `value` after a "key:" that is already on the line.
+void EmitAfterKey(const Json& value, int indent, std::string* out) {
   if (IsEmptyContainer(value)) {
     *out += value.is_object() ? " {}\n" : " []\n";
-  } else if (value.is_object() || value.is_array()) {
+  } else if (value.is_object()) {
     *out += "\n";
-    EmitNode(value, indent + 2, out);
+    EmitMap(value, indent + 2, false, out);
+  } else if (value.is_array()) {
+    *out += "\n";
+    EmitSequence(value, indent + 2, out);
   } else {
     *out += " ";
     EmitScalar(value, out);
@@ -128,24 +130,34 @@ void EmitAfterIndicator(const Json& value, int indent, std::string* out) {
   }
 }
 
-void EmitNode(const Json& value, int indent, std::string* out) {
-  std::string pad(static_cast<std::size_t>(indent), ' ');
-  if (value.is_object()) {
-    for (auto it = value.begin(); it != value.end(); ++it) {
-      *out += pad;
-      EmitString(it.key(), out);
-      *out += ":";
-      EmitAfterIndicator(it.value(), indent, out);
+// Block map; with `first_inline` the first key continues a "- " already written.
+void EmitMap(const Json& map, int indent, bool first_inline, std::string* out) {
+  bool first = true;
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    if (!(first && first_inline)) *out += std::string(static_cast<std::size_t>(indent), ' ');
+    first = false;
+    EmitString(it.key(), out);
+    *out += ":";
+    EmitAfterKey(it.value(), indent, out);
+  }
+}
+
+void EmitSequence(const Json& sequence, int indent, std::string* out) {
+  for (const auto& item : sequence) {
+    *out += std::string(static_cast<std::size_t>(indent), ' ') + "-";
+    if (item.is_object() && !item.empty()) {
+      *out += " ";
+      EmitMap(item, indent + 2, true, out);
+    } else if (item.is_array() && !item.empty()) {
+      *out += "\n";
+      EmitSequence(item, indent + 2, out);
+    } else if (IsEmptyContainer(item)) {
+      *out += item.is_object() ? " {}\n" : " []\n";
+    } else {
+      *out += " ";
+      EmitScalar(item, out);
+      *out += "\n";
     }
-  } else if (value.is_array()) {
-    for (const auto& item : value) {
-      *out += pad + "-";
-      EmitAfterIndicator(item, indent, out);
-    }
-  } else {
-    *out += pad;
-    EmitScalar(value, out);
-    *out += "\n";
   }
 }
 
@@ -229,8 +241,32 @@ Result<Json> YamlToJson(const YAML::Node& node, const std::string& label, std::s
 std::string EmitYaml(const Json& tree) {
   std::string out;
   if (IsEmptyContainer(tree)) return tree.is_object() ? "{}\n" : "[]\n";
-  EmitNode(tree, 0, &out);
+  if (tree.is_object()) {
+    EmitMap(tree, 0, false, &out);
+  } else if (tree.is_array()) {
+    EmitSequence(tree, 0, &out);
+  } else {
+    EmitScalar(tree, &out);
+    out += "\n";
+  }
   return out;
+}
+
+std::string YamlString(const std::string& text) {
+  bool plain = !text.empty() && text.front() != ' ' && text.back() != ' ';
+  for (char c : text) {
+    auto byte = static_cast<unsigned char>(c);
+    plain = plain && (std::isalnum(byte) || c == '_' || c == '.' || c == '/' || c == ' ' ||
+                      c == '-' || c == '~' || c == '%' || c == '(' || c == ')' || c == '+' ||
+                      byte >= 0x80);
+  }
+  if (plain && (text.front() == '-' || text.front() == '~' || text.front() == '%')) plain = false;
+  // Spellings other YAML readers (YAML 1.1) take for booleans are quoted too.
+  static const char* kReserved[] = {"y", "Y", "n", "N", "yes", "Yes", "YES", "no", "No", "NO",
+                                    "on", "On", "ON", "off", "Off", "OFF"};
+  for (const char* word : kReserved) plain = plain && text != word;
+  if (plain && !YamlScalarToJson(text, false).is_string()) plain = false;
+  return plain ? text : JsonQuote(text);
 }
 
 int YamlLineOf(const YAML::Node& root, const std::string& pointer) {

@@ -28,9 +28,13 @@ Result<Json> YamlToJson(const YAML::Node& node, const std::string& label, std::s
 // The scalar of a plain YAML value as JSON (the rule above); strings when `quoted`.
 Json YamlScalarToJson(const std::string& scalar, bool quoted);
 
-// A JSON tree as block YAML: keys in the tree's (sorted) order, strings double-quoted, numbers in
+// A JSON tree as block YAML: keys in the tree's (sorted) order, strings by YamlString, numbers in
 // their shortest round-trip form (-0 as -0.0), so reading it back gives the same tree values.
 std::string EmitYaml(const Json& tree);
+
+// A string as a YAML scalar: plain where every YAML reader reads it back as this string,
+// double-quoted (JSON escapes) otherwise ("planar pattern", "mm/s", but "\"1\"", "\"true\"").
+std::string YamlString(const std::string& text);
 
 // The 1-based line of the node a JSON pointer leads to (the deepest one reached), 0 if unknown.
 int YamlLineOf(const YAML::Node& root, const std::string& pointer);
