@@ -4,7 +4,7 @@ name: indoor
 description: thresholds, narrow corridor turns, ramp, stairs, cables, clutter
 friction: 0.7
 bounds: {x: [-2, 16], y: [-3, 9]}
-path: [[0, 0], [5.0, 0], [6.2, 1.4], [6.2, 4.0], [7.4, 5.2], [14, 5.2]]
+path: [[0, 0], [5.6, 0], [6.1, 0.5], [6.1, 4.0], [7.3, 5.2], [14, 5.2]]
 elements:
   # door thresholds
   - {type: step, at: [1.2, 0], length: 0.12, width: 2, height: 0.05}
@@ -12,11 +12,11 @@ elements:
   # cable bumps
   - {type: box, at: [3.6, 0], length: 0.05, width: 2, height: 0.03}
   - {type: box, at: [4.2, 0], length: 0.05, width: 2, height: 0.03}
-  # corridor walls around the first turn (1.6 m wide)
+  # corridor walls around the first turn (1.6 m wide, 1.8 m after the turn)
   - {type: wall, at: [4.0, -0.8], length: 2.9, width: 0.1}
-  - {type: wall, at: [4.0, 0.8], length: 1.4, width: 0.1}
+  - {type: wall, at: [4.0, 0.9], length: 1.3, width: 0.1}
   - {type: wall, at: [6.9, -0.8], heading: 90, length: 4.7, width: 0.1}
-  - {type: wall, at: [5.4, 0.8], heading: 90, length: 3.4, width: 0.1}
+  - {type: wall, at: [5.3, 0.9], heading: 90, length: 3.3, width: 0.1}
   # a 12 deg ramp up in the corridor and a landing
   - {type: ramp, at: [6.2, 1.8], heading: 90, length: 1.0, width: 1.5, rise: 0.21}
   - {type: step, at: [6.2, 2.8], heading: 90, length: 3.0, width: 1.5, height: 0.21}

@@ -1,0 +1,41 @@
+# sim_runner: the ODE hexapod runner `bblib-sim` (SPEC section 8), a client of the server: it
+# links core (domain types, canonical JSON text) and never storage.
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+if(NOT TARGET Eigen3::Eigen)
+  message(FATAL_ERROR "sim_runner needs Eigen3")
+endif()
+
+add_library(bblib_sim
+  course.cc
+  gait_generator.cc
+  gait_params.cc
+  hexapod.cc
+  leg_kinematics.cc
+  bench.cc
+  configuration_file.cc
+  cycle_meter.cc
+  experience_json.cc
+  experience_sink.cc
+  grid_map.cc
+  ode_handles.cc
+  operator_profile.cc
+  physics_world.cc
+  robot_controller.cc
+  run_modes.cc
+  simulation.cc
+  stability.cc
+  svg_plot.cc
+  terrain_features.cc
+  trajectory_follower.cc
+  terrain.cc
+)
+target_include_directories(bblib_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(bblib_sim PUBLIC bblib_core PkgConfig::ODE Eigen3::Eigen
+                      PRIVATE PkgConfig::YAMLCPP Threads::Threads bblib_warnings)
+target_compile_definitions(bblib_sim PUBLIC BBLIB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(bblib-sim main.cc)
+target_link_libraries(bblib-sim PRIVATE bblib_sim bblib_warnings)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(bblib-sim PRIVATE CLI11::CLI11)
+endif()

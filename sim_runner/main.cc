@@ -1,0 +1,61 @@
+// bblib-sim: the ODE hexapod runner (SPEC section 8). The command line only; the modes are in
+// run_modes.cc. CLI11 is included here alone (it is slow to compile).
+#include <CLI/CLI.hpp>
+
+#include "sim_runner/run_modes.h"
+
+namespace {
+
+void AddCommon(CLI::App* app, bblib::sim::CommonFlags* f) {
+  app->add_option("--course", f->course, "course name (data/courses) or file")->required();
+  app->add_option("--seed", f->seed, "seed (same seed, same run)");
+  app->add_option("--max-time", f->max_time, "simulated seconds at most");
+  app->add_flag("--json", f->json, "one JSON object per step cycle, then the summary");
+  app->add_option("--svg", f->svg, "write the plan view of the run (SVG)");
+  app->add_option("--plot", f->plot, "write the per-cycle feature plot (SVG)");
+  app->add_flag("--quiet", f->quiet, "no progress line and no cycle lines");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bblib-sim: a simulated hexapod that walks obstacle courses and reports "
+               "experiences"};
+  app.require_subcommand(1);
+
+  bblib::sim::RunFlags run;
+  CLI::App* run_cmd = app.add_subcommand("run", "walk one configuration over a course");
+  AddCommon(run_cmd, &run.common);
+  run_cmd->add_option("--config", run.config, "configuration name or file")->required();
+  run_cmd->add_option("--out", run.out, "also write each cycle's experience body here");
+
+  bblib::sim::OperatorFlags op;
+  CLI::App* op_cmd = app.add_subcommand("operator", "scripted operators build libraries");
+  AddCommon(op_cmd, &op.common);
+  op_cmd->add_option("--operator", op.operators, "op1..op5 (several allowed)")
+      ->delimiter(',')
+      ->required();
+  op_cmd->add_option("--runs", op.runs, "runs per operator (seeds seed, seed+1, ...)");
+  op_cmd->add_option("--threads", op.common.threads, "simulations at once");
+  op_cmd->add_option("--out", op.out, "experience file ('-' = stdout)");
+  op_cmd->add_option("--server", op.server, "server URL (not available yet)");
+  op_cmd->add_option("--token", op.token, "bearer token for --server");
+  op_cmd->add_option("--source", op.source, "source tag (default <course>_<operator>)");
+
+  bblib::sim::BenchFlags bench;
+  CLI::App* bench_cmd = app.add_subcommand("bench", "real-time factor: runner vs bare world");
+  bench_cmd->add_option("--course", bench.course, "course (default outdoor)");
+  bench_cmd->add_option("--config", bench.config, "configuration (default handcrafted)");
+  bench_cmd->add_option("--seconds", bench.seconds, "simulated seconds per round");
+  bench_cmd->add_option("--rounds", bench.rounds, "rounds; the fastest of each counts");
+  bench_cmd->add_flag("--json", bench.json, "one JSON object");
+
+  CLI::App* list_cmd = app.add_subcommand("list", "shipped courses, configurations, operators");
+
+  CLI11_PARSE(app, argc, argv);
+  if (run_cmd->parsed()) return bblib::sim::RunMode(run);
+  if (op_cmd->parsed()) return bblib::sim::OperatorMode(op);
+  if (bench_cmd->parsed()) return bblib::sim::BenchMode(bench);
+  if (list_cmd->parsed()) return bblib::sim::ListMode();
+  return 2;
+}
