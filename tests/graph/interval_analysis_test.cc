@@ -224,7 +224,7 @@ TEST(IntervalAnalysisTest, RecurrentRangesReachAFixedPoint) {
   EXPECT_EQ(Output(growing, "out").lo, 0);
 }
 
-// Every node's value at random points of the ranges lies in its interval (or is NaN where NaN
+// The output at random points of the ranges lies in its interval (or is NaN where NaN
 // was reported possible): soundness against the evaluator.
 TEST(IntervalAnalysisTest, EnclosesTheEvaluatorOnRandomPoints) {
   std::mt19937 rng(20240607);
@@ -232,22 +232,28 @@ TEST(IntervalAnalysisTest, EnclosesTheEvaluatorOnRandomPoints) {
   const std::vector<std::string> unary = {"PIPE", "DIVIDE", "SIN",  "ASIN",    "COS", "TAN",
                                           "ACOS", "TANH",   "ABS",  "SQRT",    "FSIGMOID"};
   const std::vector<std::string> binary = {"ATAN2", "POW", "MOD"};
+  const std::vector<std::string> ternary = {">0", "==0"};
   const std::vector<MergeType> merges = {MergeType::kSum,  MergeType::kWeightedSum,
                                          MergeType::kProduct, MergeType::kMin,
                                          MergeType::kMax,  MergeType::kMedian,
                                          MergeType::kMean, MergeType::kNorm};
   int checked = 0;
   for (int trial = 0; trial < 400; ++trial) {
-    bool is_binary = trial % 4 == 3;
-    std::string type = is_binary ? binary[rng() % binary.size()] : unary[rng() % unary.size()];
+    bool is_binary = trial % 4 == 2;
+    bool is_ternary = trial % 4 == 3;
+    std::string type = is_binary    ? binary[rng() % binary.size()]
+                       : is_ternary ? ternary[rng() % ternary.size()]
+                                    : unary[rng() % unary.size()];
     MergeType merge = merges[rng() % merges.size()];
     double bias = std::round((unit(rng) * 4 - 2) * 4) / 4;
     GraphBuilder builder;
-    builder.Input(1, "x").Input(2, "y").Node(3, type, is_binary ? 2 : 1, merge, bias, 0.5);
+    builder.Input(1, "x").Input(2, "y").Node(3, type, is_binary ? 2 : is_ternary ? 3 : 1, merge,
+                                             bias, 0.5);
     builder.Output(4, "out").Edge(3, 4);
-    // Port 0 takes x twice (w = 1 and 0.5) and y once (w = -1); port 1 takes y.
+    // Port 0 takes x twice (w = 1 and 0.5) and y once (w = -1); port 1 takes y, port 2 2x.
     builder.Edge(1, 3, 0, 1).Edge(1, 3, 0, 0.5).Edge(2, 3, 0, -1);
-    if (is_binary) builder.Edge(2, 3, 1, 1);
+    if (is_binary || is_ternary) builder.Edge(2, 3, 1, 1);
+    if (is_ternary) builder.Edge(1, 3, 2, 2);
     Graph graph = builder.Build();
     double x_lo = unit(rng) * 6 - 3;
     double y_lo = unit(rng) * 6 - 3;

@@ -158,6 +158,7 @@ TEST(BagelYamlTest, EmitRoundTripsAwkwardNamesNumbersAndRecurrentEdges) {
                           {"else", -0.0, 3, MergeType::kNorm}},
                          {"out1", "out 2"}, ""});
   graph.nodes.push_back({3, "123", "OUTPUT", {{"null", 0, 0, MergeType::kMax}}, {}, ""});
+  graph.nodes.push_back({4, "sub", "SUBGRAPH", {}, {"y"}, "library graph: square"});
   graph.edges.push_back({1, 0, 2, 0, 0.1, false});
   graph.edges.push_back({1, 0, 2, 0, 0.1, false});
   graph.edges.push_back({2, 1, 2, 2, -1.0 / 3.0, true});
