@@ -203,6 +203,38 @@ Result<GraphCheckReport> CheckGraph(const Graph& graph,
   return report;
 }
 
+Status GraphCheckStatus(const GraphCheckReport& report,
+                        const std::map<std::string, Interval>& declared_outputs) {
+  if (!report.ok()) {
+    const Singularity& s = report.singularities.front();
+    std::size_t more = report.singularities.size() - 1;
+    return Unprocessable("possible " + std::string(SingularityKindName(s.kind)) + " at node '" +
+                         s.node + "': " + s.message +
+                         (more > 0 ? " (and " + std::to_string(more) + " more)" : ""))
+        .With("node", s.node)
+        .With("kind", SingularityKindName(s.kind));
+  }
+  for (const auto& [name, declared] : declared_outputs) {
+    const Interval* range = nullptr;
+    for (const auto& [output, value] : report.outputs) {
+      if (output == name) range = &value;
+    }
+    if (range == nullptr) {
+      return Unprocessable("a range is declared for '" + name + "', which is no OUTPUT node",
+                           "/outputs/" + name)
+          .With("output", name);
+    }
+    if (range->lo < declared.lo || range->hi > declared.hi || range->nan ||
+        (range->infinite && !declared.Bounded())) {
+      return Unprocessable("output '" + name + "' can reach " + range->ToString() +
+                               ", outside its declared range " + declared.ToString(),
+                           "/outputs/" + name)
+          .With("output", name);
+    }
+  }
+  return Status::Ok();
+}
+
 std::string RenderGraphCheck(const GraphCheckReport& report) {
   std::string out = "inputs:\n";
   for (const auto& [name, range] : report.inputs) {

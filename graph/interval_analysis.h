@@ -61,6 +61,13 @@ Result<GraphCheckReport> CheckGraph(const Graph& graph,
                                     const std::map<std::string, Interval>& input_ranges,
                                     const GraphLookup& lookup = nullptr);
 
+// The check as a Status, for importing a graph behavior that declares its ranges: ok when no
+// singularity is possible and every OUTPUT range lies within its declared range (an OUTPUT
+// without a declared range is not constrained); else Unprocessable naming the first singular
+// node (details "node", "kind") or the OUTPUT whose range exceeds its declaration ("output").
+Status GraphCheckStatus(const GraphCheckReport& report,
+                        const std::map<std::string, Interval>& declared_outputs = {});
+
 // The report as text for `bblib check-graph`: inputs, outputs, then each singularity, and a
 // last line "ok: no singularities" or "FAILED: N possible singularities".
 std::string RenderGraphCheck(const GraphCheckReport& report);

@@ -301,6 +301,21 @@ TEST(IntervalAnalysisTest, RenderAndErrors) {
             StatusCode::kInvalidArgument);
 }
 
+TEST(IntervalAnalysisTest, StatusForDeclaredRanges) {
+  Graph graph = LoadFixture("acosTest.yml");
+  GraphCheckReport inside = Check(graph, {{"INPUT1", Interval::Of(-1, 1)}});
+  EXPECT_TRUE(GraphCheckStatus(inside).ok());
+  EXPECT_TRUE(GraphCheckStatus(inside, {{"OUTPUT3", Interval::Of(0, 3.2)}}).ok());
+  Status narrow = GraphCheckStatus(inside, {{"OUTPUT3", Interval::Of(0, 3)}});
+  EXPECT_EQ(narrow.code(), StatusCode::kUnprocessable);
+  EXPECT_EQ(narrow.details().at("output"), "OUTPUT3");
+  EXPECT_FALSE(GraphCheckStatus(inside, {{"INPUT1", Interval::Of(0, 1)}}).ok());
+  Status singular = GraphCheckStatus(Check(graph, {{"INPUT1", Interval::Of(-2, 0)}}));
+  EXPECT_EQ(singular.code(), StatusCode::kUnprocessable);
+  EXPECT_EQ(singular.details().at("node"), "ACOS2");
+  EXPECT_EQ(singular.details().at("kind"), "domain");
+}
+
 TEST(IntervalAnalysisTest, ParseInputRange) {
   auto range = ParseInputRange("INPUT1=-1.5:2");
   ASSERT_TRUE(range.ok());
