@@ -291,6 +291,29 @@ Result<LibraryContent> DecodeLibraryDocument(std::string_view text, const std::s
   return content;
 }
 
+Result<Schema> DecodeSchemaDocument(std::string_view text, const std::string& label) {
+  using protocol::Json;
+  if (protocol::StartsLikeJson(text)) {
+    auto tree = protocol::ParseJson(text);
+    if (!tree.ok()) return tree.status().With("file", label);
+    auto schema = protocol::DecodeSchema(*tree, "", {});
+    if (!schema.ok()) return schema.status().With("file", label);
+    return schema;
+  }
+  BBLIB_ASSIGN_OR_RETURN(std::vector<YAML::Node> documents,
+                         protocol::LoadYamlDocuments(text, label));
+  if (documents.size() != 1) {
+    return InvalidArgument("a schema file is one document").With("file", label);
+  }
+  BBLIB_ASSIGN_OR_RETURN(Json tree,
+                         protocol::YamlToJson(documents[0], label, text.size() + 1000));
+  protocol::ReadOptions options;
+  options.from_yaml = true;
+  auto schema = protocol::DecodeSchema(tree, "", options);
+  if (!schema.ok()) return protocol::LocateInYaml(schema.status(), documents[0], label);
+  return schema;
+}
+
 bool LooksLikeLibraryDocument(std::string_view text) {
   using protocol::Json;
   if (protocol::StartsLikeJson(text)) {

@@ -15,6 +15,7 @@
 
 #include "core/evaluation.h"
 #include "core/library.h"
+#include "core/schema.h"
 #include "core/status.h"
 
 namespace bblib {
@@ -33,6 +34,10 @@ std::string EncodeLibraryDocument(const LibraryContent& content, DocumentFormat 
 // Decodes a document in either format (JSON when the text starts with '{'). `label` names the
 // source in errors (details "file").
 Result<LibraryContent> DecodeLibraryDocument(std::string_view text, const std::string& label);
+
+// A case base schema file (`bblib init --schema`): the POST /v1/casebases body in JSON, or the
+// same fields in YAML. Validated; errors name the file, line (YAML) and field.
+Result<Schema> DecodeSchemaDocument(std::string_view text, const std::string& label);
 
 // True when the text is a bblib library document (has the format marker at the top level).
 bool LooksLikeLibraryDocument(std::string_view text);

@@ -401,3 +401,37 @@ TEST(LibraryDocumentTest, BadEntriesNameFileLineAndField) {
 
 }  // namespace
 }  // namespace bblib
+
+namespace bblib {
+namespace {
+
+TEST(SchemaDocumentTest, JsonAndYamlSchemaFiles) {
+  std::string json = testing::ReadFile(std::string(BBLIB_SOURCE_DIR) + "/data/hexapod.schema.json");
+  Result<Schema> schema = DecodeSchemaDocument(json, "hexapod.schema.json");
+  ASSERT_TRUE(schema.ok()) << schema.status().ToString();
+  EXPECT_EQ(*schema, ReferenceHexapodSchema());
+
+  const char* yaml = R"(name: walker
+state_features:
+  - {name: slope x, unit: deg, min: -40, max: 40, step: 5}
+performance_features:
+  - {name: velocity x, unit: mm/s, min: -200, max: 200, kind: action}
+  - {name: ratio, unit: 1, min: 0, max: 1, kind: meta, optimum: max}
+)";
+  Result<Schema> walker = DecodeSchemaDocument(yaml, "walker.yml");
+  ASSERT_TRUE(walker.ok()) << walker.status().ToString();
+  EXPECT_EQ(walker->state[0].name, "slope x");
+  EXPECT_EQ(walker->performance[1].unit, "1");
+  EXPECT_EQ(walker->performance[1].optimum, Optimum::kMax);
+
+  std::string bad = yaml;
+  bad.replace(bad.find("step: 5"), 7, "step: 0");
+  Status status = DecodeSchemaDocument(bad, "walker.yml").status();
+  EXPECT_EQ(status.code(), StatusCode::kUnprocessable);
+  EXPECT_EQ(Detail(status, "field"), "/state_features/0/step");
+  EXPECT_EQ(Detail(status, "file"), "walker.yml");
+  EXPECT_EQ(Detail(status, "line"), "3");
+}
+
+}  // namespace
+}  // namespace bblib
