@@ -5,6 +5,7 @@
 #include <string>
 
 #include "protocol/json_codec.h"
+#include "storage/store.h"  // the report structs only (header-only use)
 
 namespace bblib {
 namespace {
@@ -224,6 +225,28 @@ TEST(EvaluationJsonTest, EncodesContextCentersAndFeatureStatistics) {
   EXPECT_EQ(EncodeCountsJson(counts),
             R"({"aggregates":0,"behaviors":3,"configurations":0,"contexts":0,"evaluations":0,)"
             R"("experiences":0,"failures":7})");
+}
+
+TEST(ReportJsonTest, EncodesTheStoresReports) {
+  Schema schema = ReferenceHexapodSchema();
+  ApplyReport apply;
+  apply.behaviors_added = 3;
+  apply.aggregates_added = 1;
+  apply.duplicates = 2;
+  apply.renames = {"hexapod: behavior a -> a~1234abcd"};
+  EXPECT_EQ(EncodeApplyReport(apply, schema),
+            R"({"aggregates_added":1,"behaviors_added":3,"configurations_added":0,)"
+            R"("contexts_added":0,"duplicates":2,"evaluations":[],"evaluations_added":0,)"
+            R"("experiences_added":0,"renames":["hexapod: behavior a -> a~1234abcd"]})");
+  ForgetReport forget;
+  forget.experiences_removed = 5;
+  forget.evaluations_removed = 1;
+  EXPECT_EQ(EncodeForgetReport(forget, schema),
+            R"({"aggregates_removed":0,"evaluations":[],"evaluations_recomputed":0,)"
+            R"("evaluations_removed":1,"experiences_removed":5})");
+  RecordReport record;
+  record.stored = 4;
+  EXPECT_EQ(EncodeRecordReport(record, schema), R"({"duplicates":0,"evaluations":[],"stored":4})");
 }
 
 }  // namespace

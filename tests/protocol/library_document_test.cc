@@ -12,6 +12,7 @@
 
 #include "protocol/bagel_yaml.h"
 #include "protocol/import.h"
+#include "protocol/schema_file.h"
 #include "tests/testing/temp_dir.h"
 
 namespace bblib {
@@ -431,6 +432,21 @@ performance_features:
   EXPECT_EQ(Detail(status, "field"), "/state_features/0/step");
   EXPECT_EQ(Detail(status, "file"), "walker.yml");
   EXPECT_EQ(Detail(status, "line"), "3");
+}
+
+}  // namespace
+}  // namespace bblib
+
+namespace bblib {
+namespace {
+
+TEST(SchemaFileTest, LoadsTheShippedSchemaAndNamesAMissingFile) {
+  Result<Schema> schema = LoadSchemaFile(std::string(BBLIB_SOURCE_DIR) + "/data/hexapod.schema.json");
+  ASSERT_TRUE(schema.ok()) << schema.status().ToString();
+  EXPECT_EQ(*schema, ReferenceHexapodSchema());
+  Status missing = LoadSchemaFile("/nonexistent/x.yml").status();
+  EXPECT_EQ(missing.code(), StatusCode::kNotFound);
+  EXPECT_EQ(Detail(missing, "file"), "/nonexistent/x.yml");
 }
 
 }  // namespace

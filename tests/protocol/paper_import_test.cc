@@ -298,6 +298,12 @@ TEST(PaperImportTest, HugeAndDeepDocumentsAreRefused) {
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("nesting deeper"), std::string::npos) << status.ToString();
 
+  std::string flow = "name: p\ntype: parameter behavior\nparameters: " +
+                     std::string(100000, '[') + std::string(100000, ']') + "\n";
+  status = ImportFiles({WithFile(dir, "flow.yml", flow)}, schema, {}).status();
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("malformed YAML"), std::string::npos) << status.ToString();
+
   // Alias expansion ("billion laughs") is capped by the size of the text.
   std::string laughs = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
   char prev = 'a';

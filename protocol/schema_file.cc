@@ -1,0 +1,13 @@
+#include "protocol/schema_file.h"
+
+#include "protocol/library_document.h"
+#include "protocol/paper_yaml.h"
+
+namespace bblib {
+
+Result<Schema> LoadSchemaFile(const std::string& path) {
+  BBLIB_ASSIGN_OR_RETURN(std::string text, protocol::ReadTextFile(path));
+  return DecodeSchemaDocument(text, path);
+}
+
+}  // namespace bblib
