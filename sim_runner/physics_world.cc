@@ -1,9 +1,18 @@
 #include "sim_runner/physics_world.h"
 
 #include <algorithm>
+#include <mutex>
 #include <vector>
 
 namespace bblib::sim {
+namespace {
+
+// ODE's quickstep reorders constraints with dRandInt, whose seed is one process-wide variable.
+// Each world keeps its own seed and steps under this lock with it, so a run is the same
+// whatever else runs in the process (at the price of serialising quicksteps across threads).
+std::mutex g_ode_random;
+
+}  // namespace
 
 PhysicsWorld::PhysicsWorld(const Course& course, const PhysicsSettings& settings)
     : settings_(settings),
@@ -58,7 +67,12 @@ void PhysicsWorld::Step() {
     dSpaceCollide2(reinterpret_cast<dGeomID>(robot_->space()),
                    reinterpret_cast<dGeomID>(terrain_->space()), this, &NearCallback);
   }
-  dWorldQuickStep(world_.get(), settings_.step);
+  {
+    std::lock_guard<std::mutex> lock(g_ode_random);
+    dRandSetSeed(random_seed_);
+    dWorldQuickStep(world_.get(), settings_.step);
+    random_seed_ = dRandGetSeed();
+  }
   dJointGroupEmpty(contacts_.get());
   time_ += settings_.step;
 }

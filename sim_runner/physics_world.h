@@ -52,6 +52,7 @@ class PhysicsWorld {
   std::unique_ptr<Hexapod> robot_;
   double friction_;
   double time_ = 0;
+  unsigned long random_seed_ = 0;  // this world's state of ODE's constraint-order generator
 };
 
 }  // namespace bblib::sim

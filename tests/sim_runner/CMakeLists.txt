@@ -1,6 +1,11 @@
 if(NOT TARGET bblib_sim)
   return()
 endif()
-bblib_add_test(NAME sim_test
-  SOURCES gait_test.cc
-  LIBS bblib_sim)
+set(sim_test_sources gait_test.cc features_test.cc course_test.cc physics_test.cc)
+set(sim_test_libs bblib_sim)
+# The experience contract test reads the runner's bodies with the protocol's decoder.
+if(TARGET bblib_protocol)
+  list(APPEND sim_test_sources experience_test.cc)
+  list(APPEND sim_test_libs bblib_protocol)
+endif()
+bblib_add_test(NAME sim_test SOURCES ${sim_test_sources} LIBS ${sim_test_libs})
