@@ -42,7 +42,7 @@ Result<std::int64_t> IntParam(const ParamGetter& param, const std::string& key,
   return value;
 }
 
-RouteReply Health(Service& service) {
+RouteReply HealthRoute(Service& service) {
   auto health = service.GetHealth();
   if (!health.ok()) return Error(health.status());
   std::vector<std::pair<std::string, std::string>> casebases;
@@ -250,7 +250,7 @@ RouteReply HandleRoute(Service& service, Metrics& metrics, const RouteMatch& m,
                        const ParamGetter& param, const std::string& content_type) {
   (void)content_type;
   switch (m.route) {
-    case RouteId::kHealth: return Health(service);
+    case RouteId::kHealth: return HealthRoute(service);
     case RouteId::kMetrics: {
       RouteReply reply;
       reply.body = metrics.Render();

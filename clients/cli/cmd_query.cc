@@ -9,7 +9,7 @@
 #include "protocol/query_json.h"
 #include "query/retrieve.h"
 #include "query/snapshot.h"
-#include "query/table.h"
+#include "query/answer_table.h"
 
 namespace bblib::cli {
 

@@ -28,7 +28,9 @@ void ExpectError(const httplib::Result& r, int status, const std::string& code,
   ASSERT_TRUE(body.contains("error")) << r->body;
   EXPECT_EQ(body["error"]["code"], code) << r->body;
   EXPECT_TRUE(body["error"]["message"].is_string());
-  if (!field.empty()) EXPECT_EQ(body["error"]["details"]["field"], field) << r->body;
+  if (!field.empty()) {
+    EXPECT_EQ(body["error"]["details"]["field"], field) << r->body;
+  }
 }
 
 std::int64_t Experiences(TestServer& server) {
@@ -268,7 +270,8 @@ TEST(HttpTest, TokensGuardWritesAndReads) {
 
 TEST(HttpTest, FramingAndHostAreCheckedBeforeTheBody) {
   TestServer server;
-  std::string host = "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\n";
+  std::string host =
+      "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\nConnection: close\r\n";
   std::string chunked = server.Raw("POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n" + host +
                                    "Transfer-Encoding: chunked\r\nContent-Type: application/json"
                                    "\r\n\r\n5\r\n{\"a\":\r\n0\r\n\r\n");
@@ -281,7 +284,8 @@ TEST(HttpTest, FramingAndHostAreCheckedBeforeTheBody) {
   EXPECT_NE(big.find("HTTP/1.1 413"), std::string::npos) << big;
   EXPECT_NE(big.find("too_large"), std::string::npos) << big;
   std::string rebinding = server.Raw("GET /v1/health HTTP/1.1\r\nHost: evil.example:" +
-                                     std::to_string(server.port()) + "\r\n\r\n");
+                                     std::to_string(server.port()) +
+                                     "\r\nConnection: close\r\n\r\n");
   EXPECT_NE(rebinding.find("HTTP/1.1 403"), std::string::npos) << rebinding;
   std::string local = server.Raw("GET /v1/health HTTP/1.1\r\nHost: localhost:" +
                                  std::to_string(server.port()) + "\r\nConnection: close\r\n\r\n");
@@ -311,13 +315,20 @@ TEST(HttpTest, MetricsCountRequests) {
   TestServer server;
   auto client = server.Client();
   ASSERT_EQ(client.Get("/v1/health")->status, 200);
-  auto metrics = client.Get("/metrics");
-  ASSERT_EQ(metrics->status, 200);
-  EXPECT_NE(metrics->body.find("bblib_http_requests_total{route=\"/v1/health\",method=\"GET\","
-                               "status=\"200\"} 1"),
+  // A request is counted once its response is written: poll (bounded) until it shows.
+  std::string text;
+  for (int i = 0; i < 100; ++i) {
+    auto metrics = client.Get("/metrics");
+    ASSERT_EQ(metrics->status, 200);
+    text = metrics->body;
+    if (text.find("route=\"/v1/health\"") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_NE(text.find("bblib_http_requests_total{route=\"/v1/health\",method=\"GET\","
+                      "status=\"200\"} 1"),
             std::string::npos)
-      << metrics->body;
-  EXPECT_NE(metrics->body.find("bblib_http_request_duration_seconds_bucket"), std::string::npos);
+      << text;
+  EXPECT_NE(text.find("bblib_http_request_duration_seconds_bucket"), std::string::npos);
 }
 
 }  // namespace

@@ -60,7 +60,8 @@ std::string TestServer::Raw(const std::string& request) const {
     if (n <= 0) break;
     sent += static_cast<std::size_t>(n);
   }
-  ::shutdown(fd, SHUT_WR);
+  timeval timeout{5, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
   std::string response;
   char buffer[4096];
   while (true) {

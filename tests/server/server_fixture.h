@@ -25,7 +25,8 @@ class TestServer {
   Service& service() { return *service_; }
   const std::string& db() const { return db_; }
   httplib::Client Client() const;
-  // Sends raw bytes and returns the raw response (status line, headers, body).
+  // Sends raw bytes and returns what the server sends until it closes the connection (5 s at
+  // most): requests should say "Connection: close".
   std::string Raw(const std::string& request) const;
   // Stops the HTTP server and the service (the library is released).
   void Shutdown();
