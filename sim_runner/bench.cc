@@ -1,5 +1,7 @@
 #include "sim_runner/bench.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 
@@ -8,8 +10,11 @@
 namespace bblib::sim {
 namespace {
 
-double WallSeconds(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+// CPU time of the calling thread (s): the cost on one core, whatever else the machine runs.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // The bare world: the same robot on the same terrain, servos holding the start pose, stepped.
@@ -22,10 +27,10 @@ double BareRun(const Course& course, const Decision& gait, double sim_seconds,
                     0.005;
   world.SpawnRobot(options.geometry, options.servo, {start.x(), start.y(), z0},
                    course.StartYaw(), controller.InitialPose());
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = ThreadCpuSeconds();
   const long steps = static_cast<long>(sim_seconds / options.physics.step);
   for (long i = 0; i < steps; ++i) world.Step();
-  return WallSeconds(t0);
+  return ThreadCpuSeconds() - t0;
 }
 
 }  // namespace
@@ -44,11 +49,12 @@ Result<BenchResult> RunBench(const Course& course, const Decision& gait, double 
     r.bare_wall = std::min(r.bare_wall, BareRun(course, gait, sim_seconds, options));
     FixedChooser chooser(gait);
     Simulation sim(course, full);
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = ThreadCpuSeconds();
     Result<RunResult> run = sim.Run(chooser, nullptr);
     if (!run.ok()) return run.status();
     // A run that ends early (a failure, the path's end) is scaled by the time it simulated.
-    const double wall = WallSeconds(t0) * sim_seconds / std::max(run->summary.time_s, 1e-6);
+    const double wall =
+        (ThreadCpuSeconds() - t0) * sim_seconds / std::max(run->summary.time_s, 1e-6);
     r.full_wall = std::min(r.full_wall, wall);
   }
   r.bare_rtf = sim_seconds / r.bare_wall;

@@ -28,20 +28,21 @@ void CycleMeter::Begin(const Hexapod& robot, double time) {
   last_position_ = robot.BodyPosition();
   last_velocity_ = robot.BodyLinearVelocity();
   last_yaw_ = robot.Yaw();
-  energy_ = window_energy_ = window_time_ = travel_ = 0;
+  start_position_ = last_position_;
+  start_yaw_ = last_yaw_;
+  energy_ = window_energy_ = window_time_ = 0;
   perf_ = {};
   state_ = {};
 }
 
-void CycleMeter::Step(const Hexapod& robot, const GaitGenerator& gait, double power, double dt,
-                      double time) {
+void CycleMeter::Step(const Hexapod& robot, double power, double dt, double time) {
   energy_ += power * dt;
   window_energy_ += power * dt;
   window_time_ += dt;
-  if (time - last_sample_ >= sample_period_ - 1e-9) Sample(robot, gait, time);
+  if (time - last_sample_ >= sample_period_ - 1e-9) Sample(robot, time);
 }
 
-void CycleMeter::Sample(const Hexapod& robot, const GaitGenerator& gait, double time) {
+void CycleMeter::Sample(const Hexapod& robot, double time) {
   const double dt = time - last_sample_;
   const Eigen::Vector3d position = robot.BodyPosition();
   const double yaw = robot.Yaw();
@@ -55,14 +56,6 @@ void CycleMeter::Sample(const Hexapod& robot, const GaitGenerator& gait, double 
   perf_[kVelocityX].Add(vx * 1000);
   perf_[kVelocityY].Add(vy * 1000);
   perf_[kTurnRate].Add(w * kRadToDeg);
-  // epd distance: mean ground speed of the body-fixed points over the neutral footholds,
-  // |v + w x p|, so that turning on the spot counts as motion (paper section II-B).
-  double speed = 0;
-  for (int leg = 0; leg < kLegs; ++leg) {
-    const Eigen::Vector3d n = gait.Neutral(leg);
-    speed += std::hypot(vx - w * n.y(), vy + w * n.x());
-  }
-  travel_ += speed / kLegs * dt;
   // Feet in the body frame; soles are a foot radius below the sphere centres.
   const Eigen::Matrix3d r = robot.BodyRotation();
   const double foot_r = robot.geometry().foot_radius;
@@ -113,9 +106,24 @@ void CycleMeter::AddState(const TerrainFeatures& f) {
   state_[kRoughness].Add(f.roughness);
 }
 
-CycleResult CycleMeter::End(double time) const {
+CycleResult CycleMeter::End(const Hexapod& robot, const GaitGenerator& gait, double time) const {
   CycleResult out;
   out.duration = time - start_time_;
+  // epd distance (paper section II-B): the mean distance the footholds' body-fixed points
+  // moved over the cycle, |p_k(end) - p_k(start)| with p_k = x + R_z(yaw) n_k, so that turning
+  // on the spot counts as motion and the body's wobble does not.
+  const Eigen::Vector3d end = robot.BodyPosition();
+  const double yaw = robot.Yaw();
+  double travel = 0;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const Eigen::Vector3d n = gait.Neutral(leg);
+    auto at = [&n](const Eigen::Vector3d& x, double a) {
+      return Eigen::Vector2d(x.x() + std::cos(a) * n.x() - std::sin(a) * n.y(),
+                             x.y() + std::sin(a) * n.x() + std::cos(a) * n.y());
+    };
+    travel += (at(end, yaw) - at(start_position_, start_yaw_)).norm();
+  }
+  const double travel_ = travel / kLegs;
   out.travel = travel_;
   for (int i = 0; i < kStateCount; ++i) out.state[i] = state_[i].mean;
   for (int i = 0; i < kPerfCount; ++i) {

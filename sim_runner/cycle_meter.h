@@ -52,15 +52,14 @@ class CycleMeter {
   // Starts a cycle at the robot's current pose.
   void Begin(const Hexapod& robot, double time);
   // Every physics step: integrates power (W) and, every sample_period, samples the features.
-  void Step(const Hexapod& robot, const GaitGenerator& gait, double power, double dt,
-            double time);
+  void Step(const Hexapod& robot, double power, double dt, double time);
   // One state sample from the map.
   void AddState(const TerrainFeatures& features);
-  // Closes the cycle (also a partial one, at a failure).
-  CycleResult End(double time) const;
+  // Closes the cycle (also a partial one, at a failure) at the robot's current pose.
+  CycleResult End(const Hexapod& robot, const GaitGenerator& gait, double time) const;
 
  private:
-  void Sample(const Hexapod& robot, const GaitGenerator& gait, double time);
+  void Sample(const Hexapod& robot, double time);
 
   double sample_period_;
   double start_time_ = 0, last_sample_ = 0;
@@ -68,7 +67,8 @@ class CycleMeter {
   Eigen::Vector3d last_velocity_ = Eigen::Vector3d::Zero();
   double last_yaw_ = 0;
   double energy_ = 0, window_energy_ = 0, window_time_ = 0;
-  double travel_ = 0;
+  Eigen::Vector3d start_position_ = Eigen::Vector3d::Zero();
+  double start_yaw_ = 0;
   std::array<RunningStat, kPerfCount> perf_{};
   std::array<RunningStat, kStateCount> state_{};
 };

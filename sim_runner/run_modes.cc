@@ -191,7 +191,8 @@ int OperatorMode(const OperatorFlags& flags) {
   }
   // Experiences go to the sink; with --out - they are stdout, so the cycle lines stay off it.
   CommonFlags report = flags.common;
-  if (flags.out == "-") report.json = false, report.quiet = true;
+  if (!report.json) report.quiet = true;  // summaries only; the cycles are in the sink
+  if (flags.out == "-") report.json = false;
   RunJobs(jobs, flags.common.threads, sink->get(), flags.common.quiet);
   int code = 0;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
@@ -221,7 +222,7 @@ int BenchMode(const BenchFlags& flags) {
                 course->name.c_str(), r->step, r->iterations, r->sim_seconds, r->bare_rtf,
                 r->full_rtf, r->ratio);
   } else {
-    std::printf("bench on %s, %g s simulated, step %g s, %d iterations, one thread\n"
+    std::printf("bench on %s, %g s simulated, step %g s, %d iterations, one thread, CPU time\n"
                 "  bare ODE world (same bodies): %6.1fx real time\n"
                 "  full runner (%s):      %6.1fx real time\n"
                 "  ratio full / bare:            %6.3f  (targets: full >= 25x, ratio >= 0.85)\n",

@@ -124,7 +124,7 @@ Result<RunResult> Simulation::Run(ConfigurationChooser& chooser, ExperienceSink*
   };
   auto finish_cycle = [&](bool failed) -> Status {
     ExperienceRecord r;
-    r.result = meter.End(t);
+    r.result = meter.End(robot, controller.gait(), t);
     r.cycle = static_cast<int>(out.cycles.size());
     r.experience_id = ExperienceId(options_.source, options_.seed, r.cycle);
     r.configuration = decision.name;
@@ -154,7 +154,7 @@ Result<RunResult> Simulation::Run(ConfigurationChooser& chooser, ExperienceSink*
     world.Step();
     ++step;
     t = world.time();
-    meter.Step(robot, controller.gait(), options_.power.Power(robot), dt, t);
+    meter.Step(robot, options_.power.Power(robot), dt, t);
     if (t >= next_state) {
       sample_state();
       next_state = t + controller.gait().Period() / kStateSamplesPerCycle;
