@@ -6,8 +6,9 @@
 
 namespace bblib::query {
 
-std::shared_ptr<const Block> Block::Make(std::vector<Slot> slots,
-                                         const std::vector<std::vector<float>>& normalized) {
+std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
+                                         const std::vector<std::vector<float>>& normalized,
+                                         const std::vector<PerformanceFeature>& performance) {
   auto block = std::make_shared<Block>();
   const std::size_t features = normalized.size();
   const auto size = static_cast<std::uint32_t>(slots.size());
@@ -19,6 +20,7 @@ std::shared_ptr<const Block> Block::Make(std::vector<Slot> slots,
   block->hi.assign(features, -1.0f);
   block->has_missing.assign(features, 0);
   block->setup.assign(block->capacity, 0);
+  block->task.assign(performance.size() * block->capacity, kMissingValue);
 
   // Hot arrays: normalized bin centers feature-major, the bounding box, setup ids.
   for (std::uint32_t j = 0; j < size; ++j) {
@@ -36,6 +38,13 @@ std::shared_ptr<const Block> Block::Make(std::vector<Slot> slots,
       }
       block->state[f * block->capacity + j] = value;
     }
+    BBLIB_CHECK(slot.stats.size() == performance.size());
+    for (std::size_t p = 0; p < performance.size(); ++p) {
+      if (!slot.stats[p].empty()) {
+        block->task[p * block->capacity + j] =
+            static_cast<float>(performance[p].Normalize(slot.stats[p].mean));
+      }
+    }
     block->setup[j] = slot.setup;
     block->setup_bits |= std::uint64_t{1} << std::min<std::uint16_t>(slot.setup, 63);
   }
@@ -49,6 +58,8 @@ std::shared_ptr<const Block> Block::Make(std::vector<Slot> slots,
   }
   block->offsets.push_back(size);
   block->slots = std::move(slots);
+  block->hot_state = block->state.data();
+  block->hot_offsets = block->offsets.data();
   return block;
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/schema.h"
 #include "core/stats.h"
 
 namespace bblib::query {
@@ -20,6 +21,15 @@ namespace bblib::query {
 inline constexpr float kMissingValue = 8.0f;
 // Slots are padded to a multiple of kLane so that the inner loops have a fixed width.
 inline constexpr std::uint32_t kLane = 16;
+
+// What the scan reads of a block, held contiguously by the snapshot (no pointer chase).
+struct BlockRef {
+  const float* state = nullptr;
+  const std::uint32_t* offsets = nullptr;
+  std::uint32_t capacity = 0;
+  std::uint32_t runs = 0;  // configurations in the block
+  std::uint64_t setup_bits = 0;
+};
 
 // One evaluation as the snapshot holds it (the builder's and the updater's unit of work).
 struct Slot {
@@ -35,7 +45,13 @@ struct Block {
   std::uint32_t capacity = 0;  // slots including padding, a multiple of kLane
   std::uint32_t size = 0;      // used slots
   std::size_t state_features = 0;
-  std::vector<float> state;    // state_features * capacity; slot j of feature f at f*capacity+j
+  // state_features * capacity floats, slot j of feature f at f*capacity+j: in `state`, or
+  // packed with other blocks' into `arena` by the snapshot builder (then `state` is empty).
+  const float* hot_state = nullptr;
+  const std::uint32_t* hot_offsets = nullptr;  // offsets.data() or its packed copy
+  std::vector<float> state;
+  std::shared_ptr<const void> arena;
+  std::vector<float> task;     // performance features * capacity: normalized means, likewise
   std::vector<float> lo, hi;   // per feature, over present values (lo > hi: none present)
   std::vector<std::uint8_t> has_missing;  // per feature: some slot lacks it
   std::vector<std::uint16_t> setup;       // per slot (capacity entries, padding 0)
@@ -45,9 +61,11 @@ struct Block {
   std::vector<Slot> slots;                // cold data, `size` entries
 
   // Builds a block from slots grouped by configuration (each configuration's slots adjacent).
-  // `normalized[f][bin]` is the normalized bin center of state feature f.
-  static std::shared_ptr<const Block> Make(std::vector<Slot> slots,
-                                           const std::vector<std::vector<float>>& normalized);
+  // `normalized[f][bin]` is the normalized bin center of state feature f; `performance` gives
+  // the ranges that normalize the means.
+  static std::shared_ptr<Block> Make(std::vector<Slot> slots,
+                                           const std::vector<std::vector<float>>& normalized,
+                                           const std::vector<PerformanceFeature>& performance);
 };
 
 }  // namespace bblib::query

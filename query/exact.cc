@@ -1,5 +1,6 @@
 #include "query/exact.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace bblib::query {
@@ -64,21 +65,22 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
     return true;
   };
 
-  // Steps 2-3: Sim^State = max_e Sim_e; e_max among the ties by n, context, setup name.
+  // Steps 2-3: Sim^State = max_e Sim_e; e_max among the ties by n, context, setup name (a
+  // second pass recomputes Sim_e, identically, instead of storing it).
   double best = -1;
-  std::vector<std::pair<std::uint32_t, double>> sims;
+  bool any = false;
   for (std::uint32_t j = begin; j < end; ++j) {
     if (!admitted(j)) continue;
-    double sim = StateSimilarity(snapshot, query, block.slots[j]);
-    sims.emplace_back(j, sim);
-    best = std::max(best, sim);
+    best = std::max(best, StateSimilarity(snapshot, query, block.slots[j]));
+    any = true;
   }
-  if (sims.empty()) return std::nullopt;
+  if (!any) return std::nullopt;
   const auto& setups = snapshot.setups();
   std::uint32_t e_max = 0;
   bool have = false;
-  for (const auto& [j, sim] : sims) {
-    if (sim < best - kStateTie) continue;
+  for (std::uint32_t j = begin; j < end; ++j) {
+    if (!admitted(j)) continue;
+    if (StateSimilarity(snapshot, query, block.slots[j]) < best - kStateTie) continue;
     if (!have) {
       e_max = j;
       have = true;

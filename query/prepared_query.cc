@@ -75,6 +75,11 @@ Result<PreparedQuery> PrepareQuery(const QueryRequest& request, const Schema& sc
     q.task_weight_sum += term.weight;
   }
 
+  for (std::size_t a = 0; a < q.task_features.size(); ++a) {
+    q.scan_task_targets.push_back(static_cast<float>(q.task_targets[a]));
+    q.scan_task_weights.push_back(static_cast<float>(q.task_weights[a] / q.task_weight_sum));
+  }
+
   // Options.
   if (request.k < 1) return Unprocessable("k must be at least 1", "/k");
   if (!Finite(request.min_relative_similarity)) {

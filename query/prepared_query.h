@@ -30,6 +30,8 @@ struct PreparedQuery {
   std::vector<double> task_targets;
   std::vector<double> task_weights;
   double task_weight_sum = 0;
+  std::vector<float> scan_task_targets;  // fp32 targets
+  std::vector<float> scan_task_weights;  // fp32 weight / sum of weights
 
   double missing_error = 1;  // 1 for `safe`, 0 for `curious`
 

@@ -64,26 +64,30 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   counters = {};
 
   const auto& blocks = snapshot.blocks();
+  const auto& refs = snapshot.refs();
   Pool pool(request.k, request.min_relative_similarity);
   std::vector<float> sims;
 
   // Scans one block: fp32 Sim_e of every slot, then per configuration the exact phase when
   // its bound max_e Sim_e + slack can reach the threshold (Sim <= Sim^State).
   auto scan = [&](std::uint32_t b) {
-    const Block& block = *blocks[b];
-    if (!query.all_admitted && !(block.setup_bits & query.admitted_bits)) {
+    const BlockRef& ref = refs[b];
+    if (!query.all_admitted && !(ref.setup_bits & query.admitted_bits)) {
       ++counters.blocks_skipped;
       return;
     }
     ++counters.blocks_scanned;
-    if (sims.size() < block.capacity) sims.resize(block.capacity);
-    ScanBlock(block, query, sims.data());
-    for (std::size_t c = 0; c + 1 < block.offsets.size(); ++c) {
+    if (sims.size() < ref.capacity) sims.resize(ref.capacity);
+    ScanBlock(ref, *blocks[b], query, sims.data());
+    const std::uint32_t* offsets = ref.offsets;
+    for (std::uint32_t c = 0; c < ref.runs; ++c) {
       float bound = -1.0f;
-      for (std::uint32_t j = block.offsets[c]; j < block.offsets[c + 1]; ++j) {
-        bound = std::max(bound, sims[j]);
-      }
-      if (bound < 0 || bound + kScanSlack < pool.threshold() - kRankTie) continue;
+      for (std::uint32_t j = offsets[c]; j < offsets[c + 1]; ++j) bound = std::max(bound, sims[j]);
+      const double needed = pool.threshold() - kRankTie;
+      if (bound < 0 || bound + kScanSlack < needed) continue;
+      // Sim = Sim^State * Sim^Task <= (state bound + slack) * (task bound + slack).
+      float task = TaskBound(*blocks[b], query, offsets[c], offsets[c + 1], bound, sims.data());
+      if ((bound + kScanSlack) * (std::max(task, 0.0f) + kScanSlack) < needed) continue;
       ++counters.configurations_evaluated;
       if (auto result = EvaluateConfiguration(snapshot, query, b, c)) pool.Add(*result);
     }
@@ -92,14 +96,17 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   const auto count = static_cast<std::uint32_t>(blocks.size());
   if (!options.block_pruning) {
     for (std::uint32_t b = 0; b < count; ++b) {
-      if (b + 1 < count) PrefetchBlock(*blocks[b + 1], query);
+      if (b + 1 < count) PrefetchBlock(refs[b + 1], query);
       scan(b);
     }
   } else {
     // Bounds of every block; the most promising few first, so the threshold rises early, then
     // the rest in order, skipping blocks whose bound cannot reach the threshold.
     std::vector<float> bounds(count);
-    for (std::uint32_t b = 0; b < count; ++b) bounds[b] = BlockUpperBound(*blocks[b], query);
+    const std::size_t features = snapshot.schema().state.size();
+    for (std::uint32_t b = 0; b < count; ++b) {
+      bounds[b] = BlockUpperBound(snapshot.boxes().data() + std::size_t{b} * 3 * features, features, query);
+    }
     std::vector<std::uint32_t> seeds(count);
     for (std::uint32_t b = 0; b < count; ++b) seeds[b] = b;
     const std::size_t seed_count = std::min<std::size_t>(4, count);
@@ -122,7 +129,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         ++counters.blocks_skipped;
         continue;
       }
-      if (b + 1 < count && !done[b + 1] && reachable(b + 1)) PrefetchBlock(*blocks[b + 1], query);
+      if (b + 1 < count && !done[b + 1] && reachable(b + 1)) PrefetchBlock(refs[b + 1], query);
       scan(b);
     }
   }

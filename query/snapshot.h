@@ -73,6 +73,9 @@ class Snapshot {
 
   // For the engine (query/retrieve.cc).
   const std::vector<std::shared_ptr<const Block>>& blocks() const { return blocks_; }
+  const std::vector<BlockRef>& refs() const { return refs_; }  // refs()[b] describes blocks()[b]
+  // Bounding boxes, 3 * state features floats per block: lo, hi, and 1 where a slot lacks it.
+  const std::vector<float>& boxes() const { return boxes_; }
   const ConfigInfo& config(std::uint32_t id) const { return configs_[id]; }
   const std::vector<std::string>& setups() const { return *setups_; }
   // Normalized bin centers: normalized()[f][bin] = Normalize(BinCenter(bin)), in double.
@@ -91,6 +94,8 @@ class Snapshot {
   ChunkedVector<ConfigInfo, 256> configs_;
   ChunkedVector<std::uint32_t, 4096> config_block_;  // block of each configuration or kNoBlock
   std::vector<std::shared_ptr<const Block>> blocks_;
+  std::vector<BlockRef> refs_;
+  std::vector<float> boxes_;
   std::size_t evaluation_count_ = 0;
 };
 

@@ -178,12 +178,51 @@ void Snapshot::Updater::Publish(std::uint32_t index, std::vector<Slot> slots) {
       next_->config_block_.Set(slots[j].config, index);
     }
   }
-  auto block = Block::Make(std::move(slots), *next_->normalized_f_);
-  if (index == next_->blocks_.size()) {
-    next_->blocks_.push_back(std::move(block));
-  } else {
+  auto block = Block::Make(std::move(slots), *next_->normalized_f_, next_->schema_->performance);
+  if (index == next_->blocks_.size()) next_->blocks_.push_back(nullptr);  // filled by PackFresh
+  fresh_.emplace_back(index, std::move(block));
+}
+
+void Snapshot::Updater::PackFresh() {
+  struct Arena {
+    std::vector<float> state;
+    std::vector<std::uint32_t> offsets;
+  };
+  std::sort(fresh_.begin(), fresh_.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  if (fresh_.size() > 1) {
+    auto arena = std::make_shared<Arena>();
+    std::size_t floats = 0, offsets = 0;
+    for (const auto& [index, block] : fresh_) {
+      floats += block->state.size();
+      offsets += block->offsets.size();
+    }
+    arena->state.reserve(floats);
+    arena->offsets.reserve(offsets);
+    for (auto& [index, block] : fresh_) {
+      block->hot_state = arena->state.data() + arena->state.size();
+      arena->state.insert(arena->state.end(), block->state.begin(), block->state.end());
+      block->hot_offsets = arena->offsets.data() + arena->offsets.size();
+      arena->offsets.insert(arena->offsets.end(), block->offsets.begin(), block->offsets.end());
+      block->state = {};
+      block->arena = arena;
+    }
+  }
+  next_->refs_.resize(next_->blocks_.size());
+  const std::size_t features = next_->schema_->state.size();
+  next_->boxes_.resize(next_->blocks_.size() * 3 * features);
+  for (auto& [index, block] : fresh_) {
+    float* box = next_->boxes_.data() + std::size_t{index} * 3 * features;
+    for (std::size_t f = 0; f < features; ++f) {
+      box[f] = block->lo[f];
+      box[features + f] = block->hi[f];
+      box[2 * features + f] = block->has_missing[f] ? 1.0f : 0.0f;
+    }
+    next_->refs_[index] = {block->hot_state, block->hot_offsets, block->capacity,
+                           static_cast<std::uint32_t>(block->configs.size()), block->setup_bits};
     next_->blocks_[index] = std::move(block);
   }
+  fresh_.clear();
 }
 
 std::shared_ptr<const Snapshot> Snapshot::Updater::Finish() {
@@ -231,6 +270,7 @@ std::shared_ptr<const Snapshot> Snapshot::Updater::Finish() {
   }
   if (!current.empty()) Publish(target, std::move(current));
 
+  PackFresh();
   next_->configs_.Seal();
   next_->config_block_.Seal();
   return next_;

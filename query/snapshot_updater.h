@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "query/snapshot.h"
@@ -30,11 +31,15 @@ class Snapshot::Updater {
   void Upsert(std::vector<Slot>& slots, Slot slot);
   void Publish(std::uint32_t index, std::vector<Slot> slots);
   std::uint64_t MortonKey(const std::vector<Slot>& slots) const;
+  // Packs the fresh blocks' hot arrays into one allocation, in block order (a scan then reads
+  // memory sequentially), and publishes them.
+  void PackFresh();
 
   std::shared_ptr<Snapshot> next_;
   std::map<std::uint32_t, std::vector<Slot>> touched_;  // block -> working copy of its slots
   std::map<std::uint32_t, std::vector<Slot>> pending_;  // configuration without block -> slots
-  std::shared_ptr<std::vector<std::string>> setups_copy_;  // this update's setup table
+  std::shared_ptr<std::vector<std::string>> setups_copy_;
+  std::vector<std::pair<std::uint32_t, std::shared_ptr<Block>>> fresh_;  // blocks made here  // this update's setup table
 };
 
 }  // namespace bblib::query

@@ -1,0 +1,368 @@
+// Query engine benchmark (issue 3, docs/performance.md "Query engine"). In one run, per synthetic
+// library (10k, 100k, 1M evaluations; 4M with --large; 4 evaluations per configuration, 4 and 8
+// state features, 10 performance features) it measures and prints:
+//   - a STREAM-like read-bandwidth baseline (a sum over 512 MiB) and the bytes the scan must
+//     read (every evaluation's state values, fp32): the bandwidth floor;
+//   - a naive reference (objects, nested vectors, double, no pruning) on the same data;
+//   - the engine's full scan (block pruning off): median ms per query, effective GB/s, ratio to
+//     the floor and to naive; and the engine with block pruning, on random queries and on
+//     queries near stored contexts, checking that the top-k equals the full scan's.
+// Usage: query_bench [--large] [--queries N] [--sizes 10000,100000]
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "query/engine.h"
+
+namespace bblib {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// STREAM-like read bandwidth: a vectorizable sum over an array far larger than the caches.
+double ReadBandwidthGBs() {
+  const std::size_t n = std::size_t{128} << 20;  // 128 Mi floats = 512 MiB
+  std::vector<float> data(n, 1.0f);
+  std::vector<double> rates;
+  for (int run = 0; run < 7; ++run) {
+    auto start = Clock::now();
+    float acc[16] = {};
+    for (std::size_t i = 0; i < n; i += 16) {
+      for (int j = 0; j < 16; ++j) acc[j] += data[i + static_cast<std::size_t>(j)];
+    }
+    float sum = 0;
+    for (float a : acc) sum += a;
+    benchmark::DoNotOptimize(sum);
+    rates.push_back(static_cast<double>(n * sizeof(float)) / Seconds(start, Clock::now()) / 1e9);
+  }
+  return Median(rates);
+}
+
+Schema BenchSchema(int state_features) {
+  Schema schema = ReferenceHexapodSchema();
+  for (int f = 4; f < state_features; ++f) {
+    schema.state.push_back({"extra_" + std::to_string(f), "1", 0, 1, 0.05, 1, {}});
+  }
+  return schema;
+}
+
+struct Library {
+  Schema schema;
+  std::vector<ConfigurationSpec> configurations;
+  std::vector<Behavior> behaviors;
+  std::vector<EvaluationRecord> evaluations;
+};
+
+// Configurations with 4 evaluations each in a neighbourhood of a random context (a
+// configuration tried along a stretch of terrain), 10% of them real, the rest sim.
+Library MakeLibrary(std::size_t evaluations, int state_features, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Library lib;
+  lib.schema = BenchSchema(state_features);
+  Behavior pattern;
+  pattern.name = "pattern";
+  pattern.parameters = {{"walking_speed.SpeedX", 50}, {"posture.BodyHeight", 0.25}};
+  lib.behaviors.push_back(pattern);
+  const std::size_t configs = evaluations / 4;
+  lib.configurations.reserve(configs);
+  lib.evaluations.reserve(configs * 4);
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (std::size_t c = 0; c < configs; ++c) {
+    ConfigurationSpec spec;
+    spec.name = "c" + std::to_string(c);
+    spec.behaviors = {{"pattern", 1}};
+    lib.configurations.push_back(spec);
+    std::vector<int> center;
+    for (const auto& f : lib.schema.state) {
+      center.push_back(static_cast<int>(rng() % static_cast<std::uint64_t>(f.MaxBin() + 1)));
+    }
+    for (int e = 0; e < 4; ++e) {
+      EvaluationRecord record;
+      record.configuration = spec.name;
+      record.setup = rng() % 10 == 0 ? "real" : "sim";
+      for (std::size_t f = 0; f < center.size(); ++f) {
+        int bin = center[f] + (e == 0 ? 0 : static_cast<int>(rng() % 3) - 1);
+        record.context.bins.push_back(std::clamp(bin, 0, lib.schema.state[f].MaxBin()));
+      }
+      if (e > 0) record.context.bins[static_cast<std::size_t>(e - 1) % center.size()] += 0;
+      record.stats.n = 1 + static_cast<std::int64_t>(rng() % 40);
+      record.stats.failures = rng() % 8 == 0 ? record.stats.n / 2 : 0;
+      for (const auto& p : lib.schema.performance) {
+        double mean = p.min + (p.max - p.min) * unit(rng);
+        record.stats.features.push_back(
+            FeatureStats::FromAggregate(record.stats.n, mean, 0.05 * (p.max - p.min), 1.0));
+      }
+      lib.evaluations.push_back(std::move(record));
+    }
+  }
+  return lib;
+}
+
+// The naive reference: objects, nested vectors, double, every evaluation and configuration.
+struct NaiveEvaluation {
+  std::vector<double> state;  // raw bin centers
+  std::vector<double> means;
+  std::int64_t n = 0, failures = 0;
+  std::string setup;
+};
+struct NaiveConfiguration {
+  std::string name;
+  std::vector<NaiveEvaluation> evaluations;
+};
+struct NaiveResult {
+  std::string name;
+  double sim = 0, state = 0;
+};
+
+std::vector<NaiveConfiguration> MakeNaive(const Library& lib) {
+  std::vector<NaiveConfiguration> out(lib.configurations.size());
+  for (std::size_t c = 0; c < out.size(); ++c) out[c].name = lib.configurations[c].name;
+  for (const auto& e : lib.evaluations) {
+    std::size_t c = std::stoul(e.configuration.substr(1));
+    NaiveEvaluation ne;
+    for (std::size_t f = 0; f < lib.schema.state.size(); ++f) ne.state.push_back(e.context.Value(lib.schema, f));
+    for (const auto& s : e.stats.features) ne.means.push_back(s.mean);
+    ne.n = e.stats.n;
+    ne.failures = e.stats.failures;
+    ne.setup = e.setup;
+    out[c].evaluations.push_back(ne);
+  }
+  return out;
+}
+
+std::vector<NaiveResult> NaiveRetrieve(const std::vector<NaiveConfiguration>& configs,
+                                       const Schema& schema, const QueryRequest& q) {
+  std::vector<NaiveResult> results;
+  double sw = 0, tw = 0;
+  for (const auto& t : q.state) sw += t.weight;
+  for (const auto& t : q.task) tw += t.weight;
+  for (const auto& config : configs) {
+    // Sim^State = max Sim_e; e_max among the ties (1e-6) by n, then context, then setup.
+    std::vector<double> sims;
+    double best = -1;
+    for (const auto& e : config.evaluations) {
+      double sum = 0;
+      for (const auto& t : q.state) {
+        const auto& f = schema.state[t.feature];
+        double d = f.Normalize(t.value) - f.Normalize(e.state[t.feature]);
+        sum += t.weight * d * d;
+      }
+      sims.push_back(1 - sum / sw);
+      best = std::max(best, sims.back());
+    }
+    const NaiveEvaluation* e_max = nullptr;
+    for (std::size_t i = 0; i < config.evaluations.size(); ++i) {
+      const NaiveEvaluation& e = config.evaluations[i];
+      if (sims[i] < best - 1e-6) continue;
+      if (!e_max || e.n > e_max->n ||
+          (e.n == e_max->n && (e.state < e_max->state ||
+                               (e.state == e_max->state && e.setup < e_max->setup)))) {
+        e_max = &e;
+      }
+    }
+    double tsum = 0;
+    for (const auto& t : q.task) {
+      const auto& f = schema.performance[t.feature];
+      double d = f.Normalize(*t.value) - f.Normalize(e_max->means[t.feature]);
+      tsum += t.weight * d * d;
+    }
+    double sim = best * (1 - tsum / tw);
+    if (static_cast<double>(e_max->failures) / static_cast<double>(e_max->n) > q.max_failure_rate) continue;
+    results.push_back({config.name, sim, best});
+  }
+  std::size_t k = std::min(results.size(), static_cast<std::size_t>(q.k));
+  std::partial_sort(results.begin(), results.begin() + static_cast<std::ptrdiff_t>(k), results.end(),
+                    [](const NaiveResult& a, const NaiveResult& b) { return a.sim > b.sim; });
+  results.resize(k);
+  return results;
+}
+
+QueryRequest RandomQuery(const Schema& schema, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0, 1);
+  QueryRequest q;
+  for (std::size_t f = 0; f < schema.state.size(); ++f) {
+    const auto& s = schema.state[f];
+    q.state.push_back({f, s.min + (s.max - s.min) * unit(rng), 0.5 + unit(rng)});
+  }
+  for (std::size_t j : {0u, 1u, 2u}) {  // velocity x, y, turn rate
+    const auto& p = schema.performance[j];
+    q.task.push_back({j, p.min + (p.max - p.min) * unit(rng), 0.5 + unit(rng)});
+  }
+  q.prefer_real = false;
+  return q;
+}
+
+// A query at a stored evaluation's context (within a third of a step) asking for its means.
+QueryRequest NearQuery(const Library& lib, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  const EvaluationRecord& e = lib.evaluations[rng() % lib.evaluations.size()];
+  QueryRequest q = RandomQuery(lib.schema, rng);
+  for (auto& t : q.state) {
+    t.value = e.context.Value(lib.schema, t.feature) + jitter(rng) * lib.schema.state[t.feature].step;
+  }
+  for (auto& t : q.task) t.value = e.stats.features[t.feature].mean;
+  return q;
+}
+
+// Median ms per query over `queries`, each repeated enough to be timed.
+template <typename F>
+double MedianMs(const std::vector<QueryRequest>& queries, std::size_t evaluations, F&& run) {
+  int reps = static_cast<int>(std::max<std::size_t>(1, 200000 / std::max<std::size_t>(1, evaluations)));
+  std::vector<double> times;
+  for (const auto& q : queries) {
+    auto start = Clock::now();
+    for (int r = 0; r < reps; ++r) run(q);
+    times.push_back(Seconds(start, Clock::now()) * 1e3 / reps);
+  }
+  return Median(times);
+}
+
+bool SameTopK(const Answer& a, const Answer& b) {
+  if (a.candidates.size() != b.candidates.size()) return false;
+  for (std::size_t i = 0; i < a.candidates.size(); ++i) {
+    if (a.candidates[i].configuration != b.candidates[i].configuration ||
+        a.candidates[i].similarity != b.candidates[i].similarity) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void RunSize(std::size_t evaluations, int state_features, int query_count, double bandwidth) {
+  auto t0 = Clock::now();
+  Library lib = MakeLibrary(evaluations, state_features, 42 + evaluations + static_cast<std::size_t>(state_features));
+  std::vector<NaiveConfiguration> naive = MakeNaive(lib);
+  auto built = query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+  if (!built.ok()) {
+    std::fprintf(stderr, "build failed: %s\n", built.status().ToString().c_str());
+    std::exit(1);
+  }
+  std::shared_ptr<const query::Snapshot> snapshot = *built;
+  double build_s = Seconds(t0, Clock::now());
+
+  std::mt19937_64 rng(7);
+  std::vector<QueryRequest> random_queries, near_queries;
+  for (int i = 0; i < query_count; ++i) random_queries.push_back(RandomQuery(lib.schema, rng));
+  for (int i = 0; i < query_count; ++i) near_queries.push_back(NearQuery(lib, rng));
+
+  // The floor: every evaluation's state values once, at the baseline bandwidth.
+  const double floor_bytes = static_cast<double>(evaluations) * state_features * sizeof(float);
+  const double floor_ms = floor_bytes / (bandwidth * 1e9) * 1e3;
+
+  query::RetrieveOptions full, pruned;
+  full.block_pruning = false;
+  auto engine = [&](const query::RetrieveOptions& options) {
+    return [&snapshot, options](const QueryRequest& q) {
+      auto answer = query::Retrieve(*snapshot, q, options);
+      benchmark::DoNotOptimize(answer);
+    };
+  };
+  if (std::getenv("BENCH_PROFILE")) {  // only the full scan, for a profiler
+    for (int r = 0; r < 20; ++r) {
+      for (const auto& q : random_queries) engine(full)(q);
+    }
+    return;
+  }
+  double full_ms = MedianMs(random_queries, evaluations, engine(full));
+  double pruned_ms = MedianMs(random_queries, evaluations, engine(pruned));
+  double near_full_ms = MedianMs(near_queries, evaluations, engine(full));
+  double near_pruned_ms = MedianMs(near_queries, evaluations, engine(pruned));
+  std::vector<QueryRequest> naive_queries(random_queries.begin(),
+                                          random_queries.begin() + std::min(query_count, 7));
+  double naive_ms = MedianMs(naive_queries, evaluations, [&](const QueryRequest& q) {
+    auto results = NaiveRetrieve(naive, lib.schema, q);
+    benchmark::DoNotOptimize(results);
+  });
+
+  // Checks: pruned top-k equals the full scan's; the naive top-k names equal the engine's.
+  int same_pruned = 0, same_naive = 0;
+  std::size_t skipped = 0, blocks = 0;
+  for (const auto* set : {&random_queries, &near_queries}) {
+    for (const auto& q : *set) {
+      query::RetrieveStats stats;
+      auto a = query::Retrieve(*snapshot, q, full);
+      auto b = query::Retrieve(*snapshot, q, pruned, &stats);
+      same_pruned += SameTopK(*a, *b) ? 1 : 0;
+      if (std::getenv("BENCH_DEBUG")) {
+        query::RetrieveStats fs;
+        (void)query::Retrieve(*snapshot, q, full, &fs);
+        std::fprintf(stderr, "evaluated full %zu pruned %zu of %zu configs; kth sim %.4f best %.4f\n",
+                     fs.configurations_evaluated, stats.configurations_evaluated, lib.configurations.size(),
+                     a->candidates.empty() ? 0.0 : a->candidates.back().similarity,
+                     a->candidates.empty() ? 0.0 : a->candidates.front().similarity);
+      }
+      if (set == &near_queries) {
+        skipped += stats.blocks_skipped;
+        blocks += stats.blocks_scanned + stats.blocks_skipped;
+      }
+    }
+  }
+  for (const auto& q : naive_queries) {
+    auto a = query::Retrieve(*snapshot, q, full);
+    auto n = NaiveRetrieve(naive, lib.schema, q);
+    bool same = n.size() == a->candidates.size();
+    for (std::size_t i = 0; same && i < n.size(); ++i) {
+      same = n[i].name == a->candidates[i].configuration &&
+             std::fabs(n[i].sim - a->candidates[i].similarity) < 1e-9;
+    }
+    same_naive += same ? 1 : 0;
+  }
+
+  std::printf("| %zu | %d | %.1f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% |\n",
+              evaluations, state_features, build_s, floor_ms, full_ms, floor_bytes / (full_ms * 1e6),
+              full_ms / floor_ms, naive_ms, naive_ms / full_ms, pruned_ms, near_full_ms,
+              near_pruned_ms, near_full_ms / near_pruned_ms, same_pruned, 2 * query_count,
+              same_naive, naive_queries.size(), blocks ? 100.0 * static_cast<double>(skipped) / static_cast<double>(blocks) : 0.0);
+  std::fflush(stdout);
+}
+
+}  // namespace
+}  // namespace bblib
+
+int main(int argc, char** argv) {
+  bool large = false;
+  int queries = 21;
+  std::vector<std::size_t> sizes = {10000, 100000, 1000000};
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--large") == 0) {
+      large = true;
+    } else if (std::strcmp(argv[i], "--queries") == 0 && i + 1 < argc) {
+      queries = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--sizes") == 0 && i + 1 < argc) {
+      sizes.clear();
+      for (char* token = std::strtok(argv[++i], ","); token; token = std::strtok(nullptr, ",")) {
+        sizes.push_back(std::strtoull(token, nullptr, 10));
+      }
+    } else {
+      std::fprintf(stderr, "usage: %s [--large] [--queries N] [--sizes A,B,...]\n", argv[0]);
+      return 2;
+    }
+  }
+  if (large) sizes.push_back(4000000);
+  double bandwidth = bblib::ReadBandwidthGBs();
+  std::printf("read bandwidth baseline (sum over 512 MiB, median of 7): %.2f GB/s\n\n", bandwidth);
+  std::printf("| evaluations | state features | build s | floor ms | engine ms | engine GB/s | engine/floor | naive ms | naive/engine | pruned ms | near: full ms | near: pruned ms | near speedup | pruned top-k = full | naive top-k = engine | near: blocks skipped |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t n : sizes) {
+    for (int s : {4, 8}) bblib::RunSize(n, s, queries, bandwidth);
+  }
+  return 0;
+}
