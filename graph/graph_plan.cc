@@ -1,5 +1,6 @@
 #include "graph/graph_plan.h"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <utility>
@@ -42,6 +43,7 @@ Result<std::shared_ptr<const GraphPlan>> Build(const Graph& input, const GraphLo
     for (const auto& port : node.inputs) {
       compiled.ports.push_back({port.name, port.merge, port.bias, port.default_value, {}});
     }
+    compiled.outputs = node.outputs;
     compiled.output_count = std::max<std::size_t>(1, node.outputs.size());
     // Arity: INPUT takes at most one port (its range or value is merged as the default).
     int arity = NodeArity(compiled.kind);

@@ -51,7 +51,8 @@ struct PlanNode {
   std::string type;
   NodeKind kind = NodeKind::kPipe;
   std::vector<PlanPort> ports;
-  std::size_t output_count = 0;  // values kept per node: max(1, output ports)
+  std::vector<std::string> outputs;  // output port names
+  std::size_t output_count = 0;      // values kept per node: max(1, output ports)
   // SUBGRAPH: the compiled graph, the INPUT node fed by each input port (by the port's name) and
   // the OUTPUT node read by each output port (by the port's name), as indices into its nodes.
   std::shared_ptr<const GraphPlan> subgraph;

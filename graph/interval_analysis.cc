@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 #include <set>
 
@@ -177,8 +178,10 @@ Result<GraphCheckReport> CheckGraph(const Graph& graph,
     if (at < 0 || plan.nodes[static_cast<std::size_t>(at)].kind != NodeKind::kInput) {
       return Unprocessable("the graph has no INPUT node '" + name + "'", "/inputs/" + name);
     }
-    if (std::isnan(range.lo) || std::isnan(range.hi) || range.lo > range.hi) {
-      return InvalidArgument("the range of '" + name + "' needs lo <= hi", "/inputs/" + name);
+    if (std::isnan(range.lo) || std::isnan(range.hi) || range.lo > range.hi ||
+        range.lo == kInf || range.hi == -kInf) {
+      return InvalidArgument("the range of '" + name + "' needs lo <= hi, lo < inf, hi > -inf",
+                             "/inputs/" + name);
     }
     external[static_cast<std::size_t>(at)] = range;
   }

@@ -1,9 +1,11 @@
 // Evaluating a configuration: a topology (a graph behavior) with parameter behaviors bound to
 // its INPUT nodes. A parameter's dotted path (`walking_speed.SpeedX`) binds to the INPUT node
-// of that name (node names are unique in a graph; port names such as "out1" are not, so they
-// cannot bind). Parameters that name no INPUT node are returned as unused, not an error (a
-// parameter behavior may also configure other components). Extra inputs (sensor values) must
-// name INPUT nodes and override a parameter of the same name. Pure functions, thread-safe.
+// of that name; failing that, to the one INPUT node with a port (input or output) of that name,
+// so a file that names ports rather than nodes binds too. Node names win; a port name that
+// several INPUT nodes share (such as "out1") binds nothing and is an error when used. Parameters
+// that bind to no INPUT node are returned as unused, not an error (a parameter behavior may also
+// configure other components). Extra inputs (sensor values) bind the same way, must bind, and
+// override a parameter bound to the same node. Pure functions, thread-safe.
 #pragma once
 
 #include <string>
@@ -22,7 +24,8 @@ struct BoundInputs {
   std::vector<std::string> unset;       // INPUT nodes left to their defaults
 };
 
-// Binds parameters and extra inputs to the evaluator's INPUT nodes.
+// Binds parameters and extra inputs to the evaluator's INPUT nodes (keys of `inputs` are node
+// names, ready for GraphEvaluator::Step).
 Result<BoundInputs> BindParameters(const GraphEvaluator& evaluator, const ParameterMap& parameters,
                                    const NamedValues& extra_inputs);
 

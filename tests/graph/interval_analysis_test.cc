@@ -299,6 +299,8 @@ TEST(IntervalAnalysisTest, RenderAndErrors) {
             StatusCode::kUnprocessable);
   EXPECT_EQ(CheckGraph(graph, {{"INPUT1", {2, 1, false, false}}}).status().code(),
             StatusCode::kInvalidArgument);
+  EXPECT_EQ(CheckGraph(graph, {{"INPUT1", Interval::Point(INFINITY)}}).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 TEST(IntervalAnalysisTest, StatusForDeclaredRanges) {

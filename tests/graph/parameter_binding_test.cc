@@ -53,6 +53,36 @@ TEST(ParameterBindingTest, UnsetInputsKeepTheirDefaultsAndExtraInputsOverride) {
   EXPECT_EQ(result->unset, (std::vector<std::string>{"sensor.pitch", "posture.BodyHeight"}));
 }
 
+TEST(ParameterBindingTest, PortNamesBindWhenOneInputNodeHasThem) {
+  // An index-keyed file names no nodes; its INPUT nodes' ports carry the parameter names.
+  const std::string by_port = R"(nodes:
+  - {id: 1, type: INPUT, inputs: [{idx: 0, name: walking_speed.SpeedX}]}
+  - {id: 2, type: INPUT, outputs: [{name: posture.BodyHeight}]}
+  - {id: 3, type: INPUT}
+  - {id: 4, type: INPUT}
+  - {id: 5, type: OUTPUT, inputs: [{idx: 0, type: SUM}]}
+edges:
+  - {fromNodeId: 1, fromNodeOutputIdx: 0, toNodeId: 5, toNodeInputIdx: 0, weight: 1}
+  - {fromNodeId: 2, fromNodeOutputIdx: 0, toNodeId: 5, toNodeInputIdx: 0, weight: 10}
+  - {fromNodeId: 3, fromNodeOutputIdx: 0, toNodeId: 5, toNodeInputIdx: 0, weight: 100}
+)";
+  auto graph = ParseBagelGraph(by_port, "by_port.yml");
+  ASSERT_TRUE(graph.ok()) << graph.status().ToString();
+  auto result = EvaluateConfiguration(
+      *graph, {{"walking_speed.SpeedX", 2}, {"posture.BodyHeight", 0.5}}, {{"INPUT3", 0.01}});
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_DOUBLE_EQ(result->outputs.at("OUTPUT5"), 2 + 10 * 0.5 + 100 * 0.01);
+  EXPECT_EQ(result->unset, std::vector<std::string>{"INPUT4"});
+  // "out1" is the output port of INPUT1, INPUT3 and INPUT4: ambiguous.
+  EXPECT_EQ(EvaluateConfiguration(*graph, {{"out1", 1}}, {}).status().code(),
+            StatusCode::kUnprocessable);
+  // A node bound twice (by node name and by port name) is an error.
+  EXPECT_EQ(EvaluateConfiguration(*graph, {{"INPUT1", 1}, {"walking_speed.SpeedX", 2}}, {})
+                .status()
+                .code(),
+            StatusCode::kUnprocessable);
+}
+
 TEST(ParameterBindingTest, Errors) {
   EXPECT_EQ(EvaluateConfiguration(Topology(), {}, {{"sensor.roll", 1}}).status().code(),
             StatusCode::kUnprocessable);
