@@ -19,19 +19,19 @@ using testing::ReadFile;
 using testing::TempDir;
 using testing::WriteFile;
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out;
   std::string err;
 };
 
 // Runs `bblib ARGS` with stdout and stderr captured.
-Run Bblib(const TempDir& dir, const std::string& args) {
+CliRun Bblib(const TempDir& dir, const std::string& args) {
   std::string out_file = dir.File("stdout.txt"), err_file = dir.File("stderr.txt");
   std::string command = std::string(BBLIB_BIN_DIR) + "/bblib " + args + " >" + out_file + " 2>" +
                         err_file;
   int raw = std::system(command.c_str());
-  Run run;
+  CliRun run;
   run.code = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   run.out = ReadFile(out_file);
   run.err = ReadFile(err_file);
@@ -87,10 +87,10 @@ Counts CountsOf(const std::string& db) {
 TEST(CliTest, InitImportStatsExport) {
   TempDir dir;
   std::string db = dir.File("lib.db");
-  Run init = Bblib(dir, "init --db " + db);
+  CliRun init = Bblib(dir, "init --db " + db);
   ASSERT_EQ(init.code, 0) << init.err;
   WritePaperExample(dir, "paper.yml", 45);
-  Run import = Bblib(dir, "import --db " + db + " " + dir.File("paper.yml"));
+  CliRun import = Bblib(dir, "import --db " + db + " " + dir.File("paper.yml"));
   ASSERT_EQ(import.code, 0) << import.err;
   Counts counts = CountsOf(db);
   EXPECT_EQ(counts.behaviors, 2);  // the pattern and the topology graph
@@ -100,17 +100,17 @@ TEST(CliTest, InitImportStatsExport) {
   // Importing the same file again counts nothing twice.
   ASSERT_EQ(Bblib(dir, "import --db " + db + " " + dir.File("paper.yml")).code, 0);
   EXPECT_EQ(CountsOf(db).aggregates, 1);
-  Run stats = Bblib(dir, "stats --db " + db);
+  CliRun stats = Bblib(dir, "stats --db " + db);
   ASSERT_EQ(stats.code, 0) << stats.err;
   EXPECT_NE(stats.out.find("velocity_x"), std::string::npos);
   EXPECT_NE(stats.out.find("53"), std::string::npos);
-  Run stats_json = Bblib(dir, "stats --json --db " + db);
+  CliRun stats_json = Bblib(dir, "stats --json --db " + db);
   ASSERT_EQ(stats_json.code, 0) << stats_json.err;
   EXPECT_NE(stats_json.out.find("\"evaluations\": 1"), std::string::npos);
   // Exports are deterministic: twice the same bytes, in every format.
   for (std::string format : {"json", "yaml", "paper"}) {
-    Run a = Bblib(dir, "export --db " + db + " --format " + format);
-    Run b = Bblib(dir, "export --db " + db + " --format " + format);
+    CliRun a = Bblib(dir, "export --db " + db + " --format " + format);
+    CliRun b = Bblib(dir, "export --db " + db + " --format " + format);
     ASSERT_EQ(a.code, 0) << a.err;
     EXPECT_EQ(a.out, b.out) << format;
     EXPECT_FALSE(a.out.empty());
@@ -127,11 +127,11 @@ TEST(CliTest, ExportImportRoundTripGivesTheSameExport) {
     std::string file = dir.File("export." + format);
     ASSERT_EQ(Bblib(dir, "export --db " + db + " --format " + format + " --out " + file).code, 0);
     std::string target = dir.File("copy-" + format + ".db");
-    Run init = Bblib(dir, "init --db " + target);
+    CliRun init = Bblib(dir, "init --db " + target);
     ASSERT_EQ(init.code, 0) << init.err;
-    Run import = Bblib(dir, "import --db " + target + " " + file);
+    CliRun import = Bblib(dir, "import --db " + target + " " + file);
     ASSERT_EQ(import.code, 0) << import.err;
-    Run again = Bblib(dir, "export --db " + target + " --format " + format);
+    CliRun again = Bblib(dir, "export --db " + target + " --format " + format);
     EXPECT_EQ(again.out, ReadFile(file)) << format;
   }
   (void)copy;
@@ -146,7 +146,7 @@ TEST(CliTest, MergeIsExactAndIdempotent) {
   WritePaperExample(dir, "b.yml", 50);
   ASSERT_EQ(Bblib(dir, "import --db " + a + " " + dir.File("a.yml")).code, 0);
   ASSERT_EQ(Bblib(dir, "import --db " + b + " " + dir.File("b.yml")).code, 0);
-  Run merge = Bblib(dir, "merge --into " + out + " " + a + " " + b);
+  CliRun merge = Bblib(dir, "merge --into " + out + " " + a + " " + b);
   ASSERT_EQ(merge.code, 0) << merge.err;
   EXPECT_NE(merge.out.find("(merged)"), std::string::npos);
   Counts counts = CountsOf(out);
@@ -176,11 +176,11 @@ TEST(CliTest, CorruptAndForeignInputsAreRefusedByName) {
   TempDir dir;
   std::string out = dir.File("out.db"), bad = dir.File("bad.db");
   WriteFile(bad, std::string(8192, 'x'));
-  Run merge = Bblib(dir, "merge --into " + out + " " + bad);
+  CliRun merge = Bblib(dir, "merge --into " + out + " " + bad);
   EXPECT_EQ(merge.code, 1);
   EXPECT_NE(merge.err.find("bad.db"), std::string::npos) << merge.err;
   EXPECT_EQ(ReadFile(bad), std::string(8192, 'x'));
-  Run stats = Bblib(dir, "stats --db " + bad);
+  CliRun stats = Bblib(dir, "stats --db " + bad);
   EXPECT_EQ(stats.code, 1);
   EXPECT_NE(stats.err.find("bad.db"), std::string::npos) << stats.err;
 }
@@ -194,7 +194,7 @@ TEST(CliTest, BadImportChangesNothing) {
   std::string unknown = text;
   unknown.replace(unknown.find("velocity y"), 10, "velocity z");
   WriteFile(dir.File("unknown.yml"), unknown);
-  Run run = Bblib(dir, "import --db " + db + " " + dir.File("good.yml") + " " +
+  CliRun run = Bblib(dir, "import --db " + db + " " + dir.File("good.yml") + " " +
                            dir.File("unknown.yml"));
   EXPECT_EQ(run.code, 1);
   EXPECT_NE(run.err.find("velocity z"), std::string::npos) << run.err;
@@ -203,7 +203,7 @@ TEST(CliTest, BadImportChangesNothing) {
   std::string missing = text;
   missing.replace(missing.find("planar_rigid_noSlope.yml"), 24, "nowhere.yml");
   WriteFile(dir.File("missing.yml"), missing);
-  Run run2 = Bblib(dir, "import --db " + db + " " + dir.File("missing.yml"));
+  CliRun run2 = Bblib(dir, "import --db " + db + " " + dir.File("missing.yml"));
   EXPECT_EQ(run2.code, 1);
   EXPECT_NE(run2.err.find("nowhere.yml"), std::string::npos) << run2.err;
 }
@@ -216,7 +216,7 @@ TEST(CliTest, ForgetRemovesASource) {
   WritePaperExample(dir, "b.yml", 50);
   ASSERT_EQ(Bblib(dir, "import --db " + db + " --source op1 " + dir.File("a.yml")).code, 0);
   ASSERT_EQ(Bblib(dir, "import --db " + db + " --source op2 " + dir.File("b.yml")).code, 0);
-  Run forget = Bblib(dir, "forget --db " + db + " --source op1");
+  CliRun forget = Bblib(dir, "forget --db " + db + " --source op1");
   ASSERT_EQ(forget.code, 0) << forget.err;
   Counts counts = CountsOf(db);
   EXPECT_EQ(counts.aggregates, 1);
@@ -232,12 +232,12 @@ TEST(CliTest, WritesAreRefusedWhileTheLibraryIsHeld) {
   auto holder = OpenStore(db, options);  // stands in for a running server
   ASSERT_TRUE(holder.ok()) << holder.status().ToString();
   WritePaperExample(dir, "a.yml", 40);
-  Run run = Bblib(dir, "import --db " + db + " " + dir.File("a.yml"));
+  CliRun run = Bblib(dir, "import --db " + db + " " + dir.File("a.yml"));
   EXPECT_EQ(run.code, 1);
   EXPECT_NE(run.err.find("--server"), std::string::npos) << run.err;
   // Reading and backing up still work.
   EXPECT_EQ(Bblib(dir, "stats --db " + db).code, 0);
-  Run backup = Bblib(dir, "backup --db " + db + " --out " + dir.File("copy.db"));
+  CliRun backup = Bblib(dir, "backup --db " + db + " --out " + dir.File("copy.db"));
   EXPECT_EQ(backup.code, 0) << backup.err;
 }
 
@@ -245,13 +245,13 @@ TEST(CliTest, SchemaAddFeatureAndUsageErrors) {
   TempDir dir;
   std::string db = dir.File("lib.db");
   ASSERT_EQ(Bblib(dir, "init --db " + db).code, 0);
-  Run add = Bblib(dir, "schema add-feature --db " + db +
+  CliRun add = Bblib(dir, "schema add-feature --db " + db +
                            " --role state --name ground_hardness --unit 1 --min 0 --max 1 --step 0.25");
   ASSERT_EQ(add.code, 0) << add.err;
-  Run again = Bblib(dir, "schema add-feature --db " + db +
+  CliRun again = Bblib(dir, "schema add-feature --db " + db +
                              " --role state --name ground_hardness --unit 1 --min 0 --max 1 --step 0.25");
   EXPECT_EQ(again.code, 1);
-  Run bad_range = Bblib(dir, "schema add-feature --db " + db +
+  CliRun bad_range = Bblib(dir, "schema add-feature --db " + db +
                                  " --role performance --name grip --unit 1 --min 2 --max 1");
   EXPECT_EQ(bad_range.code, 1);
   EXPECT_NE(bad_range.err.find("less than max"), std::string::npos) << bad_range.err;
