@@ -3,6 +3,11 @@
 #include <cstring>
 #include <vector>
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define BBLIB_SHA_NI 1
+#endif
+
 namespace bblib {
 namespace {
 
@@ -20,7 +25,7 @@ constexpr std::uint32_t kRound[64] = {
 
 constexpr std::uint32_t Rotr(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
 
-void Compress(std::uint32_t state[8], const std::uint8_t block[64]) {
+void CompressPortable(std::uint32_t state[8], const std::uint8_t block[64]) {
   std::uint32_t w[64];
   for (int i = 0; i < 16; ++i) {
     w[i] = (std::uint32_t{block[4 * i]} << 24) | (std::uint32_t{block[4 * i + 1]} << 16) |
@@ -57,6 +62,65 @@ void Compress(std::uint32_t state[8], const std::uint8_t block[64]) {
   state[5] += f;
   state[6] += g;
   state[7] += h;
+}
+
+#ifdef BBLIB_SHA_NI
+// The same compression with the x86 SHA extensions (Intel, "New Instructions Supporting the
+// Secure Hash Algorithm on Intel Architecture Processors", 2013): the state is kept as ABEF and
+// CDGH, sha256rnds2 does two rounds, sha256msg1/msg2 extend the message schedule
+// (W[t] = s1(W[t-2]) + W[t-7] + s0(W[t-15]) + W[t-16], FIPS 180-4 section 6.2.2).
+__attribute__((target("sha,sse4.1,ssse3"))) void CompressShaNi(std::uint32_t state[8],
+                                                                const std::uint8_t block[64]) {
+  const __m128i kByteSwap = _mm_set_epi64x(0x0c0d0e0f08090a0bULL, 0x0405060700010203ULL);
+  __m128i tmp = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&state[0]));
+  __m128i state1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&state[4]));
+  tmp = _mm_shuffle_epi32(tmp, 0xB1);           // CDAB
+  state1 = _mm_shuffle_epi32(state1, 0x1B);     // EFGH
+  __m128i state0 = _mm_alignr_epi8(tmp, state1, 8);  // ABEF
+  state1 = _mm_blend_epi16(state1, tmp, 0xF0);  // CDGH
+  const __m128i abef = state0;
+  const __m128i cdgh = state1;
+  __m128i w[4];
+  for (int i = 0; i < 4; ++i) {
+    w[i] = _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(block + 16 * i)),
+                            kByteSwap);
+  }
+  for (int i = 0; i < 16; ++i) {
+    if (i >= 4) {
+      // Slots hold W[t-16], W[t-12], W[t-8], W[t-4] (four words each) for t = 4i.
+      __m128i next = _mm_sha256msg1_epu32(w[i & 3], w[(i + 1) & 3]);
+      next = _mm_add_epi32(next, _mm_alignr_epi8(w[(i + 3) & 3], w[(i + 2) & 3], 4));
+      w[i & 3] = _mm_sha256msg2_epu32(next, w[(i + 3) & 3]);
+    }
+    __m128i msg = _mm_add_epi32(
+        w[i & 3], _mm_loadu_si128(reinterpret_cast<const __m128i*>(&kRound[4 * i])));
+    state1 = _mm_sha256rnds2_epu32(state1, state0, msg);
+    state0 = _mm_sha256rnds2_epu32(state0, state1, _mm_shuffle_epi32(msg, 0x0E));
+  }
+  state0 = _mm_add_epi32(state0, abef);
+  state1 = _mm_add_epi32(state1, cdgh);
+  tmp = _mm_shuffle_epi32(state0, 0x1B);        // FEBA
+  state1 = _mm_shuffle_epi32(state1, 0xB1);     // DCHG
+  state0 = _mm_blend_epi16(tmp, state1, 0xF0);  // DCBA
+  state1 = _mm_alignr_epi8(state1, tmp, 8);     // HGFE
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(&state[0]), state0);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(&state[4]), state1);
+}
+#endif
+
+using CompressFn = void (*)(std::uint32_t*, const std::uint8_t*);
+
+// The SHA extensions where the CPU has them (chosen once), the portable rounds otherwise.
+CompressFn ChooseCompress() {
+#ifdef BBLIB_SHA_NI
+  if (__builtin_cpu_supports("sha") && __builtin_cpu_supports("sse4.1")) return CompressShaNi;
+#endif
+  return CompressPortable;
+}
+
+void Compress(std::uint32_t state[8], const std::uint8_t block[64]) {
+  static const CompressFn kCompress = ChooseCompress();
+  kCompress(state, block);
 }
 
 }  // namespace

@@ -35,14 +35,13 @@ Status ContributionWriter::Start() {
 }
 
 Result<std::int64_t> ContributionWriter::ContextId(const Context& context) {
-  std::string key = context.Key(casebase_->schema);
-  auto found = context_cache_->find(key);
+  auto found = context_cache_->find(context.bins);
   if (found != context_cache_->end()) return found->second;
   bool created = false;
   BBLIB_ASSIGN_OR_RETURN(std::int64_t id,
                          FindOrCreateContext(connection_, *casebase_, context, &created));
   if (created) ++contexts_added_;
-  context_cache_->emplace(key, id);
+  context_cache_->emplace(context.bins, id);
   return id;
 }
 
@@ -79,7 +78,7 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
         Statement stmt,
         connection_->Prepare("SELECT digest FROM experiences WHERE casebase_id = ? AND "
                              "origin = ? AND experience_id = ?"));
-    stmt.Bind(1, casebase_->id).Bind(2, origin).Bind(3, e.experience_id);
+    stmt.Bind(1, casebase_->id).BindRef(2, origin).BindRef(3, e.experience_id);
     BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
     if (row) {
       if (stmt.Text(0) == digest) return false;
@@ -101,8 +100,8 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
                              "digest, configuration_id, setup, source, outcome, "
                              "committed_at_ms, evaluation_id) "
                              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
-    stmt.Bind(1, id).Bind(2, casebase_->id).Bind(3, origin).Bind(4, e.experience_id);
-    stmt.Bind(5, digest).Bind(6, configuration.id).Bind(7, e.setup).Bind(8, e.source);
+    stmt.Bind(1, id).Bind(2, casebase_->id).BindRef(3, origin).BindRef(4, e.experience_id);
+    stmt.BindRef(5, digest).Bind(6, configuration.id).BindRef(7, e.setup).BindRef(8, e.source);
     stmt.Bind(9, std::string_view(OutcomeName(e.outcome))).Bind(10, committed_at_ms);
     stmt.Bind(11, touched->id);
     BBLIB_RETURN_IF_ERROR(stmt.Run());

@@ -4,7 +4,7 @@
 // not per-experience, work for the statistics. Contribution ids come from one sequence shared by
 // experiences and aggregates, which fixes the fold order of evaluation_table.h.
 //
-// Ownership: borrows the connection, the case base and the context cache (name key -> row id),
+// Ownership: borrows the connection, the case base and the context cache (bins -> row id),
 // all of which must outlive the writer. Thread-compatible. A failing call leaves the
 // transaction to be rolled back by the caller.
 #pragma once
@@ -23,10 +23,13 @@
 
 namespace bblib {
 
+// Context row ids of one case base by their bins (schema order, kMissing where absent).
+using ContextCache = std::map<std::vector<int>, std::int64_t>;
+
 class ContributionWriter {
  public:
   ContributionWriter(Connection* connection, const CaseBaseInfo* casebase,
-                     std::map<std::string, std::int64_t>* context_cache)
+                     ContextCache* context_cache)
       : connection_(connection), casebase_(casebase), context_cache_(context_cache) {}
 
   // Reads the next contribution id; call once before adding.
@@ -64,7 +67,7 @@ class ContributionWriter {
 
   Connection* connection_;
   const CaseBaseInfo* casebase_;
-  std::map<std::string, std::int64_t>* context_cache_;
+  ContextCache* context_cache_;
   std::int64_t next_id_ = 0;
   std::map<EvaluationKey, std::size_t> index_;
   std::vector<Touched> touched_;

@@ -1,5 +1,6 @@
 #include "storage/sqlite_connection.h"
 
+#include <cstring>
 #include <utility>
 #include <vector>
 
@@ -33,14 +34,18 @@ Status SqliteStatus(int rc, const std::string& message, const std::string& displ
 }
 
 Statement::Statement(Statement&& other) noexcept
-    : connection_(other.connection_), stmt_(other.stmt_), bind_error_(other.bind_error_) {
+    : connection_(other.connection_),
+      stmt_(other.stmt_),
+      bind_error_(other.bind_error_),
+      borrowed_text_(other.borrowed_text_) {
   other.stmt_ = nullptr;
 }
 
 Statement::~Statement() {
+  // Every user binds every parameter, so only borrowed text (which may dangle) is cleared.
   if (stmt_ != nullptr) {
     sqlite3_reset(stmt_);
-    sqlite3_clear_bindings(stmt_);
+    if (borrowed_text_) sqlite3_clear_bindings(stmt_);
   }
 }
 
@@ -57,6 +62,15 @@ Statement& Statement::Bind(int index, double value) {
 Statement& Statement::Bind(int index, std::string_view value) {
   if (bind_error_ == SQLITE_OK) {
     bind_error_ = sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT,
+                                      SQLITE_UTF8);
+  }
+  return *this;
+}
+
+Statement& Statement::BindRef(int index, const std::string& value) {
+  borrowed_text_ = true;
+  if (bind_error_ == SQLITE_OK) {
+    bind_error_ = sqlite3_bind_text64(stmt_, index, value.data(), value.size(), SQLITE_STATIC,
                                       SQLITE_UTF8);
   }
   return *this;
@@ -93,7 +107,10 @@ std::string Statement::Text(int column) const {
 Result<std::unique_ptr<Connection>> Connection::Open(const std::string& path, int flags,
                                                      const std::string& display) {
   sqlite3* raw = nullptr;
-  int rc = sqlite3_open_v2(path.c_str(), &raw, flags | SQLITE_OPEN_URI, nullptr);
+  // One thread uses a connection at a time (thread-compatible), so SQLite's per-connection
+  // mutex is not needed: SQLITE_OPEN_NOMUTEX.
+  int rc = sqlite3_open_v2(path.c_str(), &raw, flags | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX,
+                           nullptr);
   SqliteHandle db(raw);  // owns the handle even when opening failed
   if (rc != SQLITE_OK) {
     std::string message = db ? sqlite3_errmsg(db.get()) : sqlite3_errstr(rc);
@@ -107,20 +124,19 @@ Status Connection::Error(int rc) const {
   return SqliteStatus(rc, sqlite3_errmsg(db_.get()), display_);
 }
 
-Result<Statement> Connection::Prepare(std::string_view sql) {
+Result<Statement> Connection::Prepare(const char* sql) {
   auto found = cache_.find(sql);
-  if (found == cache_.end()) {
+  if (found == cache_.end() || std::strcmp(found->second.sql.c_str(), sql) != 0) {
     sqlite3_stmt* raw = nullptr;
-    int rc = sqlite3_prepare_v3(db_.get(), sql.data(), static_cast<int>(sql.size()),
-                                SQLITE_PREPARE_PERSISTENT, &raw, nullptr);
+    int rc = sqlite3_prepare_v3(db_.get(), sql, -1, SQLITE_PREPARE_PERSISTENT, &raw, nullptr);
     StatementHandle stmt(raw);
     if (rc != SQLITE_OK) return Error(rc);
-    found = cache_.emplace(std::string(sql), std::move(stmt)).first;
+    found = cache_.insert_or_assign(sql, Cached{sql, std::move(stmt)}).first;
   }
-  // A statement finished by an earlier user that still holds it is reset before reuse.
-  sqlite3_reset(found->second.get());
-  sqlite3_clear_bindings(found->second.get());
-  return Statement(this, found->second.get());
+  // Statements are reset when their user lets go of them; one that an earlier user still holds
+  // (finished, but not yet destroyed) is reset before reuse.
+  sqlite3_reset(found->second.stmt.get());
+  return Statement(this, found->second.stmt.get());
 }
 
 Status Connection::Exec(const std::string& sql) {

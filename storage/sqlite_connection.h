@@ -10,7 +10,7 @@
 #include <sqlite3.h>
 
 #include <cstdint>
-#include <map>
+#include <unordered_map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -44,7 +44,10 @@ class Statement {
   Statement& Bind(int index, std::int64_t value);
   Statement& Bind(int index, int value) { return Bind(index, static_cast<std::int64_t>(value)); }
   Statement& Bind(int index, double value);
-  Statement& Bind(int index, std::string_view value);
+  Statement& Bind(int index, std::string_view value);  // copies the text
+  // Binds without copying: `value` must stay alive until the statement is reset (lvalues only).
+  Statement& BindRef(int index, const std::string& value);
+  Statement& BindRef(int index, const std::string&& value) = delete;
   Statement& BindNull(int index);
 
   // Steps once: true when a row is available, false when done.
@@ -63,6 +66,7 @@ class Statement {
   Connection* connection_;
   sqlite3_stmt* stmt_;
   int bind_error_ = SQLITE_OK;
+  bool borrowed_text_ = false;  // BindRef was used: clear the bindings on release
 };
 
 class Connection {
@@ -75,8 +79,10 @@ class Connection {
   sqlite3* get() const { return db_.get(); }
   const std::string& display() const { return display_; }
 
-  // A cached prepared statement for `sql` (prepared on first use).
-  Result<Statement> Prepare(std::string_view sql);
+  // A cached prepared statement for `sql` (prepared on first use). The cache is keyed by the
+  // text's address (SQL is written as literals) and checks the text on every hit, so a reused
+  // buffer with other text is prepared anew.
+  Result<Statement> Prepare(const char* sql);
   // Runs SQL text without values (pragmas, migrations, transaction control).
   Status Exec(const std::string& sql);
   // The first column of the first row of `sql` as integer (pragmas such as user_version).
@@ -100,7 +106,11 @@ class Connection {
 
   SqliteHandle db_;
   std::string display_;
-  std::map<std::string, StatementHandle, std::less<>> cache_;
+  struct Cached {
+    std::string sql;
+    StatementHandle stmt;
+  };
+  std::unordered_map<const char*, Cached> cache_;
 };
 
 // Converts an SQLite result code with its message into a Status naming `display`.

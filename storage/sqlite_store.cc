@@ -160,14 +160,14 @@ Result<const CaseBaseInfo*> SqliteStore::CaseBase(const std::string& name) {
   return &casebases_.emplace(name, std::move(*info)).first->second;
 }
 
-Result<std::optional<ConfigRef>> SqliteStore::Configuration(const CaseBaseInfo& casebase,
-                                                            const std::string& name) {
-  auto key = std::make_pair(casebase.id, name);
-  auto found = configurations_.find(key);
-  if (found != configurations_.end()) return std::optional<ConfigRef>(found->second);
+Result<const ConfigRef*> SqliteStore::Configuration(const CaseBaseInfo& casebase,
+                                                    const std::string& name) {
+  auto& names = configurations_[casebase.id];
+  auto found = names.find(name);
+  if (found != names.end()) return &found->second;
   BBLIB_ASSIGN_OR_RETURN(auto ref, FindConfiguration(connection_.get(), casebase.id, name));
-  if (ref) configurations_.emplace(key, *ref);
-  return ref;
+  if (!ref) return static_cast<const ConfigRef*>(nullptr);
+  return &names.emplace(name, std::move(*ref)).first->second;
 }
 
 Status SqliteStore::RequireWritable() const {

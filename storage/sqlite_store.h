@@ -17,6 +17,7 @@
 
 #include "storage/casebase_table.h"
 #include "storage/content_table.h"
+#include "storage/contribution_writer.h"
 #include "storage/sqlite_connection.h"
 #include "storage/store.h"
 #include "storage/writer_lock.h"
@@ -70,9 +71,8 @@ class SqliteStore final : public Store {
   Status RefreshCaches();
   // The case base (cached), or kNotFound naming it.
   Result<const CaseBaseInfo*> CaseBase(const std::string& name);
-  // A configuration by any of its names (cached), or nullopt.
-  Result<std::optional<ConfigRef>> Configuration(const CaseBaseInfo& casebase,
-                                                 const std::string& name);
+  // A configuration by any of its names (cached; valid until the caches are dropped), or null.
+  Result<const ConfigRef*> Configuration(const CaseBaseInfo& casebase, const std::string& name);
   Status RequireWritable() const;
   Status AddFeature(const std::string& casebase, const StateFeature* state,
                     const PerformanceFeature* performance);
@@ -90,8 +90,8 @@ class SqliteStore final : public Store {
   std::int64_t seen_rollbacks_ = 0;
   std::int64_t seen_data_version_ = -1;
   std::map<std::string, CaseBaseInfo> casebases_;
-  std::map<std::pair<std::int64_t, std::string>, ConfigRef> configurations_;
-  std::map<std::int64_t, std::map<std::string, std::int64_t>> contexts_;  // per case base
+  std::map<std::int64_t, std::map<std::string, ConfigRef, std::less<>>> configurations_;
+  std::map<std::int64_t, ContextCache> contexts_;  // per case base
 };
 
 // Milliseconds since the epoch (the commit time of experiences).

@@ -22,15 +22,14 @@ Result<RecordReport> SqliteStore::RecordExperiences(const std::string& casebase,
   RecordReport report;
   for (std::size_t i = 0; i < experiences.size(); ++i) {
     const Experience& e = experiences[i];
-    std::string index = std::to_string(i);
     Status valid = e.Validate(info->schema, true);
-    if (!valid.ok()) return valid.With("index", index);
+    if (!valid.ok()) return valid.With("index", std::to_string(i));
     BBLIB_ASSIGN_OR_RETURN(auto configuration, Configuration(*info, e.configuration));
     if (!configuration) {
       return Status(StatusCode::kUnprocessable,
                     "unknown configuration '" + e.configuration + "' in case base '" +
                         casebase + "'",
-                    {{"field", "/configuration"}, {"index", index}});
+                    {{"field", "/configuration"}, {"index", std::to_string(i)}});
     }
     const std::string& origin = e.origin.empty() ? uuid_ : e.origin;
     std::string digest = e.ContentDigest(info->schema, configuration->hash);
