@@ -231,6 +231,20 @@ Json EncodeCaseBase(const CaseBaseContent& content, const std::vector<Evaluation
   return out;
 }
 
+// Adds "file" and, for a field inside a JSON text of moderate size, its line: JSON is YAML, so
+// yaml-cpp (which keeps marks) finds the node the pointer leads to. Only runs on errors.
+Status LocateInJson(const Status& status, std::string_view text, const std::string& label) {
+  constexpr std::size_t kMaxLocateBytes = 16 << 20;
+  Status out = status.With("file", label);
+  if (status.details().count("field") == 0 || status.details().count("line") > 0 ||
+      text.size() > kMaxLocateBytes) {
+    return out;
+  }
+  auto documents = LoadYamlDocuments(text, label);
+  if (!documents.ok() || documents->size() != 1) return out;
+  return LocateInYaml(out, documents->front(), label);
+}
+
 bool StartsLikeJson(std::string_view text) {
   std::size_t i = 0;
   if (text.substr(0, 3) == "\xef\xbb\xbf") i = 3;  // UTF-8 byte order mark
@@ -272,7 +286,7 @@ Result<LibraryContent> DecodeLibraryDocument(std::string_view text, const std::s
     auto tree = protocol::ParseJson(text);
     if (!tree.ok()) return tree.status().With("file", label);
     auto content = protocol::DecodeDocumentTree(*tree, {}, label);
-    if (!content.ok()) return content.status().With("file", label);
+    if (!content.ok()) return protocol::LocateInJson(content.status(), text, label);
     return content;
   }
   BBLIB_ASSIGN_OR_RETURN(std::vector<YAML::Node> documents,
@@ -297,7 +311,7 @@ Result<Schema> DecodeSchemaDocument(std::string_view text, const std::string& la
     auto tree = protocol::ParseJson(text);
     if (!tree.ok()) return tree.status().With("file", label);
     auto schema = protocol::DecodeSchema(*tree, "", {});
-    if (!schema.ok()) return schema.status().With("file", label);
+    if (!schema.ok()) return protocol::LocateInJson(schema.status(), text, label);
     return schema;
   }
   BBLIB_ASSIGN_OR_RETURN(std::vector<YAML::Node> documents,

@@ -398,6 +398,9 @@ TEST(LibraryDocumentTest, BadEntriesNameFileLineAndField) {
   Status status = DecodeLibraryDocument(text, "lib.json").status();
   EXPECT_EQ(status.code(), StatusCode::kUnprocessable);
   EXPECT_EQ(Detail(status, "field"), "/casebases/0/experiences/0/state/wind");
+  EXPECT_EQ(Detail(status, "file"), "lib.json");
+  // The line of the field in the JSON text (found through yaml-cpp's marks).
+  EXPECT_EQ(Detail(status, "line"), std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n')));
 }
 
 }  // namespace
