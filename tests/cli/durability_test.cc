@@ -1,0 +1,170 @@
+// Durability of the real `bblib serve` process: SIGKILL at a random moment while a client posts
+// experiences loses no acknowledged experience and counts none twice, and the file passes
+// `PRAGMA integrity_check`; SIGTERM stops the server cleanly within 2 s.
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "storage/store.h"
+#include "tests/server/server_fixture.h"
+#include "tests/testing/temp_dir.h"
+
+namespace bblib {
+namespace {
+
+using testing::ExperienceJson;
+using testing::ReadFile;
+using testing::TempDir;
+
+struct Process {
+  pid_t pid = -1;
+  int port = 0;
+};
+
+// Starts `bblib serve` on an OS-chosen port and waits (bounded) for its port file.
+Process StartServer(const TempDir& dir, const std::string& db) {
+  std::string port_file = dir.File("port");
+  std::filesystem::remove(port_file);
+  Process p;
+  p.pid = fork();
+  if (p.pid == 0) {
+    std::string bblib = std::string(BBLIB_BIN_DIR) + "/bblib";
+    freopen("/dev/null", "w", stdout);
+    execl(bblib.c_str(), bblib.c_str(), "serve", "--db", db.c_str(), "--port", "0",
+          "--port-file", port_file.c_str(), "--no-log", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 2000 && !std::filesystem::exists(port_file); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (std::filesystem::exists(port_file)) p.port = std::stoi(ReadFile(port_file));
+  return p;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+std::string IntegrityCheck(const std::string& db) {
+  sqlite3* handle = nullptr;
+  sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr);
+  sqlite3_stmt* stmt = nullptr;
+  sqlite3_prepare_v2(handle, "PRAGMA integrity_check", -1, &stmt, nullptr);
+  std::string result = sqlite3_step(stmt) == SQLITE_ROW
+                           ? reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0))
+                           : "no answer";
+  sqlite3_finalize(stmt);
+  sqlite3_close(handle);
+  return result;
+}
+
+TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
+  TempDir dir;
+  std::string db = dir.File("lib.db");
+  std::set<std::string> acknowledged;
+  std::mt19937 rng(2026);
+  int posted_total = 0;
+  for (int round = 0; round < 4; ++round) {
+    Process server = StartServer(dir, db);
+    ASSERT_GT(server.port, 0) << "server did not start";
+    httplib::Client client("127.0.0.1", server.port);
+    client.set_read_timeout(5, 0);
+    if (round == 0) {
+      ASSERT_EQ(client
+                    .Post("/v1/casebases/hexapod/behaviors",
+                          R"({"name": "p", "type": "parameter", "parameters": {"a": {"b": 1}}})",
+                          "application/json")
+                    ->status,
+                201);
+      ASSERT_EQ(client
+                    .Post("/v1/casebases/hexapod/configurations",
+                          R"({"name": "walk", "merge_type": "wta", "behaviors": {"p": 1}})",
+                          "application/json")
+                    ->status,
+                201);
+    }
+    std::atomic<bool> stop{false};
+    std::set<std::string> acked_now;
+    std::thread poster([&] {
+      httplib::Client c("127.0.0.1", server.port);
+      c.set_read_timeout(5, 0);
+      std::mt19937 local(static_cast<unsigned>(round));
+      for (int i = 0; i < 5000 && !stop; ++i) {
+        int size = 1 + static_cast<int>(local() % 4);
+        std::string body = "{\"experiences\": [";
+        std::vector<std::string> ids;
+        for (int j = 0; j < size; ++j) {
+          std::string id = "r" + std::to_string(round) + "-" + std::to_string(i) + "-" +
+                           std::to_string(j);
+          ids.push_back(id);
+          if (j > 0) body += ",";
+          body += ExperienceJson(id, 40 + (i % 7), "walk", "op1", 5.0 * (j % 3));
+        }
+        body += "]}";
+        auto r = c.Post("/v1/casebases/hexapod/experiences", body, "application/json");
+        if (!r) break;  // the server is gone
+        if (r->status == 201 || r->status == 200) {
+          for (auto& id : ids) acked_now.insert(id);
+        }
+        ++posted_total;
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(150 + rng() % 500));
+    kill(server.pid, SIGKILL);
+    EXPECT_EQ(Wait(server.pid), -SIGKILL);
+    stop = true;
+    poster.join();
+    acknowledged.insert(acked_now.begin(), acked_now.end());
+    EXPECT_EQ(IntegrityCheck(db), "ok") << "round " << round;
+  }
+  EXPECT_GT(acknowledged.size(), 20u) << "too few writes to prove anything";
+  // Every acknowledged experience is in the library, and every evaluation counts each once.
+  OpenOptions options;
+  options.read_only = true;
+  options.create = false;
+  auto store = OpenStore(db, options);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  auto content = (*store)->Read("hexapod");
+  ASSERT_TRUE(content.ok());
+  std::set<std::string> stored;
+  for (const auto& e : content->casebases[0].experiences) stored.insert(e.experience_id);
+  for (const auto& id : acknowledged) EXPECT_EQ(stored.count(id), 1u) << id << " was lost";
+  auto evaluations = (*store)->ListEvaluations("hexapod", {});
+  ASSERT_TRUE(evaluations.ok());
+  std::int64_t n = 0;
+  for (const auto& e : *evaluations) n += e.stats.n;
+  EXPECT_EQ(n, static_cast<std::int64_t>(stored.size()));
+  EXPECT_EQ((*store)->Count("hexapod")->experiences, static_cast<std::int64_t>(stored.size()));
+}
+
+TEST(DurabilityTest, SigtermStopsCleanlyWithinTwoSeconds) {
+  TempDir dir;
+  std::string db = dir.File("lib.db");
+  Process server = StartServer(dir, db);
+  ASSERT_GT(server.port, 0);
+  // An idle keep-alive connection must not hold the shutdown.
+  httplib::Client client("127.0.0.1", server.port);
+  ASSERT_EQ(client.Get("/v1/health")->status, 200);
+  auto start = std::chrono::steady_clock::now();
+  kill(server.pid, SIGTERM);
+  EXPECT_EQ(Wait(server.pid), 0);
+  double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(seconds, 2.0);
+  EXPECT_EQ(IntegrityCheck(db), "ok");
+}
+
+}  // namespace
+}  // namespace bblib
