@@ -4,6 +4,7 @@
 #include <vector>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <cpuid.h>
 #include <immintrin.h>
 #define BBLIB_SHA_NI 1
 #endif
@@ -113,7 +114,12 @@ using CompressFn = void (*)(std::uint32_t*, const std::uint8_t*);
 // The SHA extensions where the CPU has them (chosen once), the portable rounds otherwise.
 CompressFn ChooseCompress() {
 #ifdef BBLIB_SHA_NI
-  if (__builtin_cpu_supports("sha") && __builtin_cpu_supports("sse4.1")) return CompressShaNi;
+  // CPUID leaf 7 EBX bit 29: SHA; leaf 1 ECX bit 19: SSE4.1 (Intel SDM vol. 2A, CPUID). Read
+  // directly: clang 14's __builtin_cpu_supports does not know "sha".
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  bool sha = __get_cpuid_count(7, 0, &eax, &ebx, &ecx, &edx) && ((ebx >> 29) & 1u) != 0;
+  bool sse41 = __get_cpuid(1, &eax, &ebx, &ecx, &edx) && ((ecx >> 19) & 1u) != 0;
+  if (sha && sse41) return CompressShaNi;
 #endif
   return CompressPortable;
 }
