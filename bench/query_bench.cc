@@ -102,7 +102,12 @@ Library MakeLibrary(std::size_t evaluations, int state_features, std::uint64_t s
         int bin = center[f] + (e == 0 ? 0 : static_cast<int>(rng() % 3) - 1);
         record.context.bins.push_back(std::clamp(bin, 0, lib.schema.state[f].MaxBin()));
       }
-      if (e > 0) record.context.bins[static_cast<std::size_t>(e - 1) % center.size()] += 0;
+      bool duplicate = false;  // one evaluation per (configuration, context, setup)
+      for (std::size_t k = lib.evaluations.size() - static_cast<std::size_t>(e); k < lib.evaluations.size(); ++k) {
+        duplicate = duplicate || (lib.evaluations[k].context == record.context &&
+                                  lib.evaluations[k].setup == record.setup);
+      }
+      if (duplicate) record.setup = record.setup == "sim" ? "sim:ode" : "real:lab";
       record.stats.n = 1 + static_cast<std::int64_t>(rng() % 40);
       record.stats.failures = rng() % 8 == 0 ? record.stats.n / 2 : 0;
       for (const auto& p : lib.schema.performance) {
@@ -324,6 +329,14 @@ void RunSize(std::size_t evaluations, int state_features, int query_count, doubl
              std::fabs(n[i].sim - a->candidates[i].similarity) < 1e-9;
     }
     same_naive += same ? 1 : 0;
+    if (!same && std::getenv("BENCH_DEBUG")) {
+      for (std::size_t i = 0; i < std::max(n.size(), a->candidates.size()); ++i) {
+        std::fprintf(stderr, "  %zu naive %s %.12f | engine %s %.12f\n", i,
+                     i < n.size() ? n[i].name.c_str() : "-", i < n.size() ? n[i].sim : 0.0,
+                     i < a->candidates.size() ? a->candidates[i].configuration.c_str() : "-",
+                     i < a->candidates.size() ? a->candidates[i].similarity : 0.0);
+      }
+    }
   }
 
   std::printf("| %zu | %d | %.1f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% |\n",

@@ -11,6 +11,10 @@
 namespace bblib::query {
 namespace {
 
+// Blocks ahead whose state the full scan prefetches (the hardware prefetcher alone falls
+// behind: measured in docs/performance.md).
+constexpr std::uint32_t kPrefetchDistance = 2;
+
 // The configurations evaluated exactly, and the pruning threshold they imply.
 class Pool {
  public:
@@ -79,6 +83,11 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     ++counters.blocks_scanned;
     if (sims.size() < ref.capacity) sims.resize(ref.capacity);
     ScanBlock(ref, *blocks[b], query, sims.data());
+    // Most blocks hold no configuration that can reach the threshold: one vectorizable max
+    // over the block's slots (padding included: it only loosens the bound) decides.
+    float block_bound = -1.0f;
+    for (std::size_t j = 0; j < ref.capacity; ++j) block_bound = std::max(block_bound, sims[j]);
+    if (block_bound + kScanSlack < pool.threshold() - kRankTie) return;
     const std::uint32_t* offsets = ref.offsets;
     for (std::uint32_t c = 0; c < ref.runs; ++c) {
       float bound = -1.0f;
@@ -96,7 +105,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   const auto count = static_cast<std::uint32_t>(blocks.size());
   if (!options.block_pruning) {
     for (std::uint32_t b = 0; b < count; ++b) {
-      if (b + 1 < count) PrefetchBlock(refs[b + 1], query);
+      if (b + kPrefetchDistance < count) PrefetchBlock(refs[b + kPrefetchDistance], query);
       scan(b);
     }
   } else {
