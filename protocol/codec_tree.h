@@ -42,6 +42,12 @@ Result<ExperienceBody> DecodeExperience(const Json& body, const std::string& bas
                                         const ReadOptions& options);
 Json EncodeExperience(const Experience& experience, const Schema& schema, ExperienceForm form);
 
+// A library document's aggregate: digest, configuration, setup, source, committed_at_ms, context
+// (bin centers, re-discretized when read), n, failures, per feature count/mean/m2/cycle_*.
+Json EncodeAggregate(const Aggregate& aggregate, const Schema& schema);
+Result<Aggregate> DecodeAggregate(const Json& body, const std::string& base, const Schema& schema,
+                                  const ReadOptions& options);
+
 // {"feature": bin center, ...} for the features the context has.
 Json EncodeContext(const Context& context, const Schema& schema);
 Json EncodeEvaluation(const EvaluationRecord& record, const Schema& schema);

@@ -6,6 +6,7 @@
 
 #include "protocol/bagel_yaml.h"
 #include "protocol/library_document.h"
+#include "protocol/file_paths.h"
 #include "protocol/paper_yaml.h"
 
 namespace bblib {

@@ -27,12 +27,4 @@ Status ReadPaperYaml(const PaperFile& file, CaseBaseContent* out);
 // a NUL and the entry index (decimal), so importing one file twice counts nothing twice.
 std::string PaperAggregateDigest(std::string_view text, std::size_t document, std::size_t entry);
 
-// A file's name without directory and last extension ("a/topology_0.yml" -> "topology_0").
-std::string FileStem(const std::string& path);
-// The directory part of a path ("" for none), and a path resolved against a directory.
-std::string DirName(const std::string& path);
-std::string JoinPath(const std::string& dir, const std::string& file);
-// Reads a whole file; kNotFound naming it when it cannot be read.
-Result<std::string> ReadTextFile(const std::string& path);
-
 }  // namespace bblib::protocol
