@@ -1,7 +1,7 @@
 if(NOT TARGET bblib_sim)
   return()
 endif()
-set(sim_test_sources gait_test.cc features_test.cc course_test.cc physics_test.cc)
+set(sim_test_sources gait_test.cc features_test.cc follower_test.cc course_test.cc physics_test.cc)
 set(sim_test_libs bblib_sim)
 # The experience contract test reads the runner's bodies with the protocol's decoder.
 if(TARGET bblib_protocol)
