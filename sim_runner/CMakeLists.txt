@@ -34,6 +34,13 @@ target_link_libraries(bblib_sim PUBLIC bblib_core PkgConfig::ODE Eigen3::Eigen
                       PRIVATE PkgConfig::YAMLCPP Threads::Threads bblib_warnings)
 target_compile_definitions(bblib_sim PUBLIC BBLIB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
+# The HTTP sink needs the C++ client library; without it `--server` is refused by name.
+if(TARGET bblib_client)
+  target_sources(bblib_sim PRIVATE http_sink.cc)
+  target_link_libraries(bblib_sim PRIVATE bblib_client)
+  target_compile_definitions(bblib_sim PUBLIC BBLIB_SIM_HAS_HTTP=1)
+endif()
+
 add_executable(bblib-sim main.cc)
 target_link_libraries(bblib-sim PRIVATE bblib_sim bblib_warnings)
 if(TARGET CLI11::CLI11)

@@ -14,6 +14,9 @@
 #include "sim_runner/configuration_file.h"
 #include "sim_runner/operator_profile.h"
 #include "sim_runner/svg_plot.h"
+#ifdef BBLIB_SIM_HAS_HTTP
+#include "sim_runner/http_sink.h"
+#endif
 
 namespace bblib::sim {
 namespace {
@@ -163,13 +166,23 @@ int RunMode(const RunFlags& flags) {
 }
 
 int OperatorMode(const OperatorFlags& flags) {
-  if (!flags.server.empty())
-    return Fail(FailedPrecondition("--server: the HTTP sink needs the C++ client library "
-                                   "(clients/cpp), which is not built yet; use --out FILE"));
   Result<Course> course = LoadCourseByName(flags.common.course);
   if (!course.ok()) return Fail(course.status());
-  Result<std::unique_ptr<StreamSink>> sink = StreamSink::Open(flags.out);
-  if (!sink.ok()) return Fail(sink.status());
+  std::unique_ptr<ExperienceSink> sink;
+  if (!flags.server.empty()) {
+#ifdef BBLIB_SIM_HAS_HTTP
+    Result<std::unique_ptr<HttpSink>> http = HttpSink::Open(flags.server, flags.token);
+    if (!http.ok()) return Fail(http.status());
+    sink = std::move(*http);
+#else
+    return Fail(FailedPrecondition("--server: this build has no HTTP sink (clients/cpp was not "
+                                   "built); use --out FILE"));
+#endif
+  } else {
+    Result<std::unique_ptr<StreamSink>> file = StreamSink::Open(flags.out);
+    if (!file.ok()) return Fail(file.status());
+    sink = std::move(*file);
+  }
   std::vector<Job> jobs;
   for (const std::string& op : flags.operators) {
     for (int k = 0; k < std::max(flags.runs, 1); ++k) {
@@ -192,12 +205,12 @@ int OperatorMode(const OperatorFlags& flags) {
   // Experiences go to the sink; with --out - they are stdout, so the cycle lines stay off it.
   CommonFlags report = flags.common;
   if (!report.json) report.quiet = true;  // summaries only; the cycles are in the sink
-  if (flags.out == "-") report.json = false;
-  RunJobs(jobs, flags.common.threads, sink->get(), flags.common.quiet);
+  if (flags.out == "-" && flags.server.empty()) report.json = false;
+  RunJobs(jobs, flags.common.threads, sink.get(), flags.common.quiet);
   int code = 0;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const std::string suffix = jobs.size() > 1 ? "_" + std::to_string(i) : "";
-    if (flags.out == "-") {
+    if (flags.out == "-" && flags.server.empty()) {
       // The summaries go to stderr so that stdout holds only experiences.
       if (jobs[i].result.ok())
         std::fprintf(stderr, "%s\n", SummaryLine(jobs[i].result->summary).c_str());
