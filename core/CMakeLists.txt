@@ -4,6 +4,7 @@ add_library(bblib_core
   configuration.cc
   context.cc
   experience.cc
+  growth.cc
   graph.cc
   library.cc
   maturity.cc

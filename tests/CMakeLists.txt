@@ -19,11 +19,15 @@ endfunction()
 
 add_subdirectory(testing)
 
-foreach(component core storage protocol query graph server clients cli python bench sim_runner)
+foreach(component core storage protocol query graph report server clients cli python bench sim_runner)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()
 endforeach()
+
+if(BBLIB_FUZZ)  # -DBBLIB_FUZZ=ON (clang): the libFuzzer targets of tests/fuzz
+  add_subdirectory(fuzz)
+endif()
 
 # The layering of docs/architecture.md, checked on every #include line.
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh ${PROJECT_SOURCE_DIR})

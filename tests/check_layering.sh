@@ -28,6 +28,7 @@ forbid core "$sqlite|$http|$json|$yaml|query/|clients/|sim_runner/|Eigen/|ode/" 
 forbid storage "$http|$json|$yaml|query/|clients/|sim_runner/" "HTTP, JSON or YAML headers"
 forbid query "$sqlite|$http|$json|$yaml|clients/|sim_runner/" "SQLite, HTTP or JSON headers"
 forbid protocol "$sqlite|$http|query/|clients/|sim_runner/" "SQLite, HTTP, storage or query headers"
+forbid report "$sqlite|$http|$json|$yaml|query/|clients/|sim_runner/|storage/" "anything but core (std only)"
 forbid sim_runner "$sqlite" "storage (it is a client of the server)"
 forbid clients/cpp "$sqlite" "storage"
 

@@ -13,6 +13,7 @@ add_executable(bblib
   cmd_io.cc
   cmd_library.cc
   cmd_merge.cc
+  cmd_plot.cc
   cmd_query.cc
   cmd_stats.cc
 )
@@ -21,4 +22,4 @@ if(TARGET CLI11::CLI11)
   target_link_libraries(bblib PRIVATE CLI11::CLI11)
 endif()
 target_link_libraries(bblib PRIVATE bblib_storage bblib_protocol bblib_query bblib_graph
-                      bblib_http bblib_warnings)
+                      bblib_http bblib_report bblib_warnings)

@@ -82,6 +82,14 @@ struct QueryOptions {
   bool table = false;
 };
 
+struct PlotOptions {
+  DbOptions db;
+  std::string casebase = kDefaultCaseBase;
+  std::string out;
+  std::string setup;
+  std::string heatmap;  // "X,Y": two state features
+};
+
 struct CheckGraphOptions {
   std::string file;
   std::vector<std::string> inputs;  // NAME=LO:HI
@@ -97,6 +105,7 @@ int RunAddFeature(const AddFeatureOptions& options);
 int RunBackup(const BackupOptions& options);
 int RunQuery(const QueryOptions& options);
 int RunCheckGraph(const CheckGraphOptions& options);
+int RunPlot(const PlotOptions& options);
 
 // Prints "bblib: error: <status>" to stderr and returns 1.
 int Fail(const Status& status);

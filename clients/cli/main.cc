@@ -79,6 +79,16 @@ int main(int argc, char** argv) {
   c_stats->add_flag("--json", stats.json, "print JSON");
   c_stats->callback([&] { code = cli::RunStats(stats); });
 
+  cli::PlotOptions plot;
+  auto* c_plot = app.add_subcommand("plot", "SVG plots of a case base's maturity");
+  AddDb(c_plot, &plot.db, false);
+  c_plot->add_option("--casebase", plot.casebase, "case base")->capture_default_str();
+  c_plot->add_option("--out", plot.out, "output directory")->required();
+  c_plot->add_option("--setup", plot.setup, "only evaluations of this setup");
+  c_plot->add_option("--heatmap", plot.heatmap,
+                     "two state features for the coverage heatmap: X,Y (default: the first two)");
+  c_plot->callback([&] { code = cli::RunPlot(plot); });
+
   cli::ForgetOptions forget;
   auto* c_forget = app.add_subcommand(
       "forget", "remove a source's contributions and recompute the evaluations they touched");
