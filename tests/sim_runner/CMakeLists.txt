@@ -8,4 +8,8 @@ if(TARGET bblib_protocol)
   list(APPEND sim_test_sources experience_test.cc)
   list(APPEND sim_test_libs bblib_protocol)
 endif()
+# An operator run against a real server (the `bblib` binary of this build, skipped without it).
+if(TARGET bblib_client)
+  list(APPEND sim_test_sources http_sink_test.cc)
+endif()
 bblib_add_test(NAME sim_test SOURCES ${sim_test_sources} LIBS ${sim_test_libs})
