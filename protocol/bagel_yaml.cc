@@ -38,7 +38,9 @@ class BagelReader {
     return status;
   }
   Status TypeError(const std::string& what, const YAML::Node& at, const std::string& field) const {
-    return Error(StatusCode::kInvalidArgument, field + " must be " + what, at, field);
+    return Error(StatusCode::kInvalidArgument,
+                 (field.empty() ? std::string("the document") : field) + " must be " + what, at,
+                 field);
   }
 
   // Scalars. A quoted scalar (tag "!") is a string, never a number or a boolean.
@@ -203,6 +205,9 @@ Status BagelReader::ReadNode(const YAML::Node& yaml, const std::string& field,
     return Error(StatusCode::kInvalidArgument, "a node needs an id", yaml, field + "/id");
   }
   BBLIB_RETURN_IF_ERROR(ReadInt(yaml, "id", field + "/id", &node->id));
+  if (!yaml["type"].IsDefined()) {
+    return Error(StatusCode::kInvalidArgument, "a node needs a type", yaml, field + "/type");
+  }
   std::string type;
   BBLIB_RETURN_IF_ERROR(ReadString(yaml, "type", field + "/type", &type));
   node->type = CanonicalNodeType(type);

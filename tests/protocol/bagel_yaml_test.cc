@@ -234,6 +234,9 @@ TEST(BagelYamlTest, WrongTypesAreErrors) {
               StatusCode::kInvalidArgument, "/edges/0/ignore_for_sort", 5);
   ExpectError("nodes: {id: 1}\nedges: []\n", StatusCode::kInvalidArgument, "/nodes", 1);
   ExpectError("model: other\nnodes: []\n", StatusCode::kUnprocessable, "/model", 1);
+  ExpectError("nodes:\n  - {id: 1}\n", StatusCode::kInvalidArgument, "/nodes/0/type", 2);
+  ExpectError("", StatusCode::kInvalidArgument, "", 0);
+  ExpectError("- 1\n- 2\n", StatusCode::kInvalidArgument, "", 1);
 }
 
 TEST(BagelYamlTest, StructuralErrors) {
