@@ -8,6 +8,22 @@
 
 namespace bblib {
 
+namespace {
+
+constexpr const char* kFindExperience =
+    "SELECT digest FROM experiences WHERE casebase_id = ? AND origin = ? AND experience_id = ?";
+constexpr const char* kInsertExperience =
+    "INSERT INTO experiences (id, casebase_id, origin, experience_id, digest, configuration_id, "
+    "setup, source, outcome, committed_at_ms, evaluation_id) "
+    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
+constexpr const char* kInsertState =
+    "INSERT INTO experience_state (experience_id, feature_id, value) VALUES (?, ?, ?)";
+constexpr const char* kInsertPerformance =
+    "INSERT INTO experience_performance (experience_id, feature_id, mean, std) "
+    "VALUES (?, ?, ?, ?)";
+
+}  // namespace
+
 std::string AggregateContentDigest(const Schema& schema, const Aggregate& aggregate,
                                    const std::string& configuration_hash) {
   std::string text = "configuration=" + configuration_hash + "\nsetup=" + aggregate.setup +
@@ -31,6 +47,10 @@ Status ContributionWriter::Start() {
       connection_->QueryInt("SELECT max(coalesce((SELECT max(id) FROM experiences), 0), "
                             "coalesce((SELECT max(id) FROM aggregates), 0))"));
   next_id_ = last + 1;
+  BBLIB_ASSIGN_OR_RETURN(find_experience_, connection_->Handle(kFindExperience));
+  BBLIB_ASSIGN_OR_RETURN(insert_experience_, connection_->Handle(kInsertExperience));
+  BBLIB_ASSIGN_OR_RETURN(insert_state_, connection_->Handle(kInsertState));
+  BBLIB_ASSIGN_OR_RETURN(insert_performance_, connection_->Handle(kInsertPerformance));
   return Status::Ok();
 }
 
@@ -74,10 +94,7 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
                                                const ConfigRef& configuration,
                                                const std::string& digest, std::size_t index) {
   {
-    BBLIB_ASSIGN_OR_RETURN(
-        Statement stmt,
-        connection_->Prepare("SELECT digest FROM experiences WHERE casebase_id = ? AND "
-                             "origin = ? AND experience_id = ?"));
+    Statement stmt(connection_, find_experience_);
     stmt.Bind(1, casebase_->id).BindRef(2, origin).BindRef(3, e.experience_id);
     BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
     if (row) {
@@ -94,12 +111,7 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
                          Evaluation(configuration, context, context_id, e.setup));
   std::int64_t id = next_id_++;
   {
-    BBLIB_ASSIGN_OR_RETURN(
-        Statement stmt,
-        connection_->Prepare("INSERT INTO experiences (id, casebase_id, origin, experience_id, "
-                             "digest, configuration_id, setup, source, outcome, "
-                             "committed_at_ms, evaluation_id) "
-                             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+    Statement stmt(connection_, insert_experience_);
     stmt.Bind(1, id).Bind(2, casebase_->id).BindRef(3, origin).BindRef(4, e.experience_id);
     stmt.BindRef(5, digest).Bind(6, configuration.id).BindRef(7, e.setup).BindRef(8, e.source);
     stmt.Bind(9, std::string_view(OutcomeName(e.outcome))).Bind(10, committed_at_ms);
@@ -108,9 +120,7 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
   }
   for (std::size_t i = 0; i < e.state.size(); ++i) {
     if (std::isnan(e.state[i])) continue;
-    BBLIB_ASSIGN_OR_RETURN(
-        Statement stmt, connection_->Prepare("INSERT INTO experience_state (experience_id, "
-                                             "feature_id, value) VALUES (?, ?, ?)"));
+    Statement stmt(connection_, insert_state_);
     stmt.Bind(1, id).Bind(2, casebase_->state_ids[i]).Bind(3, e.state[i]);
     BBLIB_RETURN_IF_ERROR(stmt.Run());
   }
@@ -118,10 +128,7 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
   for (std::size_t i = 0; i < e.performance.size(); ++i) {
     values[i] = {e.performance[i].mean, e.performance[i].std};
     if (std::isnan(e.performance[i].mean)) continue;
-    BBLIB_ASSIGN_OR_RETURN(
-        Statement stmt,
-        connection_->Prepare("INSERT INTO experience_performance (experience_id, feature_id, "
-                             "mean, std) VALUES (?, ?, ?, ?)"));
+    Statement stmt(connection_, insert_performance_);
     stmt.Bind(1, id).Bind(2, casebase_->performance_ids[i]).Bind(3, e.performance[i].mean);
     if (std::isnan(e.performance[i].std)) {
       stmt.BindNull(4);

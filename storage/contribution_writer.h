@@ -69,6 +69,11 @@ class ContributionWriter {
   const CaseBaseInfo* casebase_;
   ContextCache* context_cache_;
   std::int64_t next_id_ = 0;
+  // Hot statements of AddExperience, fetched once per batch.
+  sqlite3_stmt* find_experience_ = nullptr;
+  sqlite3_stmt* insert_experience_ = nullptr;
+  sqlite3_stmt* insert_state_ = nullptr;
+  sqlite3_stmt* insert_performance_ = nullptr;
   std::map<EvaluationKey, std::size_t> index_;
   std::vector<Touched> touched_;
   std::int64_t contexts_added_ = 0;

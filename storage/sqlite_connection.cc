@@ -125,6 +125,11 @@ Status Connection::Error(int rc) const {
 }
 
 Result<Statement> Connection::Prepare(const char* sql) {
+  BBLIB_ASSIGN_OR_RETURN(sqlite3_stmt * stmt, Handle(sql));
+  return Statement(this, stmt);
+}
+
+Result<sqlite3_stmt*> Connection::Handle(const char* sql) {
   auto found = cache_.find(sql);
   if (found == cache_.end() || std::strcmp(found->second.sql.c_str(), sql) != 0) {
     sqlite3_stmt* raw = nullptr;
@@ -136,7 +141,7 @@ Result<Statement> Connection::Prepare(const char* sql) {
   // Statements are reset when their user lets go of them; one that an earlier user still holds
   // (finished, but not yet destroyed) is reset before reuse.
   sqlite3_reset(found->second.stmt.get());
-  return Statement(this, found->second.stmt.get());
+  return found->second.stmt.get();
 }
 
 Status Connection::Exec(const std::string& sql) {

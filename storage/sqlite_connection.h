@@ -83,6 +83,10 @@ class Connection {
   // text's address (SQL is written as literals) and checks the text on every hit, so a reused
   // buffer with other text is prepared anew.
   Result<Statement> Prepare(const char* sql);
+  // The cached handle itself, for hot loops that wrap it in a Statement per row
+  // (`Statement(connection, handle)`) without a cache lookup. At most one Statement may wrap a
+  // handle at a time.
+  Result<sqlite3_stmt*> Handle(const char* sql);
   // Runs SQL text without values (pragmas, migrations, transaction control).
   Status Exec(const std::string& sql);
   // The first column of the first row of `sql` as integer (pragmas such as user_version).
