@@ -36,7 +36,7 @@ target_compile_definitions(bblib_sim PUBLIC BBLIB_DATA_DIR="${PROJECT_SOURCE_DIR
 
 # The HTTP sink needs the C++ client library; without it `--server` is refused by name.
 if(TARGET bblib_client)
-  target_sources(bblib_sim PRIVATE http_sink.cc)
+  target_sources(bblib_sim PRIVATE http_sink.cc server_chooser.cc)
   target_link_libraries(bblib_sim PRIVATE bblib_client)
   target_compile_definitions(bblib_sim PUBLIC BBLIB_SIM_HAS_HTTP=1)
 endif()

@@ -42,6 +42,15 @@ int main(int argc, char** argv) {
   op_cmd->add_option("--token", op.token, "bearer token for --server");
   op_cmd->add_option("--source", op.source, "source tag (default <course>_<operator>)");
 
+  bblib::sim::AutoFlags autonomous;
+  CLI::App* auto_cmd =
+      app.add_subcommand("auto", "autonomous traversal: the server chooses each cycle");
+  AddCommon(auto_cmd, &autonomous.common);
+  auto_cmd->add_option("--server", autonomous.server, "server URL")->required();
+  auto_cmd->add_option("--token", autonomous.token, "bearer token");
+  auto_cmd->add_option("--fallback", autonomous.fallback, "configuration until it answers");
+  auto_cmd->add_option("--out", autonomous.out, "also write each cycle's experience body here");
+
   bblib::sim::BenchFlags bench;
   CLI::App* bench_cmd = app.add_subcommand("bench", "real-time factor: runner vs bare world");
   bench_cmd->add_option("--course", bench.course, "course (default outdoor)");
@@ -56,6 +65,7 @@ int main(int argc, char** argv) {
   if (run_cmd->parsed()) return bblib::sim::RunMode(run);
   if (op_cmd->parsed()) return bblib::sim::OperatorMode(op);
   if (bench_cmd->parsed()) return bblib::sim::BenchMode(bench);
+  if (auto_cmd->parsed()) return bblib::sim::AutoMode(autonomous);
   if (list_cmd->parsed()) return bblib::sim::ListMode();
   return 2;
 }

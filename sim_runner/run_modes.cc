@@ -16,6 +16,7 @@
 #include "sim_runner/svg_plot.h"
 #ifdef BBLIB_SIM_HAS_HTTP
 #include "sim_runner/http_sink.h"
+#include "sim_runner/server_chooser.h"
 #endif
 
 namespace bblib::sim {
@@ -218,6 +219,41 @@ int OperatorMode(const OperatorFlags& flags) {
     code = std::max(code, Report(jobs[i], report, suffix));
   }
   return code;
+}
+
+int AutoMode(const AutoFlags& flags) {
+#ifdef BBLIB_SIM_HAS_HTTP
+  Result<Course> course = LoadCourseByName(flags.common.course);
+  if (!course.ok()) return Fail(course.status());
+  Result<NamedGait> fallback = LoadConfiguration(flags.fallback);
+  if (!fallback.ok()) return Fail(fallback.status());
+  Result<std::unique_ptr<ServerChooser>> chooser =
+      ServerChooser::Open(flags.server, flags.token, {fallback->name, fallback->params});
+  if (!chooser.ok()) return Fail(chooser.status());
+  std::unique_ptr<StreamSink> sink;
+  if (!flags.out.empty()) {
+    Result<std::unique_ptr<StreamSink>> opened = StreamSink::Open(flags.out);
+    if (!opened.ok()) return Fail(opened.status());
+    sink = std::move(*opened);
+  }
+  Job job;
+  job.course = *course;
+  job.label = "auto " + course->name;
+  job.options.seed = flags.common.seed;
+  job.options.max_time = flags.common.max_time;
+  job.options.source = "auto_" + course->name;
+  if (!flags.common.quiet && !flags.common.json) job.options.progress = ProgressLine(job.label);
+  OdeThreadScope ode;
+  Simulation sim(job.course, job.options);
+  job.result = sim.Run(**chooser, sink.get());
+  if ((*chooser)->misses() > 0)
+    std::fprintf(stderr, "bblib-sim: the server had no answer for %d cycles (last: %s)\n",
+                 (*chooser)->misses(), (*chooser)->last_reason().c_str());
+  return Report(job, flags.common, "");
+#else
+  (void)flags;
+  return Fail(FailedPrecondition("auto: this build has no HTTP client (clients/cpp)"));
+#endif
 }
 
 int BenchMode(const BenchFlags& flags) {

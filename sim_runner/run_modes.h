@@ -40,6 +40,14 @@ struct OperatorFlags {
   std::string source; // default <course>_<operator>
 };
 
+struct AutoFlags {
+  CommonFlags common;
+  std::string server;                 // required
+  std::string token;
+  std::string fallback = "handcrafted";  // until the server first answers
+  std::string out;                    // also write the experiences here
+};
+
 struct BenchFlags {
   std::string course = "outdoor";
   std::string config = "handcrafted";
@@ -51,6 +59,8 @@ struct BenchFlags {
 int RunMode(const RunFlags& flags);
 int OperatorMode(const OperatorFlags& flags);
 int BenchMode(const BenchFlags& flags);
+// Autonomous traversal: the follower's commands and the server's configurations.
+int AutoMode(const AutoFlags& flags);
 // Lists the shipped courses and configurations.
 int ListMode();
 

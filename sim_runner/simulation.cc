@@ -177,6 +177,7 @@ Result<RunResult> Simulation::Run(ConfigurationChooser& chooser, ExperienceSink*
       context.t = t;
       context.progress = follower.progress();
       context.last = &out.cycles.back().result;
+      context.command = command;
       auto [roi, rp] = features_now(&robot, command, controller.gait().Period());
       context.ahead = ComputeTerrainFeatures(roi, rp.first, rp.second);
       decision = chooser.Choose(context);

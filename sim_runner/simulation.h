@@ -32,6 +32,7 @@ struct CycleContext {
   double t = 0;
   double progress = 0;            // m along the path
   TerrainFeatures ahead;          // features of the ROI now
+  MotionCommand command;          // the follower's current command
   const CycleResult* last = nullptr;  // the cycle that just ended (null before the first)
 };
 
