@@ -140,5 +140,16 @@ TEST(ClientRetryTest, ServerAnswering503IsRetriedThenReported) {
   EXPECT_EQ(Detail(put.status(), "attempts"), "1");
 }
 
+TEST(ClientRetryTest, IdleKeepAliveConnectionClosedByTheServerIsReopened) {
+  TestServer server;  // closes keep-alive connections idle for 1 s
+  auto c = testing::Connect(server, FastRetries(server.port(), 0, 10, 10));
+  ASSERT_TRUE(c->GetHealth().ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // A write that is never retried still goes through on a fresh connection.
+  auto put = c->PutBehavior("hexapod", testing::PatternBehavior());
+  ASSERT_TRUE(put.ok()) << put.status().ToString();
+  EXPECT_TRUE(put->created);
+}
+
 }  // namespace
 }  // namespace bblib
