@@ -251,7 +251,7 @@ bool SameTopK(const Answer& a, const Answer& b) {
   return true;
 }
 
-void RunSize(std::size_t evaluations, int state_features, int query_count, double bandwidth) {
+void RunSize(std::size_t evaluations, int state_features, int query_count) {
   auto t0 = Clock::now();
   Library lib = MakeLibrary(evaluations, state_features, 42 + evaluations + static_cast<std::size_t>(state_features));
   std::vector<NaiveConfiguration> naive = MakeNaive(lib);
@@ -268,7 +268,9 @@ void RunSize(std::size_t evaluations, int state_features, int query_count, doubl
   for (int i = 0; i < query_count; ++i) random_queries.push_back(RandomQuery(lib.schema, rng));
   for (int i = 0; i < query_count; ++i) near_queries.push_back(NearQuery(lib, rng));
 
-  // The floor: every evaluation's state values once, at the baseline bandwidth.
+  // The floor: every evaluation's state values once, at the bandwidth measured now (the
+  // machine is shared: a baseline per library keeps the ratio honest).
+  const double bandwidth = ReadBandwidthGBs();
   const double floor_bytes = static_cast<double>(evaluations) * state_features * sizeof(float);
   const double floor_ms = floor_bytes / (bandwidth * 1e9) * 1e3;
 
@@ -339,8 +341,8 @@ void RunSize(std::size_t evaluations, int state_features, int query_count, doubl
     }
   }
 
-  std::printf("| %zu | %d | %.1f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% |\n",
-              evaluations, state_features, build_s, floor_ms, full_ms, floor_bytes / (full_ms * 1e6),
+  std::printf("| %zu | %d | %.1f | %.2f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% |\n",
+              evaluations, state_features, build_s, bandwidth, floor_ms, full_ms, floor_bytes / (full_ms * 1e6),
               full_ms / floor_ms, naive_ms, naive_ms / full_ms, pruned_ms, near_full_ms,
               near_pruned_ms, near_full_ms / near_pruned_ms, same_pruned, 2 * query_count,
               same_naive, naive_queries.size(), blocks ? 100.0 * static_cast<double>(skipped) / static_cast<double>(blocks) : 0.0);
@@ -370,12 +372,11 @@ int main(int argc, char** argv) {
     }
   }
   if (large) sizes.push_back(4000000);
-  double bandwidth = bblib::ReadBandwidthGBs();
-  std::printf("read bandwidth baseline (sum over 512 MiB, median of 7): %.2f GB/s\n\n", bandwidth);
-  std::printf("| evaluations | state features | build s | floor ms | engine ms | engine GB/s | engine/floor | naive ms | naive/engine | pruned ms | near: full ms | near: pruned ms | near speedup | pruned top-k = full | naive top-k = engine | near: blocks skipped |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("read bandwidth: a sum over 512 MiB, median of 7, measured before each library\n\n");
+  std::printf("| evaluations | state features | build s | read GB/s | floor ms | engine ms | engine GB/s | engine/floor | naive ms | naive/engine | pruned ms | near: full ms | near: pruned ms | near speedup | pruned top-k = full | naive top-k = engine | near: blocks skipped |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t n : sizes) {
-    for (int s : {4, 8}) bblib::RunSize(n, s, queries, bandwidth);
+    for (int s : {4, 8}) bblib::RunSize(n, s, queries);
   }
   return 0;
 }
