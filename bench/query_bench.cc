@@ -8,6 +8,8 @@
 //     the floor and to naive; and the engine with block pruning, on random queries and on
 //     queries near stored contexts, checking that the top-k equals the full scan's.
 // Usage: query_bench [--large] [--queries N] [--sizes 10000,100000]
+// Environment: BENCH_DEBUG=1 prints per-query counts and any top-k mismatch to stderr;
+// BENCH_PROFILE=1 runs only the full-scan queries (for perf record) and prints nothing.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
