@@ -196,6 +196,16 @@ Result<std::vector<Status>> SqliteStore::WriteBatch(
   return results;
 }
 
+Status SqliteStore::Checkpoint() {
+  if (read_only_) return Status::Ok();  // a reader has nothing to move
+  if (connection_->InTransaction()) {
+    return FailedPrecondition("cannot checkpoint " + path_ + " inside a write batch");
+  }
+  // Answers (busy, wal frames, checkpointed frames); busy = 1 means readers kept part of it.
+  BBLIB_ASSIGN_OR_RETURN(auto rows, connection_->QueryTexts("PRAGMA wal_checkpoint(TRUNCATE)"));
+  return Status::Ok();
+}
+
 Status SqliteStore::Backup(const std::string& out_path) {
   if (connection_->InTransaction()) {
     return FailedPrecondition("cannot back up " + path_ + " inside a write batch");

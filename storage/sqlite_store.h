@@ -61,6 +61,9 @@ class SqliteStore final : public Store {
   Result<std::vector<Status>> WriteBatch(
       const std::vector<std::function<Status(Store&)>>& ops) override;
   Status Backup(const std::string& out_path) override;
+  // PRAGMA wal_checkpoint(TRUNCATE): moves the WAL into the main file and empties it. Busy
+  // readers make it partial, which is not an error; inside a transaction it is refused.
+  Status Checkpoint() override;
 
  private:
   SqliteStore() = default;

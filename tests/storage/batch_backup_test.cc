@@ -96,5 +96,21 @@ TEST(BackupTest, ACopyMadeWhileAnotherConnectionWritesIsConsistent) {
   EXPECT_EQ(n, counts->experiences);
 }
 
+TEST(CheckpointTest, EmptiesTheWalAndKeepsEverything) {
+  TempDir dir;
+  std::string path = dir.File("lib.db");
+  auto store = MustOpen(path);
+  Populate(*store);
+  ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(95, 100, "e", "op1")).ok());
+  ASSERT_GT(std::filesystem::file_size(path + "-wal"), 0u);
+  std::string before = Dump(*store);
+  ASSERT_TRUE(store->Checkpoint().ok());
+  EXPECT_EQ(std::filesystem::file_size(path + "-wal"), 0u);
+  EXPECT_EQ(Dump(*store), before);
+  auto inside = store->WriteBatch({[](Store& s) { return s.Checkpoint(); }});
+  ASSERT_TRUE(inside.ok());
+  EXPECT_EQ((*inside)[0].code(), StatusCode::kFailedPrecondition);
+}
+
 }  // namespace
 }  // namespace bblib::testing
