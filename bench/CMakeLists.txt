@@ -14,3 +14,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/query_bench.cc AND TARGET bblib_query)
   add_executable(query_bench query_bench.cc)
   target_link_libraries(query_bench PRIVATE bblib_query benchmark::benchmark bblib_warnings)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/http_bench.cc AND TARGET bblib_http)
+  pkg_check_modules(HTTPLIB_BENCH REQUIRED IMPORTED_TARGET cpp-httplib)
+  add_executable(http_bench http_bench.cc http_bench_library.cc http_load.cc)
+  target_include_directories(http_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(http_bench PRIVATE bblib_http bblib_service PkgConfig::HTTPLIB_BENCH
+                        bblib_warnings)
+endif()

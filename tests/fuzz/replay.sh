@@ -15,4 +15,5 @@ if [ ${#files[@]} -eq 0 ]; then
   exit 1
 fi
 echo "replay: $(basename "$target") over ${#files[@]} inputs"
-exec "$target" -runs=1 "${files[@]}"
+# -timeout: an input that hangs the decoder fails in 10 s instead of blocking the test.
+exec "$target" -runs=1 -timeout=10 "${files[@]}"

@@ -1,0 +1,201 @@
+// bblib's HTTP load benchmark (issue 4): in one run, requests/s and p50/p99 of
+//   (a) durable experience ingest (synchronous FULL, a library file on disk, group commit),
+//   (b) the same with each request committed on its own (WriteQueueOptions::max_batch = 1),
+//   (c) a bare cpp-httplib echo server with the same thread pool, TCP_NODELAY and keep-alive,
+//   (d) queries on a 10 000-evaluation library with 1 connection (p50) and N (throughput, p99),
+// plus the measured fsync time of the file system, and the ratios against the issue's targets.
+// Every server runs in-process on 127.0.0.1 with an OS-chosen port; every load loop is bounded
+// by time (--seconds) and count. Figures are medians over --repeats.
+//
+//   build-bench/bin/http_bench [--seconds 1.5] [--repeats 3] [--connections 32] [--dir DIR]
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "bench/http_load.h"
+#include "bench/http_bench_library.h"
+
+namespace bblib::bench {
+namespace {
+
+struct Args {
+  double seconds = 1.5;
+  int repeats = 3;
+  int connections = 32;
+  std::string dir;
+};
+
+Args ParseArgs(int argc, char** argv) {
+  Args args;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    std::string flag = argv[i];
+    std::string value = argv[i + 1];
+    if (flag == "--seconds") args.seconds = std::atof(value.c_str());
+    else if (flag == "--repeats") args.repeats = std::max(1, std::atoi(value.c_str()));
+    else if (flag == "--connections") args.connections = std::max(1, std::atoi(value.c_str()));
+    else if (flag == "--dir") args.dir = value;
+    else {
+      std::fprintf(stderr, "usage: http_bench [--seconds S] [--repeats N] [--connections C] "
+                           "[--dir DIR]\n");
+      std::exit(2);
+    }
+  }
+  return args;
+}
+
+double Median(std::vector<double> values) { return Quantile(values, 0.5); }
+
+// One scenario's results over the repeats.
+struct Series {
+  std::vector<double> rps, p50, p99;
+  std::uint64_t errors = 0;
+  std::string first_error;
+  void Add(const LoadResult& r) {
+    rps.push_back(r.requests_per_second);
+    p50.push_back(r.p50_ms);
+    p99.push_back(r.p99_ms);
+    errors += r.errors;
+    if (first_error.empty()) first_error = r.first_error;
+  }
+};
+
+void PrintRow(const char* name, const LoadResult& r) {
+  std::printf("  %-26s %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms  (%llu requests, %llu errors)\n",
+              name, r.requests_per_second, r.p50_ms, r.p99_ms,
+              static_cast<unsigned long long>(r.requests),
+              static_cast<unsigned long long>(r.errors));
+  if (r.errors > 0) std::printf("    first error: %.200s\n", r.first_error.c_str());
+}
+
+void PrintTarget(const char* what, double value, const char* op, double target) {
+  bool met = std::string(op) == ">=" ? value >= target : value < target;
+  std::printf("  %-34s %8.3f  (target %s %g)  %s\n", what, value, op, target,
+              met ? "met" : "MISSED");
+}
+
+int Run(const Args& args) {
+  namespace fs = std::filesystem;
+  std::string dir = args.dir;
+  bool own_dir = dir.empty();
+  if (own_dir) dir = (fs::temp_directory_path() / ("bblib-http-bench-" +
+                                                  std::to_string(::getpid()))).string();
+  fs::create_directories(dir);
+  const auto duration = std::chrono::milliseconds(static_cast<long>(args.seconds * 1000));
+  const int n = args.connections;
+  const auto threads = static_cast<std::size_t>(n);  // one worker per keep-alive connection
+
+  FsyncTime fsync = MeasureFsync(dir, 200);
+  std::printf("http_bench: %d connections, server pool %zu threads, %.1f s per run, %d repeats, "
+              "libraries in %s\n", n, threads, args.seconds, args.repeats, dir.c_str());
+  std::printf("  fsync of a 4 KiB append: median %.3f ms (fdatasync %.3f ms)\n", fsync.fsync_ms,
+              fsync.fdatasync_ms);
+
+  // The servers: group commit, naive (one commit per request), echo, and the query library.
+  BenchServer ingest(dir + "/ingest.db", SyncMode::kFull, /*max_batch=*/256, threads);
+  BenchServer naive(dir + "/naive.db", SyncMode::kFull, /*max_batch=*/1, threads);
+  EchoServer echo(threads, HttpOptions{}.keep_alive_max, HttpOptions{}.keep_alive_timeout_s);
+  if (!ingest.ok() || !naive.ok() || !AddWalkConfiguration(ingest) ||
+      !AddWalkConfiguration(naive)) {
+    std::fprintf(stderr, "http_bench: cannot start the ingest servers\n");
+    return 1;
+  }
+  auto build_start = std::chrono::steady_clock::now();
+  const std::string query_db = dir + "/query.db";
+  const std::string query_body = QueryBody();
+  const std::string queries = "/v1/casebases/hexapod/query";
+  auto query_of = [&query_body](int, std::uint64_t) { return query_body; };
+  {
+    BenchServer building(query_db, SyncMode::kNormal, 256, threads);
+    if (!building.ok() || !BuildQueryLibrary(building, 10, 1000)) {
+      std::fprintf(stderr, "http_bench: cannot build the query library\n");
+      return 1;
+    }
+    std::printf("  query library: %lld evaluations, built in %.1f s\n",
+                static_cast<long long>(building.Evaluations()),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start)
+                    .count());
+    // Diagnostic: the snapshot as the writer's deltas left it (before a restart).
+    LoadResult before = RunLoad({building.port(), queries, 1, duration / 2, 1'000'000, query_of});
+    PrintRow("query before a restart", before);
+  }
+  // Diagnostic: the same query without prefer_real (query/exact.cc's admitted() scans every
+  // slot of a configuration for a real twin of each sim slot: quadratic in its evaluations).
+  std::string no_prefer = query_body;
+  no_prefer.replace(no_prefer.find("\"prefer_real\": true"), 19, "\"prefer_real\": false");
+  auto no_prefer_of = [&no_prefer](int, std::uint64_t) { return no_prefer; };
+  // The figures below: a server started on the existing library (snapshots built at Open).
+  BenchServer query(query_db, SyncMode::kNormal, 256, threads);
+  if (!query.ok()) return 1;
+
+  Series s_ingest, s_naive, s_echo_ingest, s_echo_query, s_query1, s_query32;
+  const std::string experiences = "/v1/casebases/hexapod/experiences";
+  for (int r = 0; r < args.repeats; ++r) {
+    std::printf("repeat %d\n", r + 1);
+    auto ingest_body = [r](int c, std::uint64_t seq) {
+      return ExperienceBody("r" + std::to_string(r) + "-c" + std::to_string(c) + "-" +
+                                std::to_string(seq),
+                            c, seq);
+    };
+    LoadResult a = RunLoad({ingest.port(), experiences, n, duration, 1'000'000, ingest_body});
+    PrintRow("(a) ingest, group commit", a);
+    s_ingest.Add(a);
+    LoadResult b = RunLoad({naive.port(), experiences, n, duration, 1'000'000, ingest_body});
+    PrintRow("(b) ingest, naive", b);
+    s_naive.Add(b);
+    LoadResult c = RunLoad({echo.port(), "/echo", n, duration, 1'000'000, ingest_body});
+    PrintRow("(c) echo, experience body", c);
+    s_echo_ingest.Add(c);
+    LoadResult cq = RunLoad({echo.port(), "/echo", n, duration, 1'000'000, query_of});
+    PrintRow("(c) echo, query body", cq);
+    s_echo_query.Add(cq);
+    LoadResult d1 = RunLoad({query.port(), queries, 1, duration, 1'000'000, query_of});
+    PrintRow("(d) query, 1 connection", d1);
+    s_query1.Add(d1);
+    LoadResult dn = RunLoad({query.port(), queries, n, duration, 1'000'000, query_of});
+    PrintRow("(d) query, N connections", dn);
+    s_query32.Add(dn);
+    PrintRow("query, prefer_real false, 1",
+             RunLoad({query.port(), queries, 1, duration / 2, 1'000'000, no_prefer_of}));
+    PrintRow("query, prefer_real false, N",
+             RunLoad({query.port(), queries, n, duration / 2, 1'000'000, no_prefer_of}));
+  }
+
+  std::printf("medians over %d repeats\n", args.repeats);
+  auto row = [](const char* name, const Series& s) {
+    std::printf("  %-26s %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms  errors %llu\n", name,
+                Median(s.rps), Median(s.p50), Median(s.p99),
+                static_cast<unsigned long long>(s.errors));
+  };
+  row("(a) ingest, group commit", s_ingest);
+  row("(b) ingest, naive", s_naive);
+  row("(c) echo, experience body", s_echo_ingest);
+  row("(c) echo, query body", s_echo_query);
+  row("(d) query, 1 connection", s_query1);
+  row("(d) query, N connections", s_query32);
+  std::printf("  mean group-commit batch: %.1f operations (naive %.1f)\n", ingest.MeanBatch(),
+              naive.MeanBatch());
+  std::printf("targets\n");
+  PrintTarget("ingest / naive", Median(s_ingest.rps) / Median(s_naive.rps), ">=", 3);
+  PrintTarget("ingest / echo", Median(s_ingest.rps) / Median(s_echo_ingest.rps), ">=", 0.5);
+  PrintTarget("query N / echo", Median(s_query32.rps) / Median(s_echo_query.rps), ">=", 0.7);
+  PrintTarget("query p50, 1 connection (ms)", Median(s_query1.p50), "<", 0.5);
+  PrintTarget("query p99, N connections (ms)", Median(s_query32.p99), "<", 10);
+  std::uint64_t errors = s_ingest.errors + s_naive.errors + s_echo_ingest.errors +
+                         s_echo_query.errors + s_query1.errors + s_query32.errors;
+  ingest.Stop();
+  naive.Stop();
+  query.Stop();
+  if (own_dir) fs::remove_all(dir);
+  return errors == 0 ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace bblib::bench
+
+int main(int argc, char** argv) {
+  return bblib::bench::Run(bblib::bench::ParseArgs(argc, argv));
+}

@@ -1,0 +1,120 @@
+#include "bench/http_load.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <vector>
+
+namespace bblib::bench {
+
+double Quantile(std::vector<double>& samples, double q) {
+  if (samples.empty()) return 0;
+  std::sort(samples.begin(), samples.end());
+  // Nearest rank: the ceil(q * n)-th smallest sample.
+  auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(samples.size())));
+  return samples[std::clamp<std::size_t>(rank, 1, samples.size()) - 1];
+}
+
+LoadResult RunLoad(const LoadSpec& spec) {
+  using Clock = std::chrono::steady_clock;
+  std::mutex mutex;
+  LoadResult result;
+  std::vector<double> latencies_ms;
+  const Clock::time_point start = Clock::now();
+  const Clock::time_point deadline = start + spec.duration;
+  Clock::time_point last_answer = start;
+  std::vector<std::thread> threads;
+  for (int c = 0; c < spec.connections; ++c) {
+    threads.emplace_back([&, c] {
+      httplib::Client client("127.0.0.1", spec.port);
+      client.set_keep_alive(true);
+      client.set_tcp_nodelay(true);
+      client.set_read_timeout(10, 0);
+      std::vector<double> mine;
+      std::uint64_t errors = 0;
+      std::string first_error;
+      Clock::time_point end = start;
+      for (std::uint64_t seq = 0; seq < spec.max_requests_per_connection; ++seq) {
+        if (Clock::now() >= deadline) break;
+        std::string body = spec.body(c, seq);
+        Clock::time_point sent = Clock::now();
+        auto response = client.Post(spec.path.c_str(), body, "application/json");
+        end = Clock::now();
+        if (!response || response->status < 200 || response->status >= 300) {
+          ++errors;
+          if (first_error.empty()) {
+            first_error = response ? std::to_string(response->status) + " " + response->body
+                                   : "transport error " + httplib::to_string(response.error());
+          }
+          continue;
+        }
+        mine.push_back(std::chrono::duration<double, std::milli>(end - sent).count());
+      }
+      std::lock_guard lock(mutex);
+      latencies_ms.insert(latencies_ms.end(), mine.begin(), mine.end());
+      result.errors += errors;
+      if (result.first_error.empty()) result.first_error = first_error;
+      last_answer = std::max(last_answer, end);
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  result.requests = latencies_ms.size();
+  result.seconds = std::chrono::duration<double>(last_answer - start).count();
+  result.requests_per_second =
+      result.seconds > 0 ? static_cast<double>(result.requests) / result.seconds : 0;
+  result.p50_ms = Quantile(latencies_ms, 0.50);
+  result.p99_ms = Quantile(latencies_ms, 0.99);
+  return result;
+}
+
+EchoServer::EchoServer(std::size_t threads, int keep_alive_max, int keep_alive_timeout_s) {
+  server_.set_tcp_nodelay(true);
+  server_.set_keep_alive_max_count(static_cast<std::size_t>(keep_alive_max));
+  server_.set_keep_alive_timeout(keep_alive_timeout_s);
+  server_.set_read_timeout(5, 0);
+  server_.set_write_timeout(5, 0);
+  server_.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  server_.Post("/echo", [](const httplib::Request& req, httplib::Response& res) {
+    res.set_content(req.body, "application/json");
+  });
+  port_ = server_.bind_to_any_port("127.0.0.1");
+  thread_ = std::thread([this] { server_.listen_after_bind(); });
+  for (int i = 0; i < 500 && !server_.is_running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+EchoServer::~EchoServer() {
+  server_.stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+FsyncTime MeasureFsync(const std::string& dir, int count) {
+  std::string path = dir + "/fsync_probe.bin";
+  int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_TRUNC, 0644);
+  FsyncTime out;
+  if (fd < 0) return out;
+  std::vector<char> block(4096, 'x');
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<double> samples;
+    for (int i = 0; i < count; ++i) {
+      // Append like a WAL does, so every sync has new data and metadata to write.
+      if (::write(fd, block.data(), block.size()) != static_cast<ssize_t>(block.size())) break;
+      auto start = std::chrono::steady_clock::now();
+      int rc = pass == 0 ? ::fsync(fd) : ::fdatasync(fd);
+      auto end = std::chrono::steady_clock::now();
+      if (rc != 0) break;
+      samples.push_back(std::chrono::duration<double, std::milli>(end - start).count());
+    }
+    (pass == 0 ? out.fsync_ms : out.fdatasync_ms) = Quantile(samples, 0.5);
+  }
+  ::close(fd);
+  ::unlink(path.c_str());
+  return out;
+}
+
+}  // namespace bblib::bench

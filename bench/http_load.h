@@ -1,0 +1,67 @@
+// A small HTTP load generator and the baselines of bench/http_bench.cc: `connections` threads,
+// each with its own keep-alive cpp-httplib Client (TCP_NODELAY), post bodies for a bounded time
+// and request count and record every request's latency; a bare cpp-httplib echo server with
+// the bblib server's settings; and the file system's measured fsync time.
+// Thread-safety: RunLoad blocks until its threads finish; EchoServer serves on its own thread
+// and stops in its destructor. Failures are counted (and the first one described), not thrown.
+#pragma once
+
+#include <httplib.h>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+namespace bblib::bench {
+
+struct LoadSpec {
+  int port = 0;
+  std::string path;
+  int connections = 1;
+  std::chrono::milliseconds duration{1000};
+  std::uint64_t max_requests_per_connection = 1'000'000;
+  // The body of request `seq` on connection `connection` (called on that connection's thread).
+  std::function<std::string(int connection, std::uint64_t seq)> body;
+};
+
+struct LoadResult {
+  std::uint64_t requests = 0;  // answered with a 2xx status
+  std::uint64_t errors = 0;    // transport failures and non-2xx answers
+  std::string first_error;
+  double seconds = 0;          // wall time from the first request to the last answer
+  double requests_per_second = 0;
+  double p50_ms = 0;
+  double p99_ms = 0;
+};
+
+LoadResult RunLoad(const LoadSpec& spec);
+
+// POST /echo answers the body as application/json; the thread pool, TCP_NODELAY, keep-alive
+// and timeouts are those of server/http_server.cc's Configure().
+class EchoServer {
+ public:
+  EchoServer(std::size_t threads, int keep_alive_max, int keep_alive_timeout_s);
+  ~EchoServer();
+  int port() const { return port_; }
+
+ private:
+  httplib::Server server_;
+  std::thread thread_;
+  int port_ = 0;
+};
+
+// The median time (ms) of `count` 4 KiB writes each followed by fsync (and by fdatasync) on a
+// file in `dir`: the floor of one durable commit there.
+struct FsyncTime {
+  double fsync_ms = 0;
+  double fdatasync_ms = 0;
+};
+FsyncTime MeasureFsync(const std::string& dir, int count);
+
+// The value at quantile q (0..1) of `samples` (nearest rank; sorts the vector).
+double Quantile(std::vector<double>& samples, double q);
+
+}  // namespace bblib::bench
