@@ -250,6 +250,17 @@ TEST(OpenTest, WriterLockRefusesASecondHolder) {
   EXPECT_TRUE(again.ok()) << again.status().ToString();
 }
 
+TEST(OpenTest, InMemoryLibrariesWork) {
+  auto store = MustOpen(":memory:");
+  ASSERT_NE(store, nullptr);
+  Populate(*store);
+  ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(13, 10, "m", "op1")).ok());
+  auto counts = store->Count("hexapod");
+  ASSERT_TRUE(counts.ok());
+  EXPECT_EQ(counts->experiences, 10);
+  EXPECT_EQ(store->schema_version(), LatestSchemaVersion());
+}
+
 TEST(OpenTest, PostgresUrlsAreNotSupportedYet) {
   auto store = OpenStore("postgresql://user:secret@db/bblib", {});
   ASSERT_FALSE(store.ok());
