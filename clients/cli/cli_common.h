@@ -16,6 +16,17 @@ Result<std::unique_ptr<Store>> OpenForWrite(const DbOptions& db, bool create);
 // Opens an existing library read-only (works while a server holds it).
 Result<std::unique_ptr<Store>> OpenForRead(const std::string& path);
 
+// The text (or JSON) report of `bblib stats`, for a library file or a server.
+void PrintStats(const std::string& uuid, const Schema& schema, const Counts& counts,
+                const std::vector<EvaluationRecord>& evaluations, const StatsOptions& options);
+
+// The commands' --server variants (cmd_remote.cc), through the C++ client.
+int RunRemoteStats(const StatsOptions& options);
+int RunRemoteImport(const ImportOptions& options);
+int RunRemoteExport(const ExportOptions& options);
+int RunRemoteForget(const ForgetOptions& options);
+int RunRemoteQuery(const QueryOptions& options);
+
 // A plain text table: the first row is the header; numeric-looking cells align right.
 std::string RenderTable(const std::vector<std::vector<std::string>>& rows);
 

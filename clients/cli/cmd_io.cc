@@ -65,6 +65,7 @@ int RunInit(const InitOptions& options) {
 }
 
 int RunImport(const ImportOptions& options) {
+  if (!options.db.server.empty()) return RunRemoteImport(options);
   auto store = OpenForWrite(options.db, /*create=*/false);
   if (!store.ok()) return Fail(store.status());
   auto schema = (*store)->GetCaseBase(options.casebase);
@@ -91,6 +92,7 @@ int RunImport(const ImportOptions& options) {
 }
 
 int RunExport(const ExportOptions& options) {
+  if (!options.db.server.empty()) return RunRemoteExport(options);
   auto store = OpenForRead(options.db.db);
   if (!store.ok()) return Fail(store.status());
   std::string text;

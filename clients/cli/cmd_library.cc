@@ -8,6 +8,7 @@ namespace bblib::cli {
 
 int RunForget(const ForgetOptions& options) {
   if (options.source.empty()) return Fail(InvalidArgument("--source is empty"));
+  if (!options.db.server.empty()) return RunRemoteForget(options);
   auto store = OpenForWrite(options.db, /*create=*/false);
   if (!store.ok()) return Fail(store.status());
   auto report = (*store)->Forget(options.casebase, options.source);

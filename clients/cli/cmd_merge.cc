@@ -46,9 +46,16 @@ int RunMerge(const MergeOptions& options) {
     if (!content.ok()) return Fail(content.status().Prefixed("input " + input));
     contents.push_back(std::move(content).value());
   }
-  DbOptions out_db{options.into, options.sync};
+  DbOptions out_db;
+  out_db.db = options.into;
+  out_db.sync = options.sync;
+  bool existed = std::filesystem::exists(options.into);
   auto out = OpenForWrite(out_db, /*create=*/true);
   if (!out.ok()) return Fail(out.status().Prefixed("output " + options.into));
+  if (existed) {
+    Status sized = AddSizeRows(**out, options.into + " (before)", &rows);
+    if (!sized.ok()) return Fail(sized);
+  }
   std::vector<std::string> renames;
   std::int64_t duplicates = 0;
   std::function<Status(Store&)> apply_all = [&](Store& store) -> Status {

@@ -14,6 +14,7 @@
 namespace bblib::cli {
 
 int RunQuery(const QueryOptions& options) {
+  if (!options.db.server.empty()) return RunRemoteQuery(options);
   std::string body;
   if (options.json_file == "-") {
     std::ostringstream text;

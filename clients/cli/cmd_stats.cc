@@ -53,6 +53,7 @@ std::string HistogramText(const BinHistogram& h) {
 }  // namespace
 
 int RunStats(const StatsOptions& options) {
+  if (!options.db.server.empty()) return RunRemoteStats(options);
   auto store = OpenForRead(options.db.db);
   if (!store.ok()) return Fail(store.status());
   auto schema = (*store)->GetCaseBase(options.casebase);
@@ -63,13 +64,23 @@ int RunStats(const StatsOptions& options) {
   filter.setup = options.setup;
   auto evaluations = (*store)->ListEvaluations(options.casebase, filter);
   if (!evaluations.ok()) return Fail(evaluations.status());
-  Maturity maturity = ComputeMaturity(*schema, *evaluations);
+  PrintStats((*store)->uuid(), *schema, *counts, *evaluations, options);
+  return 0;
+}
+
+void PrintStats(const std::string& uuid, const Schema& schema, const Counts& counts_value,
+                const std::vector<EvaluationRecord>& evaluations_value,
+                const StatsOptions& options) {
+  const Schema* schema_ptr = &schema;
+  const Counts* counts = &counts_value;
+  const std::vector<EvaluationRecord>* evaluations = &evaluations_value;
+  Maturity maturity = ComputeMaturity(*schema_ptr, *evaluations);
   if (options.json) {
-    std::fputs(EncodeMaturityJson(*schema, *counts, maturity).c_str(), stdout);
+    std::fputs(EncodeMaturityJson(*schema_ptr, *counts, maturity).c_str(), stdout);
     std::fputs("\n", stdout);
-    return 0;
+    return;
   }
-  std::string out = "library " + (*store)->uuid() + ", case base " + options.casebase;
+  std::string out = "library " + uuid + ", case base " + options.casebase;
   if (!options.setup.empty()) out += ", setup " + options.setup;
   out += "\n\n";
   out += RenderTable({{"behaviors", "configurations", "contexts", "evaluations", "experiences",
@@ -110,7 +121,6 @@ int RunStats(const StatsOptions& options) {
                    Fixed(100.0 * maturity.coverage.joint_ratio(), 3) + "%"});
   out += RenderTable(cover);
   std::fputs(out.c_str(), stdout);
-  return 0;
 }
 
 }  // namespace bblib::cli

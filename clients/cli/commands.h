@@ -15,6 +15,8 @@ inline constexpr const char* kDefaultCaseBase = "hexapod";
 struct DbOptions {
   std::string db = "./bblib.db";
   std::string sync = "full";  // full | normal
+  std::string server;         // a bblib server's URL: talk to it instead of opening `db`
+  std::string token;          // bearer token for --server
 };
 
 struct InitOptions {

@@ -22,6 +22,13 @@ void AddDb(CLI::App* app, DbOptions* db, bool with_sync = true) {
   }
 }
 
+// --server URL and --token for the commands that can also talk to a running server.
+void AddServer(CLI::App* app, DbOptions* db) {
+  app->add_option("--server", db->server,
+                  "a running bblib server's URL (http://host:port) instead of --db");
+  app->add_option("--token", db->token, "bearer token for --server");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -43,6 +50,7 @@ int main(int argc, char** argv) {
   auto* c_import = app.add_subcommand(
       "import", "import paper YAML, bblib library documents (JSON/YAML) and Bagel graphs");
   AddDb(c_import, &import.db);
+  AddServer(c_import, &import.db);
   c_import->add_option("--casebase", import.casebase, "case base")->capture_default_str();
   c_import->add_option("--source", import.source,
                        "source tag of imported evaluations (default: the file's stem)");
@@ -52,6 +60,7 @@ int main(int argc, char** argv) {
   cli::ExportOptions export_options;
   auto* c_export = app.add_subcommand("export", "export a library (deterministic output)");
   AddDb(c_export, &export_options.db, false);
+  AddServer(c_export, &export_options.db);
   c_export->add_option("--casebase", export_options.casebase,
                        "case base (default: all for json/yaml, hexapod for paper)");
   c_export->add_option("--format", export_options.format, "json, yaml or paper")
@@ -74,6 +83,7 @@ int main(int argc, char** argv) {
   cli::StatsOptions stats;
   auto* c_stats = app.add_subcommand("stats", "maturity statistics of a case base");
   AddDb(c_stats, &stats.db, false);
+  AddServer(c_stats, &stats.db);
   c_stats->add_option("--casebase", stats.casebase, "case base")->capture_default_str();
   c_stats->add_option("--setup", stats.setup, "only evaluations of this setup (sim admits sim:*)");
   c_stats->add_flag("--json", stats.json, "print JSON");
@@ -93,6 +103,7 @@ int main(int argc, char** argv) {
   auto* c_forget = app.add_subcommand(
       "forget", "remove a source's contributions and recompute the evaluations they touched");
   AddDb(c_forget, &forget.db);
+  AddServer(c_forget, &forget.db);
   c_forget->add_option("--casebase", forget.casebase, "case base")->capture_default_str();
   c_forget->add_option("--source", forget.source, "operator or run name")->required();
   c_forget->callback([&] { code = cli::RunForget(forget); });
@@ -133,6 +144,7 @@ int main(int argc, char** argv) {
   auto* c_query = app.add_subcommand(
       "query", "case-based reasoning: which configuration to run in a context for a task");
   AddDb(c_query, &query.db, false);
+  AddServer(c_query, &query.db);
   c_query->add_option("--casebase", query.casebase, "case base")->capture_default_str();
   c_query->add_option("--json", query.json_file, "the query body (SPEC section 5), - for stdin")
       ->required();

@@ -166,5 +166,48 @@ TEST(DurabilityTest, SigtermStopsCleanlyWithinTwoSeconds) {
   EXPECT_EQ(IntegrityCheck(db), "ok");
 }
 
+// The CLI's --server variants against a running server: import (files resolved locally),
+// stats, query, export and forget; a direct write to the held file is refused by name.
+TEST(DurabilityTest, CliTalksToARunningServer) {
+  TempDir dir;
+  std::string db = dir.File("lib.db");
+  Process server = StartServer(dir, db);
+  ASSERT_GT(server.port, 0);
+  std::string url = " --server http://127.0.0.1:" + std::to_string(server.port);
+  std::string bblib = std::string(BBLIB_BIN_DIR) + "/bblib ";
+  std::string examples = std::string(BBLIB_SOURCE_DIR) + "/data/examples/";
+  auto run = [&](const std::string& args) {
+    std::string out = dir.File("out.txt");
+    int raw = std::system((bblib + args + " >" + out + " 2>&1").c_str());
+    return std::make_pair(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ReadFile(out));
+  };
+  auto direct = run("import --db " + db + " " + examples + "paper_example.yml");
+  EXPECT_EQ(direct.first, 1);
+  EXPECT_NE(direct.second.find("--server"), std::string::npos) << direct.second;
+  auto imported = run("import" + url + " " + examples + "paper_example.yml");
+  ASSERT_EQ(imported.first, 0) << imported.second;
+  auto again = run("import" + url + " " + examples + "paper_example.yml");
+  ASSERT_EQ(again.first, 0) << again.second;
+  EXPECT_NE(again.second.find("1 already known"), std::string::npos) << again.second;
+  auto stats = run("stats" + url);
+  ASSERT_EQ(stats.first, 0) << stats.second;
+  EXPECT_NE(stats.second.find("velocity_x"), std::string::npos) << stats.second;
+  testing::WriteFile(dir.File("q.json"),
+                     R"({"state": {"step_hazard": 0, "slope_x": 0, "slope_y": 0, "roughness": 0.1},
+                         "task": {"velocity_x": {"value": 45, "weight": 1}}})");
+  auto query = run("query" + url + " --json " + dir.File("q.json"));
+  ASSERT_EQ(query.first, 0) << query.second;
+  EXPECT_NE(query.second.find("planar_rigid_test3"), std::string::npos) << query.second;
+  auto exported = run("export" + url + " --format paper");
+  ASSERT_EQ(exported.first, 0) << exported.second;
+  EXPECT_NE(exported.second.find("context evaluations"), std::string::npos) << exported.second;
+  auto forget = run("forget" + url + " --source paper_example");
+  ASSERT_EQ(forget.first, 0) << forget.second;
+  EXPECT_NE(forget.second.find("1 imported evaluations removed"), std::string::npos)
+      << forget.second;
+  kill(server.pid, SIGTERM);
+  EXPECT_EQ(Wait(server.pid), 0);
+}
+
 }  // namespace
 }  // namespace bblib
