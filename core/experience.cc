@@ -58,27 +58,32 @@ Status Experience::Validate(const Schema& schema, bool require_complete) const {
   if (state.size() != schema.state.size() || performance.size() != schema.performance.size()) {
     return Internal("experience vectors do not match the schema");
   }
+  // Field names are built only on the error path: this runs once per recorded experience.
   for (std::size_t i = 0; i < state.size(); ++i) {
-    std::string field = "/state/" + schema.state[i].name;
     if (std::isnan(state[i])) {
-      if (require_complete) return Unprocessable("missing state feature", field);
+      if (require_complete) {
+        return Unprocessable("missing state feature", "/state/" + schema.state[i].name);
+      }
     } else if (!std::isfinite(state[i])) {
-      return InvalidArgument("state values must be finite numbers", field);
+      return InvalidArgument("state values must be finite numbers",
+                             "/state/" + schema.state[i].name);
     }
   }
   for (std::size_t i = 0; i < performance.size(); ++i) {
-    std::string field = "/performance/" + schema.performance[i].name;
     const auto& value = performance[i];
+    auto field = [&](const char* suffix) {
+      return "/performance/" + schema.performance[i].name + suffix;
+    };
     if (std::isnan(value.mean)) {
-      if (require_complete) return Unprocessable("missing performance feature", field);
+      if (require_complete) return Unprocessable("missing performance feature", field(""));
     } else if (!std::isfinite(value.mean)) {
-      return InvalidArgument("performance values must be finite numbers", field + "/mean");
+      return InvalidArgument("performance values must be finite numbers", field("/mean"));
     }
     if (!std::isnan(value.std) && (!std::isfinite(value.std) || value.std < 0)) {
-      return InvalidArgument("a std must be a finite number >= 0", field + "/std");
+      return InvalidArgument("a std must be a finite number >= 0", field("/std"));
     }
     if (!std::isnan(value.std) && std::isnan(value.mean)) {
-      return Unprocessable("a std without a mean", field + "/std");
+      return Unprocessable("a std without a mean", field("/std"));
     }
   }
   return Status::Ok();
@@ -86,7 +91,9 @@ Status Experience::Validate(const Schema& schema, bool require_complete) const {
 
 std::string Experience::ContentDigest(const Schema& schema,
                                       const std::string& configuration_hash) const {
-  std::string text = "{\"configuration\":" + JsonQuote(configuration_hash) +
+  std::string text;
+  text.reserve(64 + 48 * (state.size() + performance.size()));
+  text += "{\"configuration\":" + JsonQuote(configuration_hash) +
                      ",\"outcome\":" + JsonQuote(OutcomeName(outcome)) + ",\"performance\":{";
   bool first = true;
   for (std::size_t i = 0; i < performance.size(); ++i) {
