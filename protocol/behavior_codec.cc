@@ -15,9 +15,9 @@ constexpr std::size_t kMaxParameters = 10000;
 Status DecodeGroup(const Json& group, const std::string& field, const std::string& prefix,
                    ParameterMap* out) {
   if (!group.is_object()) {
-    return InvalidArgument(std::string("expected a number or an object of parameters, got ") +
-                               JsonTypeName(group),
-                           field);
+    return InvalidArgument(
+        std::string("expected a number or an object of parameters, got ") + JsonTypeName(group),
+        field);
   }
   if (group.empty()) return Unprocessable("an empty parameter group", field);
   for (auto it = group.begin(); it != group.end(); ++it) {
@@ -57,8 +57,7 @@ Result<Graph> DecodeGraph(const Json& graph, const std::string& field, const Rea
   } else if (graph.is_string()) {
     text = graph.get<std::string>();  // the Bagel YAML text itself
   } else {
-    return InvalidArgument(std::string("expected a Bagel graph object, got ") +
-                               JsonTypeName(graph),
+    return InvalidArgument(std::string("expected a Bagel graph object, got ") + JsonTypeName(graph),
                            field);
   }
   (void)options;

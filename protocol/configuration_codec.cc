@@ -34,8 +34,7 @@ Result<ConfigurationSpec> DecodeConfiguration(const Json& body, const std::strin
   BBLIB_RETURN_IF_ERROR(ExpectObject(*behaviors, field));
   if (behaviors->size() > kMaxBehaviors) {
     return Status(StatusCode::kTooLarge,
-                  "more than " + std::to_string(kMaxBehaviors) + " behaviors",
-                  {{"field", field}});
+                  "more than " + std::to_string(kMaxBehaviors) + " behaviors", {{"field", field}});
   }
   for (auto it = behaviors->begin(); it != behaviors->end(); ++it) {
     BBLIB_ASSIGN_OR_RETURN(double weight, AsNumber(*it, Pointer(field, it.key())));
@@ -47,9 +46,8 @@ Result<ConfigurationSpec> DecodeConfiguration(const Json& body, const std::strin
       std::string list_field = Pointer(base, "definitions");
       BBLIB_RETURN_IF_ERROR(ExpectArray(*list, list_field, kMaxDefinitions));
       for (std::size_t i = 0; i < list->size(); ++i) {
-        BBLIB_ASSIGN_OR_RETURN(
-            Behavior behavior,
-            DecodeBehavior((*list)[i], Pointer(list_field, i), options, "definitions"));
+        BBLIB_ASSIGN_OR_RETURN(Behavior behavior, DecodeBehavior((*list)[i], Pointer(list_field, i),
+                                                                 options, "definitions"));
         definitions->push_back(std::move(behavior));
       }
     }

@@ -26,15 +26,12 @@ Json EncodeEvaluation(const EvaluationRecord& record, const Schema& schema) {
   out["n"] = record.stats.n;
   out["failures"] = record.stats.failures;
   Json performance = Json::object();
-  for (std::size_t i = 0; i < record.stats.features.size() && i < schema.performance.size();
-       ++i) {
+  for (std::size_t i = 0; i < record.stats.features.size() && i < schema.performance.size(); ++i) {
     const FeatureStats& f = record.stats.features[i];
     if (f.empty()) continue;
     // The std over evaluations is sqrt(m2 / n) (SPEC section 2).
-    Json j = {{"mean", f.mean},
-              {"std", f.Std()},
-              {"unit", schema.performance[i].unit},
-              {"n", f.count}};
+    Json j = {
+        {"mean", f.mean}, {"std", f.Std()}, {"unit", schema.performance[i].unit}, {"n", f.count}};
     if (f.cycle_count > 0) j["cycle_std"] = f.cycle_mean;
     performance[schema.performance[i].name] = std::move(j);
   }

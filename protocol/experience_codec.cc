@@ -57,9 +57,8 @@ Status DecodePerformance(const Json& body, const std::string& field, const Schem
       BBLIB_ASSIGN_OR_RETURN(value.mean, AsNumber(*it, at));
       value.std = 0;
     } else {
-      return InvalidArgument(std::string("expected an object {\"mean\", \"std\"}, got ") +
-                                 JsonTypeName(*it),
-                             at);
+      return InvalidArgument(
+          std::string("expected an object {\"mean\", \"std\"}, got ") + JsonTypeName(*it), at);
     }
   }
   return Status::Ok();
@@ -86,9 +85,9 @@ Result<ExperienceBody> DecodeExperience(const Json& body, const std::string& bas
                                     {"experience_id", "origin", "committed_at_ms", "configuration",
                                      "setup", "source", "outcome", "state", "performance"}));
   } else {
-    BBLIB_RETURN_IF_ERROR(CheckKeys(body, base,
-                                    {"experience_id", "configuration", "setup", "source",
-                                     "outcome", "state", "performance"}));
+    BBLIB_RETURN_IF_ERROR(CheckKeys(
+        body, base,
+        {"experience_id", "configuration", "setup", "source", "outcome", "state", "performance"}));
   }
   ExperienceBody out;
   Experience& e = out.experience;
@@ -96,10 +95,9 @@ Result<ExperienceBody> DecodeExperience(const Json& body, const std::string& bas
   BBLIB_ASSIGN_OR_RETURN(const Json* configuration, Member(body, "configuration", base));
   if (configuration->is_object() && !library) {
     InlineConfiguration inline_configuration;
-    BBLIB_ASSIGN_OR_RETURN(
-        inline_configuration.configuration,
-        DecodeConfiguration(*configuration, Pointer(base, "configuration"), options,
-                            &inline_configuration.definitions));
+    BBLIB_ASSIGN_OR_RETURN(inline_configuration.configuration,
+                           DecodeConfiguration(*configuration, Pointer(base, "configuration"),
+                                               options, &inline_configuration.definitions));
     e.configuration = inline_configuration.configuration.name;
     out.inline_configuration = std::move(inline_configuration);
   } else {
@@ -118,8 +116,8 @@ Result<ExperienceBody> DecodeExperience(const Json& body, const std::string& bas
   BBLIB_ASSIGN_OR_RETURN(const Json* state, Member(body, "state", base));
   BBLIB_RETURN_IF_ERROR(DecodeState(*state, Pointer(base, "state"), schema, form, &e.state));
   BBLIB_ASSIGN_OR_RETURN(const Json* performance, Member(body, "performance", base));
-  BBLIB_RETURN_IF_ERROR(DecodePerformance(*performance, Pointer(base, "performance"), schema,
-                                          form, &e.performance));
+  BBLIB_RETURN_IF_ERROR(
+      DecodePerformance(*performance, Pointer(base, "performance"), schema, form, &e.performance));
   Status valid = e.Validate(schema, /*require_complete=*/!library);
   if (!valid.ok()) {
     auto field = valid.details().find("field");
@@ -165,9 +163,9 @@ Result<ExperienceBatch> DecodeExperiencesJson(std::string_view text, const Schem
   BBLIB_RETURN_IF_ERROR(protocol::ExpectObject(body, ""));
   ExperienceBatch out;
   if (!body.contains("experiences")) {
-    BBLIB_ASSIGN_OR_RETURN(ExperienceBody item,
-                           protocol::DecodeExperience(body, "", schema,
-                                                      protocol::ExperienceForm::kRequest, {}));
+    BBLIB_ASSIGN_OR_RETURN(
+        ExperienceBody item,
+        protocol::DecodeExperience(body, "", schema, protocol::ExperienceForm::kRequest, {}));
     out.items.push_back(std::move(item));
     return out;
   }
@@ -182,8 +180,8 @@ Result<ExperienceBatch> DecodeExperiencesJson(std::string_view text, const Schem
     if (!item.ok()) {
       const Status& s = item.status();
       // A bad element refuses the batch with 422 naming it (SPEC section 5).
-      StatusCode code = s.code() == StatusCode::kInvalidArgument ? StatusCode::kUnprocessable
-                                                                  : s.code();
+      StatusCode code =
+          s.code() == StatusCode::kInvalidArgument ? StatusCode::kUnprocessable : s.code();
       return Status(code, "experience " + std::to_string(i) + ": " + s.message(), s.details())
           .With("index", std::to_string(i));
     }

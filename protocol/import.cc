@@ -5,8 +5,8 @@
 #include <utility>
 
 #include "protocol/bagel_yaml.h"
-#include "protocol/library_document.h"
 #include "protocol/file_paths.h"
+#include "protocol/library_document.h"
 #include "protocol/paper_yaml.h"
 
 namespace bblib {
@@ -23,8 +23,10 @@ class ImportCollector {
       if (it != behaviors_.end()) {
         const Behavior& known = content_.behaviors[it->second.index];
         if (known.Hash() == behavior.Hash()) continue;  // the same behavior again
-        return Unprocessable("behavior '" + behavior.name + "' is defined twice with different "
-                             "content (in " + it->second.label + " and " + label + ")")
+        return Unprocessable("behavior '" + behavior.name +
+                             "' is defined twice with different "
+                             "content (in " +
+                             it->second.label + " and " + label + ")")
             .With("file", label);
       }
       behaviors_[behavior.name] = {content_.behaviors.size(), label};
@@ -39,8 +41,10 @@ class ImportCollector {
             known.merge_type == configuration.merge_type) {
           continue;
         }
-        return Unprocessable("configuration '" + configuration.name + "' is defined twice with "
-                             "different content (in " + it->second.label + " and " + label + ")")
+        return Unprocessable("configuration '" + configuration.name +
+                             "' is defined twice with "
+                             "different content (in " +
+                             it->second.label + " and " + label + ")")
             .With("file", label);
       }
       configurations_[configuration.name] = {content_.configurations.size(), label};
@@ -132,15 +136,15 @@ Result<CaseBaseContent> ImportOne(std::string_view text, const std::string& labe
       BBLIB_ASSIGN_OR_RETURN(LibraryContent library, DecodeLibraryDocument(text, label));
       CaseBaseContent* found = library.Find(target.name);
       if (found == nullptr) {
-        return Unprocessable("the document has no case base '" + target.name + "' (it has: " +
-                             JoinNames(library) + ")")
+        return Unprocessable("the document has no case base '" + target.name +
+                             "' (it has: " + JoinNames(library) + ")")
             .With("file", label);
       }
       if (!(found->schema == target)) {
         std::string differences;
         for (const auto& d : target.Differences(found->schema)) differences += "; " + d;
-        return Unprocessable("case base '" + target.name +
-                             "' of the document has another schema" + differences)
+        return Unprocessable("case base '" + target.name + "' of the document has another schema" +
+                             differences)
             .With("file", label);
       }
       return std::move(*found);

@@ -86,15 +86,22 @@ std::string Pointer(const std::string& base, std::size_t index) {
 
 const char* JsonTypeName(const Json& value) {
   switch (value.type()) {
-    case Json::value_t::null: return "null";
-    case Json::value_t::object: return "an object";
-    case Json::value_t::array: return "an array";
-    case Json::value_t::string: return "a string";
-    case Json::value_t::boolean: return "a boolean";
+    case Json::value_t::null:
+      return "null";
+    case Json::value_t::object:
+      return "an object";
+    case Json::value_t::array:
+      return "an array";
+    case Json::value_t::string:
+      return "a string";
+    case Json::value_t::boolean:
+      return "a boolean";
     case Json::value_t::number_integer:
     case Json::value_t::number_unsigned:
-    case Json::value_t::number_float: return "a number";
-    default: return "an unsupported value";
+    case Json::value_t::number_float:
+      return "a number";
+    default:
+      return "an unsupported value";
   }
 }
 
@@ -128,7 +135,8 @@ Status CheckKeys(const Json& object, const std::string& field,
   for (auto it = object.begin(); it != object.end(); ++it) {
     bool known = false;
     for (std::string_view name : allowed) known = known || it.key() == name;
-    if (!known) return InvalidArgument("unknown field '" + it.key() + "'", Pointer(field, it.key()));
+    if (!known)
+      return InvalidArgument("unknown field '" + it.key() + "'", Pointer(field, it.key()));
   }
   return Status::Ok();
 }

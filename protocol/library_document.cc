@@ -13,8 +13,8 @@ namespace {
 constexpr std::size_t kMaxEntries = 100000000;  // the 256 MiB body cap bounds documents first
 
 template <typename T, typename Decode>
-Status DecodeEntries(const Json& body, std::string_view key, const std::string& base,
-                     Decode decode, std::vector<T>* out) {
+Status DecodeEntries(const Json& body, std::string_view key, const std::string& base, Decode decode,
+                     std::vector<T>* out) {
   const Json* list = OptionalMember(body, key);
   if (list == nullptr) return Status::Ok();
   std::string field = Pointer(base, key);
@@ -30,9 +30,9 @@ Status DecodeEntries(const Json& body, std::string_view key, const std::string& 
 Result<CaseBaseContent> DecodeCaseBase(const Json& body, const std::string& base,
                                        const ReadOptions& options, const std::string& label) {
   BBLIB_RETURN_IF_ERROR(ExpectObject(body, base));
-  BBLIB_RETURN_IF_ERROR(CheckKeys(body, base,
-                                  {"schema", "behaviors", "configurations", "experiences",
-                                   "aggregates", "evaluations"}));
+  BBLIB_RETURN_IF_ERROR(CheckKeys(
+      body, base,
+      {"schema", "behaviors", "configurations", "experiences", "aggregates", "evaluations"}));
   CaseBaseContent out;
   BBLIB_ASSIGN_OR_RETURN(const Json* schema, Member(body, "schema", base));
   BBLIB_ASSIGN_OR_RETURN(out.schema, DecodeSchema(*schema, Pointer(base, "schema"), options));
@@ -109,8 +109,9 @@ Json EncodeCaseBase(const CaseBaseContent& content, const std::vector<Evaluation
 
   std::vector<const ConfigurationSpec*> configurations;
   for (const auto& c : content.configurations) configurations.push_back(&c);
-  std::sort(configurations.begin(), configurations.end(),
-            [](const ConfigurationSpec* a, const ConfigurationSpec* b) { return a->name < b->name; });
+  std::sort(
+      configurations.begin(), configurations.end(),
+      [](const ConfigurationSpec* a, const ConfigurationSpec* b) { return a->name < b->name; });
   out["configurations"] = Json::array();
   for (const auto* c : configurations) out["configurations"].push_back(EncodeConfiguration(*c));
 
@@ -162,8 +163,8 @@ Status LocateInJson(const Status& status, std::string_view text, const std::stri
 bool StartsLikeJson(std::string_view text) {
   std::size_t i = 0;
   if (text.substr(0, 3) == "\xef\xbb\xbf") i = 3;  // UTF-8 byte order mark
-  while (i < text.size() && (text[i] == ' ' || text[i] == '\n' || text[i] == '\r' ||
-                             text[i] == '\t')) {
+  while (i < text.size() &&
+         (text[i] == ' ' || text[i] == '\n' || text[i] == '\r' || text[i] == '\t')) {
     ++i;
   }
   return i < text.size() && text[i] == '{';
@@ -210,8 +211,7 @@ Result<LibraryContent> DecodeLibraryDocument(std::string_view text, const std::s
                            std::to_string(documents.size()))
         .With("file", label);
   }
-  BBLIB_ASSIGN_OR_RETURN(Json tree,
-                         protocol::YamlToJson(documents[0], label, text.size() + 1000));
+  BBLIB_ASSIGN_OR_RETURN(Json tree, protocol::YamlToJson(documents[0], label, text.size() + 1000));
   protocol::ReadOptions options;
   options.from_yaml = true;
   auto content = protocol::DecodeDocumentTree(tree, options, label);
@@ -233,8 +233,7 @@ Result<Schema> DecodeSchemaDocument(std::string_view text, const std::string& la
   if (documents.size() != 1) {
     return InvalidArgument("a schema file is one document").With("file", label);
   }
-  BBLIB_ASSIGN_OR_RETURN(Json tree,
-                         protocol::YamlToJson(documents[0], label, text.size() + 1000));
+  BBLIB_ASSIGN_OR_RETURN(Json tree, protocol::YamlToJson(documents[0], label, text.size() + 1000));
   protocol::ReadOptions options;
   options.from_yaml = true;
   auto schema = protocol::DecodeSchema(tree, "", options);
@@ -254,8 +253,8 @@ bool LooksLikeLibraryDocument(std::string_view text) {
   try {
     const YAML::Node& root = (*documents)[0];
     for (const auto& entry : root) {
-      if (entry.first.IsScalar() && entry.first.Scalar() == "format" &&
-          entry.second.IsScalar() && entry.second.Scalar() == kLibraryFormatMarker) {
+      if (entry.first.IsScalar() && entry.first.Scalar() == "format" && entry.second.IsScalar() &&
+          entry.second.Scalar() == kLibraryFormatMarker) {
         return true;
       }
     }

@@ -47,8 +47,7 @@ void WriteParameters(const ParameterMap& parameters, std::string* out) {
       *out += std::string(2 * (i + 1), ' ') + Scalar(parts[i]) + ":\n";
       open.push_back(parts[i]);
     }
-    *out += std::string(2 * parts.size(), ' ') + Scalar(parts.back()) + ": " + Number(value) +
-            "\n";
+    *out += std::string(2 * parts.size(), ' ') + Scalar(parts.back()) + ": " + Number(value) + "\n";
   }
 }
 
@@ -100,8 +99,9 @@ std::string EncodePaperYaml(const CaseBaseContent& content,
   }
   std::vector<const ConfigurationSpec*> configurations;
   for (const auto& c : content.configurations) configurations.push_back(&c);
-  std::sort(configurations.begin(), configurations.end(),
-            [](const ConfigurationSpec* a, const ConfigurationSpec* b) { return a->name < b->name; });
+  std::sort(
+      configurations.begin(), configurations.end(),
+      [](const ConfigurationSpec* a, const ConfigurationSpec* b) { return a->name < b->name; });
   for (const ConfigurationSpec* c : configurations) {
     separator();
     out += "name: " + Scalar(c->name) + "\n";

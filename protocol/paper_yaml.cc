@@ -57,8 +57,7 @@ class PaperReader {
       if (!status.ok()) {
         // Errors from referenced files carry their own file and line.
         if (status.details().count("file") > 0) return status;
-        return LocateInYaml(status, documents[d], file_.label)
-            .With("document", std::to_string(d));
+        return LocateInYaml(status, documents[d], file_.label).With("document", std::to_string(d));
       }
     }
     return Status::Ok();
@@ -174,8 +173,8 @@ class PaperReader {
     a.source = file_.source;
     BBLIB_ASSIGN_OR_RETURN(a.setup, GetString(entry, "setup", field, options_));
     BBLIB_ASSIGN_OR_RETURN(const Json* count, Member(entry, "evaluations", field));
-    BBLIB_ASSIGN_OR_RETURN(a.stats.n, AsInteger(*count, Pointer(field, "evaluations"), 1,
-                                                kMaxCount));
+    BBLIB_ASSIGN_OR_RETURN(a.stats.n,
+                           AsInteger(*count, Pointer(field, "evaluations"), 1, kMaxCount));
     BBLIB_RETURN_IF_ERROR(
         GetOptionalInteger(entry, "failures", field, 0, a.stats.n, &a.stats.failures));
     BBLIB_ASSIGN_OR_RETURN(const Json* state, Member(entry, "state", field));
@@ -183,8 +182,8 @@ class PaperReader {
     BBLIB_RETURN_IF_ERROR(ReadState(*state, Pointer(field, "state"), &values));
     a.context = Context::Discretize(out_->schema, values);
     BBLIB_ASSIGN_OR_RETURN(const Json* performance, Member(entry, "performance", field));
-    BBLIB_RETURN_IF_ERROR(ReadPerformance(*performance, Pointer(field, "performance"),
-                                          a.stats.n, &a.stats.features));
+    BBLIB_RETURN_IF_ERROR(
+        ReadPerformance(*performance, Pointer(field, "performance"), a.stats.n, &a.stats.features));
     Status valid = a.Validate(out_->schema);
     if (!valid.ok()) {
       auto inner = valid.details().find("field");
@@ -214,7 +213,8 @@ class PaperReader {
   Status ReadStateMap(const Json& state, const std::string& field, std::vector<double>* values) {
     if (!state.is_object()) {
       return InvalidArgument(std::string("expected a state file name or a map of state "
-                                         "features, got ") + JsonTypeName(state),
+                                         "features, got ") +
+                                 JsonTypeName(state),
                              field);
     }
     const Schema& schema = out_->schema;

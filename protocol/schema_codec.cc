@@ -93,8 +93,7 @@ Json Aliases(const std::vector<std::string>& aliases) {
 
 }  // namespace
 
-Result<Schema> DecodeSchema(const Json& body, const std::string& base,
-                            const ReadOptions& options) {
+Result<Schema> DecodeSchema(const Json& body, const std::string& base, const ReadOptions& options) {
   BBLIB_RETURN_IF_ERROR(ExpectObject(body, base));
   BBLIB_RETURN_IF_ERROR(
       CheckKeys(body, base, {"name", "state_features", "performance_features", "parameters"}));
@@ -112,8 +111,7 @@ Result<Schema> DecodeSchema(const Json& body, const std::string& base,
   BBLIB_RETURN_IF_ERROR(DecodeList(body, "state_features", base, true, state, &schema.state));
   BBLIB_RETURN_IF_ERROR(
       DecodeList(body, "performance_features", base, true, performance, &schema.performance));
-  BBLIB_RETURN_IF_ERROR(
-      DecodeList(body, "parameters", base, false, parameter, &schema.parameters));
+  BBLIB_RETURN_IF_ERROR(DecodeList(body, "parameters", base, false, parameter, &schema.parameters));
   Status valid = schema.Validate();
   if (!valid.ok()) {
     auto field = valid.details().find("field");

@@ -1,7 +1,7 @@
 #include "protocol/schema_file.h"
 
-#include "protocol/library_document.h"
 #include "protocol/file_paths.h"
+#include "protocol/library_document.h"
 
 namespace bblib {
 

@@ -14,10 +14,18 @@ void EmitString(const std::string& text, std::string* out) { *out += YamlString(
 
 void EmitScalar(const Json& value, std::string* out) {
   switch (value.type()) {
-    case Json::value_t::null: *out += "null"; break;
-    case Json::value_t::boolean: *out += value.get<bool>() ? "true" : "false"; break;
-    case Json::value_t::number_integer: *out += std::to_string(value.get<std::int64_t>()); break;
-    case Json::value_t::number_unsigned: *out += std::to_string(value.get<std::uint64_t>()); break;
+    case Json::value_t::null:
+      *out += "null";
+      break;
+    case Json::value_t::boolean:
+      *out += value.get<bool>() ? "true" : "false";
+      break;
+    case Json::value_t::number_integer:
+      *out += std::to_string(value.get<std::int64_t>());
+      break;
+    case Json::value_t::number_unsigned:
+      *out += std::to_string(value.get<std::uint64_t>());
+      break;
     case Json::value_t::number_float: {
       double x = value.get<double>();
       if (x == 0 && std::signbit(x)) {
@@ -29,8 +37,12 @@ void EmitScalar(const Json& value, std::string* out) {
       }
       break;
     }
-    case Json::value_t::string: EmitString(value.get<std::string>(), out); break;
-    default: *out += "null"; break;
+    case Json::value_t::string:
+      EmitString(value.get<std::string>(), out);
+      break;
+    default:
+      *out += "null";
+      break;
   }
 }
 
@@ -109,14 +121,14 @@ std::string YamlString(const std::string& text) {
   bool plain = !text.empty() && text.front() != ' ' && text.back() != ' ';
   for (char c : text) {
     auto byte = static_cast<unsigned char>(c);
-    plain = plain && (std::isalnum(byte) || c == '_' || c == '.' || c == '/' || c == ' ' ||
-                      c == '-' || c == '~' || c == '%' || c == '(' || c == ')' || c == '+' ||
-                      byte >= 0x80);
+    plain =
+        plain && (std::isalnum(byte) || c == '_' || c == '.' || c == '/' || c == ' ' || c == '-' ||
+                  c == '~' || c == '%' || c == '(' || c == ')' || c == '+' || byte >= 0x80);
   }
   if (plain && (text.front() == '-' || text.front() == '~' || text.front() == '%')) plain = false;
   // Spellings other YAML readers (YAML 1.1) take for booleans are quoted too.
-  static const char* kReserved[] = {"y", "Y", "n", "N", "yes", "Yes", "YES", "no", "No", "NO",
-                                    "on", "On", "ON", "off", "Off", "OFF"};
+  static const char* kReserved[] = {"y",  "Y",  "n",  "N",  "yes", "Yes", "YES", "no",
+                                    "No", "NO", "on", "On", "ON",  "off", "Off", "OFF"};
   for (const char* word : kReserved) plain = plain && text != word;
   if (plain && !YamlScalarToJson(text, false).is_string()) plain = false;
   return plain ? text : JsonQuote(text);

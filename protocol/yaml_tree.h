@@ -4,11 +4,11 @@
 // here and nowhere else. Thread-safe (pure functions).
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "core/status.h"
 #include "protocol/json_tree.h"

@@ -23,7 +23,8 @@ std::string Body(const std::string& extra_state = "", const std::string& power =
          extra_state + R"(},
     "performance": {"velocity_x": {"mean": 45.2, "std": 3.1}, "velocity_y": 5, "turn_rate": 0,
       "body_height": 250, "body_width": 890, "ssm": 145, "dsa": 20, "epd": {"mean": 0.73},
-      "power consumption": )" + power + R"(, "body_vibration": 4}})";
+      "power consumption": )" +
+         power + R"(, "body_vibration": 4}})";
 }
 
 TEST(ExperienceJsonTest, DecodesPlainNumbersObjectsAndAliases) {
@@ -45,7 +46,7 @@ TEST(ExperienceJsonTest, DecodesPlainNumbersObjectsAndAliases) {
   EXPECT_EQ(e.performance[1].std, 0);  // a plain number is {"mean": x, "std": 0}
   EXPECT_EQ(e.performance[7].mean, 0.73);
   EXPECT_TRUE(std::isnan(e.performance[7].std));  // no std given
-  EXPECT_EQ(e.performance[8].mean, 119);           // power through its alias
+  EXPECT_EQ(e.performance[8].mean, 119);          // power through its alias
   EXPECT_FALSE(batch->items[0].inline_configuration.has_value());
 
   // The request form the encoder writes decodes to the same experience.
@@ -200,8 +201,9 @@ TEST(EvaluationJsonTest, EncodesContextCentersAndFeatureStatistics) {
       << text;
   EXPECT_NE(text.find(R"("step_hazard":0.040000000000000036})"), std::string::npos) << text;
   EXPECT_EQ(-0.3 + 17 * 0.02, 0.040000000000000036);
-  EXPECT_NE(text.find(R"("velocity_x":{"cycle_std":0.5,"mean":45.0,"n":53,"std":3.0,"unit":"mm/s"})"),
-            std::string::npos)
+  EXPECT_NE(
+      text.find(R"("velocity_x":{"cycle_std":0.5,"mean":45.0,"n":53,"std":3.0,"unit":"mm/s"})"),
+      std::string::npos)
       << text;
   EXPECT_EQ(text.find("velocity_y"), std::string::npos);  // empty features are left out
   EXPECT_NE(text.find(R"("failures":1)"), std::string::npos);
@@ -214,8 +216,9 @@ TEST(EvaluationJsonTest, EncodesContextCentersAndFeatureStatistics) {
   } report;
   report.evaluations.push_back(record);
   std::string encoded = EncodeRecordReport(report, schema);
-  EXPECT_EQ(encoded.rfind(R"({"duplicates":2,"evaluations":[{"configuration":"planar_rigid_test3")", 0),
-            0u)
+  EXPECT_EQ(
+      encoded.rfind(R"({"duplicates":2,"evaluations":[{"configuration":"planar_rigid_test3")", 0),
+      0u)
       << encoded;
   EXPECT_NE(encoded.find(R"("stored":1})"), std::string::npos);
 

@@ -54,8 +54,9 @@ TEST(SchemaJsonTest, SchemaViolationsAre422WithTheField) {
 }
 
 TEST(SchemaJsonTest, WrongTypesAndUnknownFieldsAre400WithTheField) {
-  Status status = DecodeSchemaJson(R"({"name": "x", "state_features": {}, "performance_features": []})")
-                      .status();
+  Status status =
+      DecodeSchemaJson(R"({"name": "x", "state_features": {}, "performance_features": []})")
+          .status();
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(Field(status), "/state_features");
   EXPECT_NE(status.message().find("expected an array, got an object"), std::string::npos);
@@ -89,10 +90,11 @@ TEST(JsonParseTest, MalformedJsonNanInfinityAndDuplicateKeysAre400) {
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("duplicate key 'name'"), std::string::npos);
   // A literal that overflows a double is refused by the parser.
-  status = DecodeSchemaJson(
-               R"({"name": "x", "state_features": [{"name": "a", "min": 1e999, "max": 1, "step": 1}],
+  status =
+      DecodeSchemaJson(
+          R"({"name": "x", "state_features": [{"name": "a", "min": 1e999, "max": 1, "step": 1}],
                    "performance_features": []})")
-               .status();
+          .status();
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("number overflow parsing '1e999'"), std::string::npos)
       << status.ToString();
@@ -134,9 +136,10 @@ TEST(BehaviorJsonTest, ParameterBehaviorRoundTrips) {
 }
 
 TEST(BehaviorJsonTest, BadParametersNameTheField) {
-  Status status = DecodeBehaviorJson(
-                      R"({"name": "p", "type": "parameter", "parameters": {"walking_speed": {"SpeedX": "fast"}}})")
-                      .status();
+  Status status =
+      DecodeBehaviorJson(
+          R"({"name": "p", "type": "parameter", "parameters": {"walking_speed": {"SpeedX": "fast"}}})")
+          .status();
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(Field(status), "/parameters/walking_speed/SpeedX");
 
@@ -145,11 +148,13 @@ TEST(BehaviorJsonTest, BadParametersNameTheField) {
   EXPECT_EQ(status.code(), StatusCode::kUnprocessable);
   EXPECT_EQ(Field(status), "/parameters/a.b");
 
-  status = DecodeBehaviorJson(R"({"name": "p", "type": "neural", "parameters": {"a": 1}})").status();
+  status =
+      DecodeBehaviorJson(R"({"name": "p", "type": "neural", "parameters": {"a": 1}})").status();
   EXPECT_EQ(status.code(), StatusCode::kUnprocessable);
   EXPECT_EQ(Field(status), "/type");
 
-  status = DecodeBehaviorJson(R"({"name": "", "type": "parameter", "parameters": {"a": 1}})").status();
+  status =
+      DecodeBehaviorJson(R"({"name": "", "type": "parameter", "parameters": {"a": 1}})").status();
   EXPECT_EQ(status.code(), StatusCode::kUnprocessable);
   EXPECT_EQ(Field(status), "/name");
 
@@ -204,15 +209,17 @@ TEST(BehaviorJsonTest, GraphErrorsAreRootedAtTheGraphField) {
   Status status = DecodeBehaviorJson(R"({"name": "g", "type": "graph", "graph": 3})").status();
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(Field(status), "/graph");
-  status = DecodeBehaviorJson(
-               R"({"name": "g", "type": "graph", "graph": {"nodes": [{"id": 1, "type": "WARP"}], "edges": []}})")
-               .status();
+  status =
+      DecodeBehaviorJson(
+          R"({"name": "g", "type": "graph", "graph": {"nodes": [{"id": 1, "type": "WARP"}], "edges": []}})")
+          .status();
   EXPECT_FALSE(status.ok());
   EXPECT_EQ(Field(status).rfind("/graph", 0), 0u) << status.ToString();
 }
 
 TEST(ConfigurationJsonTest, RoundTripsAndValidates) {
-  const char* text = R"({"name": "planar_rigid_test3", "topology": "topology_0", "merge_type": "wta",
+  const char* text =
+      R"({"name": "planar_rigid_test3", "topology": "topology_0", "merge_type": "wta",
                          "behaviors": {"planar_pattern": 1, "b2": 0.5}})";
   Result<ConfigurationSpec> spec = DecodeConfigurationJson(text);
   ASSERT_TRUE(spec.ok()) << spec.status().ToString();
@@ -226,14 +233,15 @@ TEST(ConfigurationJsonTest, RoundTripsAndValidates) {
   EXPECT_EQ(back->merge_type, "wta");
   EXPECT_EQ(EncodeConfigurationJson(*back), encoded);
 
-  Result<ConfigurationSpec> none = DecodeConfigurationJson(
-      R"({"name": "c", "topology": null, "behaviors": {"a": 1}})");
+  Result<ConfigurationSpec> none =
+      DecodeConfigurationJson(R"({"name": "c", "topology": null, "behaviors": {"a": 1}})");
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->topology.empty());
   EXPECT_NE(EncodeConfigurationJson(*none).find("\"topology\":null"), std::string::npos);
 
-  Status status = DecodeConfigurationJson(R"({"name": "c", "merge_type": "vote", "behaviors": {"a": 1}})")
-                      .status();
+  Status status =
+      DecodeConfigurationJson(R"({"name": "c", "merge_type": "vote", "behaviors": {"a": 1}})")
+          .status();
   EXPECT_EQ(status.code(), StatusCode::kUnprocessable);
   EXPECT_EQ(Field(status), "/merge_type");
   status = DecodeConfigurationJson(R"({"name": "c", "behaviors": {"a/b": -1}})").status();

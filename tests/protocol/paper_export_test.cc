@@ -36,15 +36,17 @@ CaseBaseContent ImportExamples() {
 }
 
 TEST(PaperExportTest, WritesThePaperForm) {
-  Result<LibraryContent> result = ImportFiles(
-      {std::string(BBLIB_TEST_DATA_DIR) + "/paper/paper_example.yml"}, ReferenceHexapodSchema(), {});
+  Result<LibraryContent> result =
+      ImportFiles({std::string(BBLIB_TEST_DATA_DIR) + "/paper/paper_example.yml"},
+                  ReferenceHexapodSchema(), {});
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   const CaseBaseContent& content = result->casebases[0];
   std::string text = EncodePaperYaml(content, EvaluationsOf(content));
   for (const char* line :
        {"name: planar_pattern\ntype: parameter behavior\nparameters:\n  posture:\n"
         "    BodyHeight: 0.26\n",
-        "    SpeedX: 50\n", "---\nname: planar_rigid_test3\ntopology: topology_0\nmerge type: wta\n"
+        "    SpeedX: 50\n",
+        "---\nname: planar_rigid_test3\ntopology: topology_0\nmerge type: wta\n"
         "behaviors:\n  planar_rigid_pattern3: 1\ncontext evaluations:\n  - setup: real\n"
         "    evaluations: 53\n    state:\n      step hazard: 0\n      slope x: 0\n"
         "      slope y: 0\n      roughness: 0.1\n    performance:\n"

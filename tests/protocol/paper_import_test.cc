@@ -78,7 +78,8 @@ TEST(PaperImportTest, ImportsThePaperExampleWithExactNumbers) {
   EXPECT_EQ(c.name, "planar_rigid_test3");
   EXPECT_EQ(c.topology, "topology_0");
   EXPECT_EQ(c.merge_type, "wta");
-  EXPECT_EQ(c.behaviors, (std::vector<std::pair<std::string, double>>{{"planar_rigid_pattern3", 1}}));
+  EXPECT_EQ(c.behaviors,
+            (std::vector<std::pair<std::string, double>>{{"planar_rigid_pattern3", 1}}));
 
   ASSERT_EQ(content.aggregates.size(), 1u);
   const Aggregate& a = content.aggregates[0];
@@ -110,7 +111,7 @@ TEST(PaperImportTest, ImportsThePaperExampleWithExactNumbers) {
   EXPECT_EQ(epd.mean, 0.73);
   EXPECT_EQ(epd.m2, 0.1 * 0.1 * 53);
   EXPECT_EQ(a.stats.features[schema.FindPerformance("body_width")].mean, 890);  // mm -> mm
-  EXPECT_TRUE(a.stats.features[schema.FindPerformance("dsa")].empty());  // not in the paper
+  EXPECT_TRUE(a.stats.features[schema.FindPerformance("dsa")].empty());         // not in the paper
   EXPECT_TRUE(a.stats.features[schema.FindPerformance("body_vibration")].empty());
 }
 
@@ -201,8 +202,9 @@ TEST(PaperImportTest, MissingReferencedFileNamesItWithTheLine) {
   EXPECT_EQ(Detail(status, "line"), "29");  // the `state:` line
   EXPECT_EQ(Detail(status, "referenced"), dir.File("planar_rigid_noSlope.yml"));
 
-  Status topology = ImportFiles({WithFile(dir, "t.yml", "name: c\ntopology: nowhere.yml\n"
-                                                        "behaviors: {a: 1}\n")},
+  Status topology = ImportFiles({WithFile(dir, "t.yml",
+                                          "name: c\ntopology: nowhere.yml\n"
+                                          "behaviors: {a: 1}\n")},
                                 schema, {})
                         .status();
   EXPECT_EQ(topology.code(), StatusCode::kNotFound);
@@ -283,8 +285,8 @@ TEST(PaperImportTest, UnknownFeaturesWrongTypesAndBadCountsNameTheField) {
     if (!c.line.empty()) {
       EXPECT_EQ(Detail(status, "line"), c.line) << c.to;
     }
-    EXPECT_NE(status.message().find(c.message), std::string::npos) << c.to << ": "
-                                                                     << status.message();
+    EXPECT_NE(status.message().find(c.message), std::string::npos)
+        << c.to << ": " << status.message();
   }
 }
 
@@ -298,8 +300,8 @@ TEST(PaperImportTest, HugeAndDeepDocumentsAreRefused) {
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("nesting deeper"), std::string::npos) << status.ToString();
 
-  std::string flow = "name: p\ntype: parameter behavior\nparameters: " +
-                     std::string(100000, '[') + std::string(100000, ']') + "\n";
+  std::string flow = "name: p\ntype: parameter behavior\nparameters: " + std::string(100000, '[') +
+                     std::string(100000, ']') + "\n";
   status = ImportFiles({WithFile(dir, "flow.yml", flow)}, schema, {}).status();
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("malformed YAML"), std::string::npos) << status.ToString();
@@ -330,13 +332,15 @@ TEST(PaperImportTest, ParameterBehaviorErrorsAndKindChecks) {
   EXPECT_EQ(Detail(status, "field"), "/parameters/walking_speed/SpeedX");
   EXPECT_EQ(Detail(status, "line"), "4");
 
-  status = ImportFiles({WithFile(dir, "q.yml", "name: p\ntype: neural net\n")}, schema, {}).status();
+  status =
+      ImportFiles({WithFile(dir, "q.yml", "name: p\ntype: neural net\n")}, schema, {}).status();
   EXPECT_EQ(status.code(), StatusCode::kUnprocessable);
   EXPECT_EQ(Detail(status, "field"), "/type");
 
   // A configuration whose topology is a parameter behavior of the same import.
-  std::string mixed = "name: p\ntype: parameter behavior\nparameters: {x: 1}\n---\n"
-                      "name: c\ntopology: p\nbehaviors: {p: 1}\n";
+  std::string mixed =
+      "name: p\ntype: parameter behavior\nparameters: {x: 1}\n---\n"
+      "name: c\ntopology: p\nbehaviors: {p: 1}\n";
   status = ImportFiles({WithFile(dir, "m.yml", mixed)}, schema, {}).status();
   EXPECT_EQ(status.code(), StatusCode::kUnprocessable);
   EXPECT_NE(status.message().find("is not a graph behavior"), std::string::npos);
