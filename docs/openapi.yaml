@@ -242,6 +242,24 @@ paths:
       responses:
         "200": {description: ok}
         "404": {$ref: "#/components/responses/Error"}
+  /v1/casebases/{cb}/features:
+    parameters: [{$ref: "#/components/parameters/casebase"}]
+    post:
+      summary: grow the schema by one state or performance feature (existing ones never change)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              properties:
+                state_feature: {$ref: "#/components/schemas/StateFeature"}
+                performance_feature: {$ref: "#/components/schemas/PerformanceFeature"}
+      responses:
+        "201": {description: "the grown schema"}
+        "400": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
   /v1/casebases/{cb}/behaviors:
     parameters: [{$ref: "#/components/parameters/casebase"}]
     get:

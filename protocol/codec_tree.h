@@ -17,6 +17,11 @@
 namespace bblib::protocol {
 
 Result<Schema> DecodeSchema(const Json& body, const std::string& base, const ReadOptions& options);
+// One feature object of a schema body (not validated against the rest of the schema).
+Status DecodeStateFeature(const Json& body, const std::string& base, const ReadOptions& options,
+                          StateFeature* out);
+Status DecodePerformanceFeature(const Json& body, const std::string& base,
+                                const ReadOptions& options, PerformanceFeature* out);
 Json EncodeSchema(const Schema& schema);
 
 // `label` names the source for errors inside a graph (passed to ParseBagelGraph).

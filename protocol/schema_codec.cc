@@ -9,6 +9,8 @@ namespace {
 
 constexpr std::size_t kMaxFeatures = 1000;
 
+}  // namespace
+
 Status DecodeStateFeature(const Json& body, const std::string& base, const ReadOptions& options,
                           StateFeature* out) {
   BBLIB_RETURN_IF_ERROR(ExpectObject(body, base));
@@ -55,6 +57,8 @@ Status DecodePerformanceFeature(const Json& body, const std::string& base,
   }
   return GetOptionalStrings(body, "aliases", base, &out->aliases, options);
 }
+
+namespace {
 
 Status DecodeParameterRange(const Json& body, const std::string& base, const ReadOptions& options,
                             ParameterRange* out) {

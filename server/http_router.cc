@@ -34,6 +34,7 @@ HttpRouter::HttpRouter(std::size_t body_cap, std::size_t import_body_cap)
       {RouteId::kCaseBases, "GET", "/v1/casebases"},
       {RouteId::kCaseBases, "POST", "/v1/casebases"},
       {RouteId::kCaseBase, "GET", cb},
+      {RouteId::kFeatures, "POST", cb + "/features"},
       {RouteId::kBehaviors, "GET", cb + "/behaviors"},
       {RouteId::kBehaviors, "POST", cb + "/behaviors"},
       {RouteId::kBehavior, "GET", cb + "/behaviors/{name}"},

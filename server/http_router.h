@@ -16,6 +16,7 @@ enum class RouteId {
   kMetrics,
   kCaseBases,
   kCaseBase,
+  kFeatures,
   kBehaviors,
   kBehavior,
   kConfigurations,

@@ -4,6 +4,7 @@
 
 #include "core/canonical.h"
 #include "core/maturity.h"
+#include "protocol/feature_json.h"
 #include "protocol/json_codec.h"
 #include "protocol/library_document.h"
 #include "protocol/maturity_json.h"
@@ -82,6 +83,19 @@ RouteReply CaseBase(Service& service, const std::string& casebase) {
   if (!counts.ok()) return Error(counts.status());
   return Json(ComposeJsonObject(
       {{"schema", EncodeSchemaJson(*schema)}, {"counts", EncodeCountsJson(*counts)}}));
+}
+
+RouteReply Features(Service& service, const std::string& casebase, const std::string& body) {
+  if (!service.GetCaseBase(casebase).ok()) return Error(NotFound("no case base '" + casebase + "'"));
+  auto addition = DecodeFeatureAdditionJson(body);
+  if (!addition.ok()) return Error(addition.status());
+  Status added = addition->state
+                     ? service.AddStateFeature(casebase, addition->state_feature)
+                     : service.AddPerformanceFeature(casebase, addition->performance_feature);
+  if (!added.ok()) return Error(added);
+  auto schema = service.GetCaseBase(casebase);
+  if (!schema.ok()) return Error(schema.status());
+  return Json(EncodeSchemaJson(*schema), 201);
 }
 
 RouteReply PutReply(const PutReport& report) {
@@ -259,6 +273,7 @@ RouteReply HandleRoute(Service& service, Metrics& metrics, const RouteMatch& m,
     }
     case RouteId::kCaseBases: return CaseBases(service, method, body);
     case RouteId::kCaseBase: return CaseBase(service, m.params[0]);
+    case RouteId::kFeatures: return Features(service, m.params[0], body);
     case RouteId::kBehaviors:
     case RouteId::kBehavior: return Behaviors(service, m, method, body);
     case RouteId::kConfigurations:

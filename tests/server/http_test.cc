@@ -86,6 +86,30 @@ TEST(HttpTest, CreateCaseBaseValidates) {
   EXPECT_EQ(Body(client.Get("/v1/casebases"))["casebases"].size(), 2u);
 }
 
+TEST(HttpTest, SchemaGrowsByAFeature) {
+  TestServer server;
+  auto client = server.Client();
+  auto added = client.Post("/v1/casebases/hexapod/features",
+                           R"({"state_feature": {"name": "ground_hardness", "unit": "1", "min": 0,
+                                                 "max": 1, "step": 0.25}})",
+                           "application/json");
+  ASSERT_EQ(added->status, 201) << added->body;
+  EXPECT_EQ(Body(added)["state_features"].size(), 5u);
+  ExpectError(client.Post("/v1/casebases/hexapod/features",
+                          R"({"state_feature": {"name": "ground_hardness", "unit": "1", "min": 0,
+                                                "max": 1, "step": 0.25}})",
+                          "application/json"),
+              422, "unprocessable");
+  ExpectError(client.Post("/v1/casebases/hexapod/features",
+                          R"({"performance_feature": {"name": "grip", "unit": "1", "min": 2,
+                                                      "max": 1, "kind": "action"}})",
+                          "application/json"),
+              422, "unprocessable");
+  ExpectError(client.Post("/v1/casebases/hexapod/features", R"({})", "application/json"), 400,
+              "invalid_argument", "/state_feature");
+  EXPECT_EQ(Body(client.Get("/v1/casebases/hexapod"))["schema"]["state_features"].size(), 5u);
+}
+
 TEST(HttpTest, BehaviorsAreIdempotentAndConflictsAre409) {
   TestServer server;
   auto client = server.Client();
