@@ -46,12 +46,25 @@ int RunMerge(const MergeOptions& options) {
     if (!content.ok()) return Fail(content.status().Prefixed("input " + input));
     contents.push_back(std::move(content).value());
   }
-  DbOptions out_db;
-  out_db.db = options.into;
-  out_db.sync = options.sync;
+  // A new OUT is built under a temporary name and renamed once complete, so a failed merge
+  // leaves no file behind; an existing OUT is changed in one transaction or not at all.
   bool existed = std::filesystem::exists(options.into);
+  std::string target = existed ? options.into : options.into + ".merging";
+  auto remove_target = [&] {
+    std::error_code ignored;
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"}) {
+      std::filesystem::remove(target + suffix, ignored);
+    }
+  };
+  if (!existed) remove_target();
+  DbOptions out_db;
+  out_db.db = target;
+  out_db.sync = options.sync;
   auto out = OpenForWrite(out_db, /*create=*/true);
-  if (!out.ok()) return Fail(out.status().Prefixed("output " + options.into));
+  if (!out.ok()) {
+    if (!existed) remove_target();
+    return Fail(out.status().Prefixed("output " + options.into));
+  }
   if (existed) {
     Status sized = AddSizeRows(**out, options.into + " (before)", &rows);
     if (!sized.ok()) return Fail(sized);
@@ -70,10 +83,21 @@ int RunMerge(const MergeOptions& options) {
     return Status::Ok();
   };
   auto batch = (*out)->WriteBatch({apply_all});
-  if (!batch.ok()) return Fail(batch.status());
-  if (!(*batch)[0].ok()) return Fail((*batch)[0]);
-  Status sized = AddSizeRows(**out, options.into + " (merged)", &rows);
-  if (!sized.ok()) return Fail(sized);
+  Status merged = !batch.ok() ? batch.status() : (*batch)[0];
+  if (merged.ok()) merged = AddSizeRows(**out, options.into + " (merged)", &rows);
+  out->reset();  // close the library before renaming or removing it
+  if (!merged.ok()) {
+    if (!existed) remove_target();
+    return Fail(merged);
+  }
+  if (!existed) {
+    std::error_code error;
+    std::filesystem::rename(target, options.into, error);
+    std::filesystem::remove(target + ".lock", error);
+    if (!std::filesystem::exists(options.into)) {
+      return Fail(Internal("cannot rename " + target + " to " + options.into));
+    }
+  }
   std::fputs(RenderTable(rows).c_str(), stdout);
   std::printf("%lld contributions were already in %s and were not counted again\n",
               static_cast<long long>(duplicates), options.into.c_str());

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -170,6 +171,30 @@ TEST(CliTest, MergeIsExactAndIdempotent) {
   EXPECT_NEAR(e.stats.features[0].mean, 45, 1e-12);
   // Chan: m2 = 9*53 + 9*53 + (50-40)^2 * 53*53/106.
   EXPECT_NEAR(e.stats.features[0].m2, 954 + 100 * 53.0 * 53 / 106, 1e-9);
+}
+
+TEST(CliTest, RefusedMergeLeavesNoNewOutput) {
+  TempDir dir;
+  std::string a = dir.File("a.db"), quad = dir.File("quad.db"), out = dir.File("out.db");
+  ASSERT_EQ(Bblib(dir, "init --db " + a).code, 0);
+  // A second library whose hexapod case base has another schema (one more state feature).
+  ASSERT_EQ(Bblib(dir, "init --db " + quad).code, 0);
+  ASSERT_EQ(Bblib(dir, "schema add-feature --db " + quad +
+                           " --role state --name grip --unit 1 --min 0 --max 1 --step 0.5")
+                .code,
+            0);
+  CliRun merge = Bblib(dir, "merge --into " + out + " " + a + " " + quad);
+  EXPECT_EQ(merge.code, 1);
+  EXPECT_NE(merge.err.find("grip"), std::string::npos) << merge.err;  // names the difference
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(out + ".merging"));
+  // Into an existing library the refused merge changes nothing.
+  ASSERT_EQ(Bblib(dir, "merge --into " + out + " " + a).code, 0);
+  Counts before = CountsOf(out);
+  EXPECT_EQ(Bblib(dir, "merge --into " + out + " " + quad).code, 1);
+  Counts after = CountsOf(out);
+  EXPECT_EQ(before.behaviors, after.behaviors);
+  EXPECT_EQ(before.contexts, after.contexts);
 }
 
 TEST(CliTest, CorruptAndForeignInputsAreRefusedByName) {
