@@ -16,6 +16,7 @@ const char* BehaviorKindName(BehaviorKind kind) {
 Status ValidateName(const std::string& name, const std::string& field) {
   if (name.empty()) return Unprocessable("a name is required", field);
   if (name.size() > 200) return Unprocessable("names are at most 200 bytes", field);
+  if (!IsValidUtf8(name)) return InvalidArgument("names must be valid UTF-8", field);
   for (char c : name) {
     if (static_cast<unsigned char>(c) < 0x20 || c == '/' || c == 0x7f) {
       return Unprocessable("names may not contain '/' or control characters", field);

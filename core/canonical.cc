@@ -1,6 +1,7 @@
 #include "core/canonical.h"
 
 #include <charconv>
+#include <cstdint>
 #include <cstdio>
 
 #include "core/check.h"
@@ -13,6 +14,41 @@ std::string FormatNumber(double value) {
   auto [end, error] = std::to_chars(buffer, buffer + sizeof(buffer), value);
   BBLIB_CHECK(error == std::errc());
   return std::string(buffer, end);
+}
+
+bool IsValidUtf8(std::string_view text, std::size_t* bad_offset) {
+  std::size_t i = 0;
+  auto fail = [&] {
+    if (bad_offset != nullptr) *bad_offset = i;
+    return false;
+  };
+  while (i < text.size()) {
+    auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t length = 0;
+    std::uint32_t code = 0, min = 0;
+    if ((c & 0xe0) == 0xc0) {
+      length = 2, code = c & 0x1f, min = 0x80;
+    } else if ((c & 0xf0) == 0xe0) {
+      length = 3, code = c & 0x0f, min = 0x800;
+    } else if ((c & 0xf8) == 0xf0) {
+      length = 4, code = c & 0x07, min = 0x10000;
+    } else {
+      return fail();
+    }
+    if (i + length > text.size()) return fail();
+    for (std::size_t k = 1; k < length; ++k) {
+      auto next = static_cast<unsigned char>(text[i + k]);
+      if ((next & 0xc0) != 0x80) return fail();
+      code = (code << 6) | (next & 0x3f);
+    }
+    if (code < min || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) return fail();
+    i += length;
+  }
+  return true;
 }
 
 std::string JsonQuote(std::string_view text) {

@@ -80,6 +80,7 @@ Status Graph::Validate() const {
       return Unprocessable("node id " + std::to_string(node.id) + " is used twice", field + "/id");
     }
     if (node.name.empty()) return Unprocessable("a node needs a name", field + "/name");
+    if (!IsValidUtf8(node.name)) return InvalidArgument("names must be valid UTF-8", field + "/name");
     if (!names.insert(node.name).second) {
       return Unprocessable("node name '" + node.name + "' is used twice", field + "/name");
     }
@@ -104,6 +105,9 @@ Status Graph::Validate() const {
       std::string pfield = field + "/inputs/" + std::to_string(p);
       if (!std::isfinite(port.bias) || !std::isfinite(port.default_value)) {
         return InvalidArgument("bias and default must be finite numbers", pfield);
+      }
+      if (!IsValidUtf8(port.name)) {
+        return InvalidArgument("port names must be valid UTF-8", pfield + "/name");
       }
       if (!ports.insert(port.name).second) {
         return Unprocessable("input port '" + port.name + "' is listed twice", pfield + "/name");

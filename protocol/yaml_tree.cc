@@ -1,5 +1,9 @@
 #include "protocol/yaml_tree.h"
 
+#include <algorithm>
+
+#include "core/canonical.h"
+
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -137,6 +141,16 @@ Json YamlScalarToJson(const std::string& s, bool quoted) {
 }
 
 Result<std::vector<YAML::Node>> LoadYamlDocuments(std::string_view text, const std::string& label) {
+  // yaml-cpp 0.7's LoadAll can loop forever on malformed UTF-8 (found by fuzzing:
+  // tests/fuzz/regressions/fuzz_library_document/yaml_loadall_hang.yml); YAML text is UTF-8.
+  std::size_t bad = 0;
+  if (!IsValidUtf8(text, &bad)) {
+    std::size_t line = 1 + static_cast<std::size_t>(
+                               std::count(text.begin(), text.begin() + static_cast<long>(bad), '\n'));
+    return InvalidArgument("malformed YAML: not valid UTF-8 at byte " + std::to_string(bad))
+        .With("file", label)
+        .With("line", std::to_string(line));
+  }
   try {
     return YAML::LoadAll(std::string(text));
   } catch (const YAML::Exception& error) {

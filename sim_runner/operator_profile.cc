@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "core/behavior.h"
+#include "core/sha256.h"
 
 namespace bblib::sim {
 namespace {
@@ -119,12 +120,10 @@ GaitParams OperatorProfile::Propose(const CycleContext& c) {
 
 Decision OperatorProfile::Named(GaitParams params) {
   const std::string key = ParametersCanonicalJson(GaitParamsToParameters(params));
+  // Named by content (the first 8 hex digits of the parameters' SHA-256), so one name always
+  // means one parametrization, across runs, seeds and invocations.
   auto [it, inserted] = names_.emplace(key, "");
-  if (inserted) {
-    char suffix[16];
-    std::snprintf(suffix, sizeof suffix, "-c%03zu", names_.size() - 1);
-    it->second = source_ + suffix;
-  }
+  if (inserted) it->second = source_ + "-" + Sha256Hex(key).substr(0, 8);
   return {it->second, params};
 }
 

@@ -188,7 +188,11 @@ int OperatorMode(const OperatorFlags& flags) {
   for (const std::string& op : flags.operators) {
     for (int k = 0; k < std::max(flags.runs, 1); ++k) {
       const std::uint64_t seed = flags.common.seed + static_cast<std::uint64_t>(k);
-      const std::string source = flags.source.empty() ? course->name + "_" + op : flags.source;
+      // One source per operator: with several operators a given --source gets the operator's
+      // name appended, so their experience ids (source, seed, cycle) never collide.
+      const std::string source = flags.source.empty() ? course->name + "_" + op
+                                 : flags.operators.size() > 1 ? flags.source + "_" + op
+                                                        : flags.source;
       Result<std::unique_ptr<OperatorProfile>> check = OperatorProfile::Create(op, source, seed);
       if (!check.ok()) return Fail(check.status());
       Job job;

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "core/behavior.h"
 #include "core/canonical.h"
 
 namespace bblib {
@@ -35,6 +36,25 @@ TEST(CanonicalTest, NumbersInShortestRoundTripForm) {
   EXPECT_EQ(FormatNumber(0.1 + 0.2), "0.30000000000000004");
   EXPECT_EQ(FormatNumber(1e-7), "1e-07");
   EXPECT_EQ(JsonQuote("a\"b\\c\n\x01"), "\"a\\\"b\\\\c\\n\\u0001\"");
+}
+
+}  // namespace
+}  // namespace bblib
+
+namespace bblib {
+namespace {
+
+TEST(CanonicalTest, Utf8Validation) {
+  std::size_t bad = 99;
+  EXPECT_TRUE(IsValidUtf8("plain ascii"));
+  EXPECT_TRUE(IsValidUtf8("\xc2\xb0/s and \xe2\x82\xac and \xf0\x9f\xa6\xbf"));
+  EXPECT_FALSE(IsValidUtf8("INM\xff\xffPUT", &bad));
+  EXPECT_EQ(bad, 3u);
+  EXPECT_FALSE(IsValidUtf8("\xc0\xaf"));          // overlong '/'
+  EXPECT_FALSE(IsValidUtf8("\xed\xa0\x80"));      // a surrogate
+  EXPECT_FALSE(IsValidUtf8("\xf4\x90\x80\x80"));  // above U+10FFFF
+  EXPECT_FALSE(IsValidUtf8("\xe2\x82"));          // truncated
+  EXPECT_EQ(ValidateName("a\xff", "/name").code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace
