@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace bblib::query {
 
@@ -51,19 +52,26 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
   const bool prefer_real = query.request->prefer_real;
 
   // Step 1: admitted evaluations; with prefer_real a sim one yields to a real one of the
-  // same context (slots of a configuration are sorted by bins, so twins are adjacent runs).
-  auto admitted = [&](std::uint32_t j) {
-    const Slot& slot = block.slots[j];
-    if (!query.admitted[slot.setup]) return false;
-    if (!prefer_real || !query.is_sim[slot.setup]) return true;
-    for (std::uint32_t t = begin; t < end; ++t) {
-      const Slot& other = block.slots[t];
-      if (query.admitted[other.setup] && query.is_real[other.setup] && other.bins == slot.bins) {
-        return false;
-      }
+  // same context. Slots of a configuration are sorted by bins, so twins are adjacent runs:
+  // one pass over the runs decides every slot (linear in the configuration's evaluations).
+  thread_local std::vector<std::uint8_t> admitted_mask;
+  admitted_mask.assign(end - begin, 0);
+  for (std::uint32_t run = begin; run < end;) {
+    std::uint32_t run_end = run;
+    bool has_real = false;
+    while (run_end < end && block.slots[run_end].bins == block.slots[run].bins) {
+      const std::uint16_t setup = block.slots[run_end].setup;
+      has_real = has_real || (query.admitted[setup] && query.is_real[setup]);
+      ++run_end;
     }
-    return true;
-  };
+    for (std::uint32_t t = run; t < run_end; ++t) {
+      const std::uint16_t setup = block.slots[t].setup;
+      admitted_mask[t - begin] =
+          query.admitted[setup] && !(prefer_real && has_real && query.is_sim[setup]);
+    }
+    run = run_end;
+  }
+  auto admitted = [&](std::uint32_t j) { return admitted_mask[j - begin] != 0; };
 
   // Steps 2-3: Sim^State = max_e Sim_e; e_max among the ties by n, context, setup name (a
   // second pass recomputes Sim_e, identically, instead of storing it).
