@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   op_cmd->add_option("--runs", op.runs, "runs per operator (seeds seed, seed+1, ...)");
   op_cmd->add_option("--threads", op.common.threads, "simulations at once");
   op_cmd->add_option("--out", op.out, "experience file ('-' = stdout)");
-  op_cmd->add_option("--server", op.server, "server URL (not available yet)");
+  op_cmd->add_option("--server", op.server, "bblib server URL: post each experience (retried with the same id)");
   op_cmd->add_option("--token", op.token, "bearer token for --server");
   op_cmd->add_option("--source", op.source, "source tag (default <course>_<operator>)");
 

@@ -35,7 +35,7 @@ struct OperatorFlags {
   std::vector<std::string> operators = {"op1"};
   int runs = 1;       // seeds seed .. seed + runs - 1 per operator
   std::string out = "-";
-  std::string server; // not available yet: refused with a clear message
+  std::string server;  // bblib server URL: experiences go to it (HTTP sink)
   std::string token;
   std::string source; // default <course>_<operator>
 };

@@ -70,20 +70,39 @@ struct StepCase {
   bool lift_first;
 };
 
-double TransferDistance(const StepCase& c) {
+RunResult TransferRun(const StepCase& c) {
   Decision d = Handcrafted();
   d.params.swing_amplitude_mm = c.amplitude;
   d.params.lift_first = c.lift_first;
   d.name = "amp" + std::to_string(static_cast<int>(c.amplitude));
-  return Walk("transfer", d, 60).summary.distance_m;
+  return Walk("transfer", d, 60);
 }
+
+double TransferDistance(const StepCase& c) { return TransferRun(c).summary.distance_m; }
 
 TEST(PhysicsTest, HundredMillimetreSwingsStopAtTheTwelveCentimetreStep) {
   for (const StepCase& c : {StepCase{100, true}, StepCase{100, false}}) {
-    const double d = TransferDistance(c);
+    const RunResult run = TransferRun(c);
+    const double d = run.summary.distance_m;
     EXPECT_GT(d, 0.9) << "it walked up to the riser";
     EXPECT_LT(d, 1.3) << "lift first " << c.lift_first << ": stopped at the riser";
   }
+}
+
+TEST(PhysicsTest, NoProgressAtTheRiserIsTheStuckFailure) {
+  // Without 5 cm of progress for 30 s the run ends as "stuck", and the last cycle's experience
+  // carries the failure.
+  Decision d = Handcrafted();
+  d.params.swing_amplitude_mm = 100;
+  d.name = "amp100";
+  const RunResult run = Walk("transfer", d, 150);
+  EXPECT_FALSE(run.summary.completed);
+  EXPECT_EQ(run.summary.failure, "stuck");
+  ASSERT_FALSE(run.cycles.empty());
+  EXPECT_TRUE(run.cycles.back().failure);
+  EXPECT_EQ(run.cycles.back().failure_reason, "stuck");
+  EXPECT_LT(run.summary.time_s, 150) << "the failure ends the run before max-time";
+  EXPECT_TRUE(run.has_failure_point);
 }
 
 TEST(PhysicsTest, LiftFirstSwingsOf140And150MillimetresClimbIt) {
