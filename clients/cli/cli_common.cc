@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
 
 namespace bblib::cli {
 
@@ -28,6 +31,18 @@ Result<std::unique_ptr<Store>> OpenForRead(const std::string& path) {
   options.read_only = true;
   options.create = false;
   return OpenStore(path, options);
+}
+
+Result<std::string> ReadInput(const std::string& path) {
+  std::ostringstream text;
+  if (path == "-") {
+    text << std::cin.rdbuf();
+    return text.str();
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in.good()) return NotFound("cannot read " + path);
+  text << in.rdbuf();
+  return text.str();
 }
 
 static bool LooksNumeric(const std::string& cell) {

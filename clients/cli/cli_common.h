@@ -1,6 +1,7 @@
 // Helpers shared by the CLI commands: opening libraries for reading or writing, text tables.
 #pragma once
 
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +27,28 @@ int RunRemoteImport(const ImportOptions& options);
 int RunRemoteExport(const ExportOptions& options);
 int RunRemoteForget(const ForgetOptions& options);
 int RunRemoteQuery(const QueryOptions& options);
+
+// Prints what an import added. `Report` is the store's ApplyReport or the client's ImportResult
+// (the same fields); `where` is "" or " on <server>".
+template <typename Report>
+void PrintImportReport(const ImportOptions& options, const std::string& where,
+                       const Report& report) {
+  std::printf(
+      "imported %zu file(s) into %s%s: %lld behaviors, %lld configurations, %lld contexts, "
+      "%lld evaluations, %lld experiences, %lld imported evaluations added; %lld already known\n",
+      options.files.size(), options.casebase.c_str(), where.c_str(),
+      static_cast<long long>(report.behaviors_added),
+      static_cast<long long>(report.configurations_added),
+      static_cast<long long>(report.contexts_added),
+      static_cast<long long>(report.evaluations_added),
+      static_cast<long long>(report.experiences_added),
+      static_cast<long long>(report.aggregates_added),
+      static_cast<long long>(report.duplicates));
+  for (const auto& rename : report.renames) std::printf("renamed %s\n", rename.c_str());
+}
+
+// The whole text of a file, or of standard input for "-".
+Result<std::string> ReadInput(const std::string& path);
 
 // A plain text table: the first row is the header; numeric-looking cells align right.
 std::string RenderTable(const std::vector<std::vector<std::string>>& rows);

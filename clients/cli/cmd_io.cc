@@ -76,18 +76,7 @@ int RunImport(const ImportOptions& options) {
   if (!content.ok()) return Fail(content.status());
   auto report = (*store)->Apply(*content);
   if (!report.ok()) return Fail(report.status());
-  std::printf(
-      "imported %zu file(s) into %s: %lld behaviors, %lld configurations, %lld contexts, %lld "
-      "evaluations, %lld experiences, %lld imported evaluations added; %lld already known\n",
-      options.files.size(), options.casebase.c_str(),
-      static_cast<long long>(report->behaviors_added),
-      static_cast<long long>(report->configurations_added),
-      static_cast<long long>(report->contexts_added),
-      static_cast<long long>(report->evaluations_added),
-      static_cast<long long>(report->experiences_added),
-      static_cast<long long>(report->aggregates_added),
-      static_cast<long long>(report->duplicates));
-  for (const auto& rename : report->renames) std::printf("renamed %s\n", rename.c_str());
+  PrintImportReport(options, "", *report);
   return 0;
 }
 

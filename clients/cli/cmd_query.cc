@@ -15,23 +15,13 @@ namespace bblib::cli {
 
 int RunQuery(const QueryOptions& options) {
   if (!options.db.server.empty()) return RunRemoteQuery(options);
-  std::string body;
-  if (options.json_file == "-") {
-    std::ostringstream text;
-    text << std::cin.rdbuf();
-    body = text.str();
-  } else {
-    std::ifstream in(options.json_file, std::ios::binary);
-    if (!in.good()) return Fail(NotFound("cannot read " + options.json_file));
-    std::ostringstream text;
-    text << in.rdbuf();
-    body = text.str();
-  }
+  auto body = ReadInput(options.json_file);
+  if (!body.ok()) return Fail(body.status());
   auto store = OpenForRead(options.db.db);
   if (!store.ok()) return Fail(store.status());
   auto schema = (*store)->GetCaseBase(options.casebase);
   if (!schema.ok()) return Fail(schema.status());
-  auto request = DecodeQuery(body, *schema);
+  auto request = DecodeQuery(*body, *schema);
   if (!request.ok()) return Fail(request.status().Prefixed(options.json_file));
   auto configurations = (*store)->ListConfigurations(options.casebase);
   if (!configurations.ok()) return Fail(configurations.status());

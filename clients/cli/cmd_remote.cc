@@ -73,18 +73,7 @@ int RunRemoteImport(const ImportOptions& options) {
   auto report = (*c)->Import(options.casebase,
                              EncodeLibraryDocument(*content, DocumentFormat::kJson));
   if (!report.ok()) return Fail(report.status());
-  std::printf(
-      "imported %zu file(s) into %s on %s: %lld behaviors, %lld configurations, %lld contexts, "
-      "%lld evaluations, %lld experiences, %lld imported evaluations added; %lld already known\n",
-      options.files.size(), options.casebase.c_str(), options.db.server.c_str(),
-      static_cast<long long>(report->behaviors_added),
-      static_cast<long long>(report->configurations_added),
-      static_cast<long long>(report->contexts_added),
-      static_cast<long long>(report->evaluations_added),
-      static_cast<long long>(report->experiences_added),
-      static_cast<long long>(report->aggregates_added),
-      static_cast<long long>(report->duplicates));
-  for (const auto& rename : report->renames) std::printf("renamed %s\n", rename.c_str());
+  PrintImportReport(options, " on " + options.db.server, *report);
   return 0;
 }
 
@@ -139,21 +128,13 @@ int RunRemoteForget(const ForgetOptions& options) {
 }
 
 int RunRemoteQuery(const QueryOptions& options) {
-  std::string body;
-  std::ostringstream text;
-  if (options.json_file == "-") {
-    text << std::cin.rdbuf();
-  } else {
-    std::ifstream in(options.json_file, std::ios::binary);
-    if (!in.good()) return Fail(NotFound("cannot read " + options.json_file));
-    text << in.rdbuf();
-  }
-  body = text.str();
+  auto body = ReadInput(options.json_file);
+  if (!body.ok()) return Fail(body.status());
   auto c = Connect(options.db);
   if (!c.ok()) return Fail(c.status());
   auto schema = (*c)->GetCaseBase(options.casebase);
   if (!schema.ok()) return Fail(schema.status());
-  auto request = DecodeQuery(body, *schema);
+  auto request = DecodeQuery(*body, *schema);
   if (!request.ok()) return Fail(request.status().Prefixed(options.json_file));
   auto answer = (*c)->Query(options.casebase, *schema, *request);
   if (!answer.ok()) return Fail(answer.status());
