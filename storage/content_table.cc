@@ -159,19 +159,27 @@ Result<Behavior> ReadBehaviorRow(Connection* connection, std::int64_t id) {
   return behavior;
 }
 
-Result<std::vector<Behavior>> ReadBehaviors(Connection* connection, std::int64_t casebase_id) {
+// The ids of the first column of `sql`, which takes one integer parameter.
+static Result<std::vector<std::int64_t>> ReadIds(Connection* connection, const char* sql,
+                                                 std::int64_t key) {
   std::vector<std::int64_t> ids;
-  {
-    BBLIB_ASSIGN_OR_RETURN(Statement stmt,
-                           connection->Prepare("SELECT behavior_id FROM behavior_names WHERE "
-                                               "casebase_id = ? AND position = 0 ORDER BY name"));
-    stmt.Bind(1, casebase_id);
-    while (true) {
-      BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      ids.push_back(stmt.Int(0));
-    }
+  BBLIB_ASSIGN_OR_RETURN(Statement stmt, connection->Prepare(sql));
+  stmt.Bind(1, key);
+  while (true) {
+    BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    ids.push_back(stmt.Int(0));
   }
+  return ids;
+}
+
+Result<std::vector<Behavior>> ReadBehaviors(Connection* connection, std::int64_t casebase_id) {
+  BBLIB_ASSIGN_OR_RETURN(
+      std::vector<std::int64_t> ids,
+      ReadIds(connection,
+              "SELECT behavior_id FROM behavior_names WHERE casebase_id = ? AND position = 0 "
+              "ORDER BY name",
+              casebase_id));
   std::vector<Behavior> out;
   for (std::int64_t id : ids) {
     BBLIB_ASSIGN_OR_RETURN(Behavior behavior, ReadBehaviorRow(connection, id));
@@ -344,19 +352,12 @@ Result<ConfigurationSpec> ReadConfigurationRow(Connection* connection, std::int6
 
 Result<std::vector<ConfigurationSpec>> ReadConfigurations(Connection* connection,
                                                           std::int64_t casebase_id) {
-  std::vector<std::int64_t> ids;
-  {
-    BBLIB_ASSIGN_OR_RETURN(
-        Statement stmt,
-        connection->Prepare("SELECT configuration_id FROM configuration_names WHERE "
-                            "casebase_id = ? AND position = 0 ORDER BY name"));
-    stmt.Bind(1, casebase_id);
-    while (true) {
-      BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      ids.push_back(stmt.Int(0));
-    }
-  }
+  BBLIB_ASSIGN_OR_RETURN(
+      std::vector<std::int64_t> ids,
+      ReadIds(connection,
+              "SELECT configuration_id FROM configuration_names WHERE casebase_id = ? AND "
+              "position = 0 ORDER BY name",
+              casebase_id));
   std::vector<ConfigurationSpec> out;
   for (std::int64_t id : ids) {
     BBLIB_ASSIGN_OR_RETURN(ConfigurationSpec spec, ReadConfigurationRow(connection, id));
