@@ -33,6 +33,25 @@ Result<std::unique_ptr<Store>> OpenForRead(const std::string& path) {
   return OpenStore(path, options);
 }
 
+// Writes next to the target and renames, so a failed write leaves no half file; "" is stdout.
+Status WriteOutput(const std::string& path, const std::string& text) {
+  if (path.empty()) {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    return Status::Ok();
+  }
+  // Write next to the target and rename, so a failed export leaves no half file.
+  std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out.good()) return InvalidArgument("cannot write " + path);
+  }
+  std::error_code error;
+  std::filesystem::rename(tmp, path, error);
+  if (error) return InvalidArgument("cannot write " + path + ": " + error.message());
+  return Status::Ok();
+}
+
 Result<std::string> ReadInput(const std::string& path) {
   std::ostringstream text;
   if (path == "-") {

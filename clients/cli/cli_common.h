@@ -47,6 +47,9 @@ void PrintImportReport(const ImportOptions& options, const std::string& where,
   for (const auto& rename : report.renames) std::printf("renamed %s\n", rename.c_str());
 }
 
+// Writes `text` to `path` atomically (temporary file and rename), or to stdout for "".
+Status WriteOutput(const std::string& path, const std::string& text);
+
 // The whole text of a file, or of standard input for "-".
 Result<std::string> ReadInput(const std::string& path);
 

@@ -12,28 +12,6 @@
 #include "protocol/schema_file.h"
 
 namespace bblib::cli {
-namespace {
-
-Status WriteOutput(const std::string& path, const std::string& text) {
-  if (path.empty()) {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    return Status::Ok();
-  }
-  // Write next to the target and rename, so a failed export leaves no half file.
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out.good()) return InvalidArgument("cannot write " + path);
-  }
-  std::error_code error;
-  std::filesystem::rename(tmp, path, error);
-  if (error) return InvalidArgument("cannot write " + path + ": " + error.message());
-  return Status::Ok();
-}
-
-}  // namespace
-
 int RunInit(const InitOptions& options) {
   Schema schema = ReferenceHexapodSchema();
   if (!options.schema.empty()) {

@@ -1,9 +1,6 @@
 // `bblib query --db FILE --json QUERY.json [--table]`: builds the case base's query snapshot
 // from the library file and answers one query (SPEC section 4) as JSON or a readable table.
 #include <cstdio>
-#include <fstream>
-#include <iostream>
-#include <sstream>
 
 #include "clients/cli/cli_common.h"
 #include "protocol/query_json.h"

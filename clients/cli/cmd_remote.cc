@@ -3,9 +3,6 @@
 // Files are read and resolved here (paper YAML with its state and topology files), then sent as
 // one library document, so an import over HTTP means exactly what a local one does.
 #include <cstdio>
-#include <fstream>
-#include <iostream>
-#include <sstream>
 
 #include "clients/cli/cli_common.h"
 #include "clients/cpp/client.h"
@@ -99,14 +96,8 @@ int RunRemoteExport(const ExportOptions& options) {
     if (!document.ok()) return Fail(document.status());
     text = *document;
   }
-  if (options.out.empty()) {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    return 0;
-  }
-  std::ofstream out(options.out, std::ios::binary);
-  out << text;
-  if (!out.good()) return Fail(InvalidArgument("cannot write " + options.out));
-  return 0;
+  Status written = WriteOutput(options.out, text);
+  return written.ok() ? 0 : Fail(written);
 }
 
 int RunRemoteForget(const ForgetOptions& options) {

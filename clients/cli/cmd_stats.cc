@@ -68,15 +68,12 @@ int RunStats(const StatsOptions& options) {
   return 0;
 }
 
-void PrintStats(const std::string& uuid, const Schema& schema, const Counts& counts_value,
-                const std::vector<EvaluationRecord>& evaluations_value,
+void PrintStats(const std::string& uuid, const Schema& schema, const Counts& counts,
+                const std::vector<EvaluationRecord>& evaluations,
                 const StatsOptions& options) {
-  const Schema* schema_ptr = &schema;
-  const Counts* counts = &counts_value;
-  const std::vector<EvaluationRecord>* evaluations = &evaluations_value;
-  Maturity maturity = ComputeMaturity(*schema_ptr, *evaluations);
+  Maturity maturity = ComputeMaturity(schema, evaluations);
   if (options.json) {
-    std::fputs(EncodeMaturityJson(*schema_ptr, *counts, maturity).c_str(), stdout);
+    std::fputs(EncodeMaturityJson(schema, counts, maturity).c_str(), stdout);
     std::fputs("\n", stdout);
     return;
   }
@@ -86,12 +83,12 @@ void PrintStats(const std::string& uuid, const Schema& schema, const Counts& cou
   out += RenderTable({{"behaviors", "configurations", "contexts", "evaluations", "experiences",
                        "aggregates", "failures"},
                       [&] {
-                        auto cells = CountCells(*counts);
-                        cells.push_back(std::to_string(counts->failures));
+                        auto cells = CountCells(counts);
+                        cells.push_back(std::to_string(counts.failures));
                         return cells;
                       }()});
   if (!options.setup.empty()) {
-    out += "(" + std::to_string(evaluations->size()) + " evaluations of setup " + options.setup +
+    out += "(" + std::to_string(evaluations.size()) + " evaluations of setup " + options.setup +
            " below)\n";
   }
   out += "\nState histograms (contributions per bin):\n";
