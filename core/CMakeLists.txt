@@ -8,6 +8,7 @@ add_library(bblib_core
   graph.cc
   library.cc
   maturity.cc
+  maturity_summary.cc
   query_request.cc
   schema.cc
   sha256.cc
