@@ -9,7 +9,8 @@
 //     queries near stored contexts, checking that the top-k equals the full scan's.
 // Usage: query_bench [--large] [--queries N] [--sizes 10000,100000]
 // Environment: BENCH_DEBUG=1 prints per-query counts and any top-k mismatch to stderr;
-// BENCH_PROFILE=1 runs only the full-scan queries (for perf record) and prints nothing.
+// BENCH_PROFILE=1 runs only the full-scan queries (for perf record) and prints nothing;
+// BENCH_PROFILE=near only the pruned queries near stored contexts.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -284,9 +285,10 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
       benchmark::DoNotOptimize(answer);
     };
   };
-  if (std::getenv("BENCH_PROFILE")) {  // only the full scan, for a profiler
-    for (int r = 0; r < 20; ++r) {
-      for (const auto& q : random_queries) engine(full)(q);
+  if (const char* profile = std::getenv("BENCH_PROFILE")) {  // one kind of query, for a profiler
+    const bool near = std::string(profile) == "near";
+    for (int r = 0; r < (near ? 200 : 20); ++r) {
+      for (const auto& q : near ? near_queries : random_queries) engine(near ? pruned : full)(q);
     }
     return;
   }

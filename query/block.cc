@@ -49,6 +49,17 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
     block->setup_bits |= std::uint64_t{1} << std::min<std::uint16_t>(slot.setup, 63);
   }
 
+  // Padding repeats the last slot's state and means, so that a maximum over the whole
+  // capacity (the scan's block bounds) equals the maximum over the used slots.
+  for (std::size_t f = 0; size > 0 && f < features; ++f) {
+    float* column = block->state.data() + f * block->capacity;
+    std::fill(column + size, column + block->capacity, column[size - 1]);
+  }
+  for (std::size_t p = 0; size > 0 && p < performance.size(); ++p) {
+    float* column = block->task.data() + p * block->capacity;
+    std::fill(column + size, column + block->capacity, column[size - 1]);
+  }
+
   // Configuration runs: slots of one configuration are adjacent.
   for (std::uint32_t j = 0; j < size; ++j) {
     if (j == 0 || slots[j].config != slots[j - 1].config) {

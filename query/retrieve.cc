@@ -72,8 +72,9 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   Pool pool(request.k, request.min_relative_similarity);
   std::vector<float> sims;
 
-  // Scans one block: fp32 Sim_e of every slot, then per configuration the exact phase when
-  // its bound max_e Sim_e + slack can reach the threshold (Sim <= Sim^State).
+  // Scans one block: fp32 Sim_e of every slot (Sim <= Sim^State prunes the block), then the
+  // product bound per slot, then per configuration the exact phase when its bound can reach
+  // the threshold.
   auto scan = [&](std::uint32_t b) {
     const BlockRef& ref = refs[b];
     if (!query.all_admitted && !(ref.setup_bits & query.admitted_bits)) {
@@ -82,21 +83,18 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
     ++counters.blocks_scanned;
     if (sims.size() < ref.capacity) sims.resize(ref.capacity);
-    ScanBlock(ref, *blocks[b], query, sims.data());
-    // Most blocks hold no configuration that can reach the threshold: one vectorizable max
-    // over the block's slots (padding included: it only loosens the bound) decides.
-    float block_bound = -1.0f;
-    for (std::size_t j = 0; j < ref.capacity; ++j) block_bound = std::max(block_bound, sims[j]);
+    // Most blocks hold no configuration that can reach the threshold: the block's maximum,
+    // computed by the scan, decides.
+    const float block_bound = ScanBlock(ref, *blocks[b], query, sims.data());
     if (block_bound + kScanSlack < pool.threshold() - kRankTie) return;
+    // Then the product bound per slot (Sim <= (Sim_e + slack) * (Sim^Task_e + slack) of some
+    // slot), first for the block, then per configuration.
+    if (TaskScan(*blocks[b], query, sims.data()) < pool.threshold() - kRankTie) return;
     const std::uint32_t* offsets = ref.offsets;
     for (std::uint32_t c = 0; c < ref.runs; ++c) {
       float bound = -1.0f;
       for (std::uint32_t j = offsets[c]; j < offsets[c + 1]; ++j) bound = std::max(bound, sims[j]);
-      const double needed = pool.threshold() - kRankTie;
-      if (bound < 0 || bound + kScanSlack < needed) continue;
-      // Sim = Sim^State * Sim^Task <= (state bound + slack) * (task bound + slack).
-      float task = TaskBound(*blocks[b], query, offsets[c], offsets[c + 1], bound, sims.data());
-      if ((bound + kScanSlack) * (std::max(task, 0.0f) + kScanSlack) < needed) continue;
+      if (bound < 0 || bound < pool.threshold() - kRankTie) continue;
       ++counters.configurations_evaluated;
       if (auto result = EvaluateConfiguration(snapshot, query, b, c)) pool.Add(*result);
     }
@@ -111,11 +109,8 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   } else {
     // Bounds of every block; the most promising few first, so the threshold rises early, then
     // the rest in order, skipping blocks whose bound cannot reach the threshold.
-    std::vector<float> bounds(count);
-    const std::size_t features = snapshot.schema().state.size();
-    for (std::uint32_t b = 0; b < count; ++b) {
-      bounds[b] = BlockUpperBound(snapshot.boxes().data() + std::size_t{b} * 3 * features, features, query);
-    }
+    std::vector<float> bounds((count + kBoxGroup - 1) / kBoxGroup * kBoxGroup);
+    BlockUpperBounds(snapshot, query, bounds.data());
     std::vector<std::uint32_t> seeds(count);
     for (std::uint32_t b = 0; b < count; ++b) seeds[b] = b;
     const std::size_t seed_count = std::min<std::size_t>(4, count);
@@ -130,7 +125,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       scan(b);
     }
     auto reachable = [&](std::uint32_t b) {
-      return bounds[b] + kScanSlack >= pool.threshold() - kRankTie;
+      return bounds[b] >= pool.threshold() - kRankTie;
     };
     for (std::uint32_t b = 0; b < count; ++b) {
       if (done[b]) continue;

@@ -3,93 +3,154 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstring>
+#include <vector>
 
 namespace bblib::query {
-namespace {
+// The scan is compiled for the widest vector unit the CPU has, chosen once at load time (GCC
+// function multiversioning through an ifunc): AVX-512 and AVX2 where present, SSE2 on any
+// x86-64. The clones differ only in fp32 rounding of the scan (FMA contraction), which
+// kScanSlack covers; the exact phase in double decides the answer, so answers do not depend on
+// the CPU.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(BBLIB_NO_CLONES)
+#define BBLIB_SCAN_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define BBLIB_SCAN_CLONES
+#endif
 
-// Four floats in one SSE register, loaded and stored unaligned.
-using V4 = float __attribute__((vector_size(16)));
-V4 Load(const float* p) {
-  V4 v;
-  std::memcpy(&v, p, sizeof(v));
-  return v;
-}
-void Store(float* p, V4 v) { std::memcpy(p, &v, sizeof(v)); }
+// Sixteen floats (one kLane) as a GCC generic vector: one AVX-512 register, two AVX2 or four
+// SSE registers, whichever the clone is compiled for. Loaded and stored unaligned.
+using V16 = float __attribute__((vector_size(64)));
+static_assert(sizeof(V16) == kLane * sizeof(float));
 
-}  // namespace
-
-void ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query,
-               float* __restrict out) {
-  const std::size_t capacity = block.capacity;  // size_t indices: affine for the vectorizer
+BBLIB_SCAN_CLONES
+float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query,
+                float* __restrict out) {
+  const std::size_t capacity = block.capacity;  // a multiple of kLane
   const std::size_t active = query.state_features.size();
   const float missing = static_cast<float>(query.missing_error);
   const float* __restrict state = block.state;
 
-  // Sim_e = 1 - sum_a w_a (q_a - x_a)^2 with normalized weights (SPEC section 4 eq. 1), four
-  // slots per vector (GCC vector extensions: SSE on any x86-64); a stored kMissingValue gives
-  // e >= 49 > 4 and is replaced by the policy's error with a blend, not a branch.
-  const V4 one = {1, 1, 1, 1}, four = {4, 4, 4, 4};
-  const V4 missing_v = {missing, missing, missing, missing};
-  for (std::size_t j = 0; j < capacity; j += 4) {
-    V4 acc = {0, 0, 0, 0};
+  // Sim_e = 1 - sum_a w_a (q_a - x_a)^2 with normalized weights (SPEC section 4 eq. 1), kLane
+  // slots per step; a stored kMissingValue gives e >= 49 > 4 and is replaced by the policy's
+  // error with a blend, not a branch. The block's maximum (padding repeats the last slot) is
+  // kept per lane and reduced at the end.
+  const V16 zero = {}, one = zero + 1.0f, four = zero + 4.0f, missing_v = zero + missing;
+  V16 best_v = zero - 1.0f;
+  for (std::size_t j = 0; j < capacity; j += kLane) {
+    V16 acc = zero;
     for (std::size_t a = 0; a < active; ++a) {
-      const float q = query.scan_targets[a];
-      const float w = query.scan_weights[a];
-      const V4 qv = {q, q, q, q}, wv = {w, w, w, w};
-      V4 d = qv - Load(state + query.state_features[a] * capacity + j);
-      V4 e = d * d;
-      e = e > four ? missing_v : e;
-      acc += wv * e;
+      V16 x;
+      std::memcpy(&x, state + query.state_features[a] * capacity + j, sizeof(x));
+      const V16 d = (zero + query.scan_targets[a]) - x;
+      const V16 e = d * d;
+      acc += (zero + query.scan_weights[a]) * (e > four ? missing_v : e);
     }
-    Store(out + j, one - acc);
+    const V16 sim = one - acc;
+    std::memcpy(out + j, &sim, sizeof(sim));
+    best_v = best_v > sim ? best_v : sim;
   }
 
-  // Setup filter, only when some setup is not admitted.
-  if (!query.all_admitted) {
-    for (std::uint32_t j = 0; j < meta.size; ++j) {
-      out[j] = query.admitted[meta.setup[j]] ? out[j] : -1.0f;
-    }
-  }
-}
-
-float BlockUpperBound(const float* box, std::size_t features, const PreparedQuery& query) {
-  // 1 - sum_a w_a min_j e_a(j) >= max_j Sim_e(j), since each term is bounded separately.
-  const float missing = static_cast<float>(query.missing_error);
-  float sum = 0;
-  for (std::size_t a = 0; a < query.state_features.size(); ++a) {
-    std::size_t f = query.state_features[a];
-    float q = query.scan_targets[a];
-    float lower = 2.0f;  // no value present: only the missing error counts
-    const float lo = box[f], hi = box[features + f];
-    if (lo <= hi) {
-      float d = std::max({0.0f, lo - q, q - hi});
-      lower = d * d;
-    }
-    if (box[2 * features + f] != 0.0f) lower = std::min(lower, missing);
-    sum += query.scan_weights[a] * lower;
-  }
-  return 1.0f - sum;
-}
-
-float TaskBound(const Block& block, const PreparedQuery& query, std::uint32_t begin,
-                std::uint32_t end, float state_bound, const float* sims) {
-  // Sim^Task_e = 1 - sum_a w_a (p_a - p_a^e)^2 (SPEC section 4 eq. 4), fp32, max over the slots
-  // that may tie for e_max (kStateTie = 1e-6 plus the scan's rounding on both sides).
-  const std::size_t active = query.task_features.size();
-  if (active == 0) return 1.0f;
-  const float missing = static_cast<float>(query.missing_error);
-  const float window = state_bound - static_cast<float>(1e-6 + 2 * kScanSlack);
+  // Setup filter, only when some setup is not admitted (rare: a scalar pass).
   float best = -1.0f;
-  for (std::uint32_t j = begin; j < end; ++j) {
-    if (sims[j] < window) continue;
-    float sum = 0;
-    for (std::size_t a = 0; a < active; ++a) {
-      float d = query.scan_task_targets[a] - block.task[query.task_features[a] * block.capacity + j];
-      float e = d * d;
-      sum += query.scan_task_weights[a] * (e > 4.0f ? missing : e);
+  if (!query.all_admitted) {
+    for (std::size_t j = 0; j < capacity; ++j) {
+      const bool admitted = j < meta.size && query.admitted[meta.setup[j]];
+      out[j] = admitted ? out[j] : -1.0f;
+      best = std::max(best, out[j]);
     }
-    best = std::max(best, 1.0f - sum);
+    return best;
   }
+  for (std::uint32_t l = 0; l < kLane; ++l) best = std::max(best, best_v[l]);
+  return best;
+}
+
+namespace {
+
+// 1 - sum_a w_a min_j e_a(j) over the boxes of one group of kBoxGroup blocks: each term is
+// bounded separately, so this bounds max_j of 1 - sum_a w_a e_a(j). A feature no slot has
+// (lo > hi) can only cost the missing error; 2 stands for "no value present" before that.
+// Inlined into each clone of BlockUpperBounds.
+// Writes the kBoxGroup bounds to `out` (a vector return would change the ABI between clones).
+inline __attribute__((always_inline)) void GroupBound(const float* group, std::size_t features,
+                                                      const std::vector<std::size_t>& active,
+                                                      const std::vector<float>& targets,
+                                                      const std::vector<float>& weights,
+                                                      float missing, float* out) {
+  const V16 zero = {}, two = zero + 2.0f, missing_v = zero + missing;
+  V16 sum = zero;
+  for (std::size_t a = 0; a < active.size(); ++a) {
+    const std::size_t f = active[a];
+    V16 lo, hi, has_missing;
+    std::memcpy(&lo, group + f * kBoxGroup, sizeof(lo));
+    std::memcpy(&hi, group + (features + f) * kBoxGroup, sizeof(hi));
+    std::memcpy(&has_missing, group + (2 * features + f) * kBoxGroup, sizeof(has_missing));
+    const V16 q = zero + targets[a];
+    V16 d = lo - q > q - hi ? lo - q : q - hi;
+    d = d > zero ? d : zero;
+    V16 lower = lo <= hi ? d * d : two;
+    lower = has_missing != zero && missing_v < lower ? missing_v : lower;
+    sum += (zero + weights[a]) * lower;
+  }
+  const V16 bound = (zero + 1.0f) - sum;
+  std::memcpy(out, &bound, sizeof(bound));
+}
+
+}  // namespace
+
+BBLIB_SCAN_CLONES
+void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, float* out) {
+  // Sim = Sim_e * Sim^Task_e <= Sim_e <= S + slack for every configuration of the block (S
+  // from its state box), one group of kBoxGroup blocks per step. (Task boxes were tried: on
+  // blocks ordered by context their ranges span the whole space and pruned nothing more.)
+  static_assert(kBoxGroup == kLane);
+  const std::size_t count = snapshot.block_count();
+  const std::size_t features = snapshot.schema().state.size();
+  const float missing = static_cast<float>(query.missing_error);
+  const V16 slack = V16{} + static_cast<float>(kScanSlack);
+  for (std::size_t g = 0; g * kBoxGroup < count; ++g) {
+    V16 s;
+    GroupBound(snapshot.boxes().data() + g * 3 * features * kBoxGroup, features,
+               query.state_features, query.scan_targets, query.scan_weights, missing,
+               reinterpret_cast<float*>(&s));
+    s += slack;
+    std::memcpy(out + g * kBoxGroup, &s, sizeof(s));
+  }
+}
+
+BBLIB_SCAN_CLONES
+float TaskScan(const Block& block, const PreparedQuery& query, float* __restrict sims) {
+  // Sim^Task_e = 1 - sum_a w_a (p_a - p_a^e)^2 (SPEC section 4 eq. 4) in fp32, then the
+  // product bound (max(Sim_e, 0) + slack) * (max(Sim^Task_e, 0) + slack) per slot: a
+  // configuration's Sim is Sim_e * Sim^Task_e of one of its slots (e_max), so the maximum of
+  // these over its slots bounds it. Slots the setup filter rejected (-1) stay -1.
+  const std::size_t capacity = block.capacity;
+  const std::size_t active = query.task_features.size();
+  const float missing = static_cast<float>(query.missing_error);
+  const float slack = static_cast<float>(kScanSlack);
+  const float* __restrict task = block.task.data();
+  const V16 zero = {}, one = zero + 1.0f, four = zero + 4.0f, missing_v = zero + missing;
+  const V16 slack_v = zero + slack, rejected = zero - 0.5f;
+  V16 best_v = zero - 1.0f;
+  for (std::size_t j = 0; j < capacity; j += kLane) {
+    V16 acc = zero;
+    for (std::size_t a = 0; a < active; ++a) {
+      V16 x;
+      std::memcpy(&x, task + query.task_features[a] * capacity + j, sizeof(x));
+      const V16 d = (zero + query.scan_task_targets[a]) - x;
+      const V16 e = d * d;
+      acc += (zero + query.scan_task_weights[a]) * (e > four ? missing_v : e);
+    }
+    V16 t = one - acc;
+    t = t > zero ? t : zero;
+    V16 s;
+    std::memcpy(&s, sims + j, sizeof(s));
+    const V16 clipped = s > zero ? s : zero;
+    const V16 product = s < rejected ? zero - 1.0f : (clipped + slack_v) * (t + slack_v);
+    std::memcpy(sims + j, &product, sizeof(product));
+    best_v = best_v > product ? best_v : product;
+  }
+  float best = -1.0f;
+  for (std::uint32_t l = 0; l < kLane; ++l) best = std::max(best, best_v[l]);
   return best;
 }
 

@@ -5,6 +5,7 @@
 
 #include "query/block.h"
 #include "query/prepared_query.h"
+#include "query/snapshot.h"
 
 namespace bblib::query {
 
@@ -13,18 +14,21 @@ inline constexpr double kScanSlack = 1e-5;
 
 // out[j] = 1 - sum_a w_a e_a(j) for j < block.capacity, where w_a = weight / sum of weights and
 // e_a(j) = (q_a - x_a(j))^2, or the missing error where the slot lacks the feature. Slots whose
-// setup is not admitted get -1.
-void ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query, float* out);
+// setup is not admitted get -1. Returns max_j out[j] (padding included): an upper bound of the
+// block's Sim_e.
+float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query, float* out);
 
-// An upper bound of Sim_e over the block's slots: the squared distance from q_a to the box
-// [lo_a, hi_a] of `box` (Snapshot::boxes()) (or the missing error, whichever is smaller where some slot lacks the feature).
-float BlockUpperBound(const float* box, std::size_t features, const PreparedQuery& query);
+// Upper bounds of the Sim of every configuration of each block, from the blocks' state boxes
+// (Snapshot::boxes()): S + kScanSlack with S = 1 - sum_a w_a times the squared distance from
+// q_a to the box [lo_a, hi_a] (or the missing error, whichever is smaller where some slot lacks
+// the feature). `out` has room for block_count() rounded up to kBoxGroup.
+void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, float* out);
 
-// An upper bound of Sim^Task over the configuration's slots [begin, end) that can be its e_max:
-// those whose scan Sim_e is within the tie window (plus twice the slack) of `state_bound`.
-// 1 when no task feature counts.
-float TaskBound(const Block& block, const PreparedQuery& query, std::uint32_t begin,
-                std::uint32_t end, float state_bound, const float* sims);
+// Replaces each slot's scan Sim_e in `sims` (as ScanBlock left them) by an upper bound of the
+// Sim its configuration can have when that slot is e_max: (max(Sim_e, 0) + kScanSlack) *
+// (max(Sim^Task_e, 0) + kScanSlack), -1 for slots the setup filter rejected. A configuration's
+// Sim is at most the maximum over its slots. Returns the block's maximum.
+float TaskScan(const Block& block, const PreparedQuery& query, float* sims);
 
 // Hints the hardware to fetch the block's state columns that the query reads.
 void PrefetchBlock(const BlockRef& block, const PreparedQuery& query);

@@ -43,6 +43,14 @@ inline constexpr std::uint32_t kNoBlock = 0xffffffffu;
 inline constexpr std::uint32_t kBlockSlots = 128;
 inline constexpr std::uint32_t kMaxBlockSlots = 256;
 
+// Block bounding boxes are stored in groups of kBoxGroup blocks, feature-major within a group:
+// value `kind` (0 lo, 1 hi, 2 missing) of feature f of block b is at BoxAt(b, kind, f).
+inline constexpr std::size_t kBoxGroup = 16;
+inline std::size_t BoxAt(std::size_t block, std::size_t kind, std::size_t feature,
+                         std::size_t features) {
+  return ((block / kBoxGroup * 3 + kind) * features + feature) * kBoxGroup + block % kBoxGroup;
+}
+
 struct ConfigInfo {
   ConfigurationSpec spec;
   ParameterMap parameters;  // resolved (query/parameters.h)
@@ -74,7 +82,8 @@ class Snapshot {
   // For the engine (query/retrieve.cc).
   const std::vector<std::shared_ptr<const Block>>& blocks() const { return blocks_; }
   const std::vector<BlockRef>& refs() const { return refs_; }  // refs()[b] describes blocks()[b]
-  // Bounding boxes, 3 * state features floats per block: lo, hi, and 1 where a slot lacks it.
+  // Bounding boxes in groups of kBoxGroup blocks (BoxAt gives the layout): per feature lo, hi,
+  // and 1 where some slot lacks the feature; whole groups, so that bounds vectorize over blocks.
   const std::vector<float>& boxes() const { return boxes_; }
   const ConfigInfo& config(std::uint32_t id) const { return configs_[id]; }
   const std::vector<std::string>& setups() const { return *setups_; }

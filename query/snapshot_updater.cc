@@ -210,13 +210,13 @@ void Snapshot::Updater::PackFresh() {
   }
   next_->refs_.resize(next_->blocks_.size());
   const std::size_t features = next_->schema_->state.size();
-  next_->boxes_.resize(next_->blocks_.size() * 3 * features);
+  const std::size_t groups = (next_->blocks_.size() + kBoxGroup - 1) / kBoxGroup;
+  next_->boxes_.resize(groups * kBoxGroup * 3 * features);
   for (auto& [index, block] : fresh_) {
-    float* box = next_->boxes_.data() + std::size_t{index} * 3 * features;
     for (std::size_t f = 0; f < features; ++f) {
-      box[f] = block->lo[f];
-      box[features + f] = block->hi[f];
-      box[2 * features + f] = block->has_missing[f] ? 1.0f : 0.0f;
+      next_->boxes_[BoxAt(index, 0, f, features)] = block->lo[f];
+      next_->boxes_[BoxAt(index, 1, f, features)] = block->hi[f];
+      next_->boxes_[BoxAt(index, 2, f, features)] = block->has_missing[f] ? 1.0f : 0.0f;
     }
     next_->refs_[index] = {block->hot_state, block->hot_offsets, block->capacity,
                            static_cast<std::uint32_t>(block->configs.size()), block->setup_bits};
