@@ -12,6 +12,8 @@
 namespace bblib::testing {
 namespace {
 
+class ApplyTest : public StoreTest {};
+
 LibraryContent MustRead(Store& store) {
   auto content = store.Read("");
   EXPECT_TRUE(content.ok()) << content.status().ToString();
@@ -32,13 +34,12 @@ Aggregate MakeAggregate(const std::string& digest_seed, std::int64_t n, double m
   return a;
 }
 
-TEST(ApplyTest, ApplyingTheSameContentTwiceCountsNothingTwice) {
-  TempDir dir;
-  auto a = MustOpen(dir.File("a.db"));
+TEST_P(ApplyTest, ApplyingTheSameContentTwiceCountsNothingTwice) {
+  auto a = MustOpen(Location("a.db"));
   Populate(*a);
   ASSERT_TRUE(a->RecordExperiences("hexapod", RandomExperiences(21, 50, "e", "op1")).ok());
   LibraryContent content = MustRead(*a);
-  auto out = MustOpen(dir.File("out.db"));
+  auto out = MustOpen(Location("out.db"));
   auto first = out->Apply(content);
   ASSERT_TRUE(first.ok()) << first.status().ToString();
   EXPECT_EQ(first->behaviors_added, 3);
@@ -61,9 +62,8 @@ TEST(ApplyTest, ApplyingTheSameContentTwiceCountsNothingTwice) {
 }
 
 // B and C both start from A's content, then record their own; OUT = B + C.
-TEST(ApplyTest, MergingABWithACCountsAOnceAndPoolsExactly) {
-  TempDir dir;
-  auto a = MustOpen(dir.File("a.db"));
+TEST_P(ApplyTest, MergingABWithACCountsAOnceAndPoolsExactly) {
+  auto a = MustOpen(Location("a.db"));
   Populate(*a);
   auto from_a = RandomExperiences(31, 30, "a", "op1");
   ASSERT_TRUE(a->RecordExperiences("hexapod", from_a).ok());
@@ -73,16 +73,16 @@ TEST(ApplyTest, MergingABWithACCountsAOnceAndPoolsExactly) {
   ASSERT_TRUE(a->Apply(with_aggregate).ok());
   LibraryContent content_a = MustRead(*a);
 
-  auto b = MustOpen(dir.File("b.db"));
+  auto b = MustOpen(Location("b.db"));
   ASSERT_TRUE(b->Apply(content_a).ok());
   auto from_b = RandomExperiences(32, 40, "b", "op2");
   ASSERT_TRUE(b->RecordExperiences("hexapod", from_b).ok());
-  auto c = MustOpen(dir.File("c.db"));
+  auto c = MustOpen(Location("c.db"));
   ASSERT_TRUE(c->Apply(content_a).ok());
   auto from_c = RandomExperiences(33, 20, "b", "op3");  // same ids as B's, other origin
   ASSERT_TRUE(c->RecordExperiences("hexapod", from_c).ok());
 
-  auto out = MustOpen(dir.File("out.db"));
+  auto out = MustOpen(Location("out.db"));
   auto ab = out->Apply(MustRead(*b));
   ASSERT_TRUE(ab.ok()) << ab.status().ToString();
   EXPECT_EQ(ab->experiences_added, 70);
@@ -140,9 +140,8 @@ TEST(ApplyTest, MergingABWithACCountsAOnceAndPoolsExactly) {
   }
 }
 
-TEST(ApplyTest, ClashingNamesAreRenamedAndKnownContentGetsAnAlias) {
-  TempDir dir;
-  auto out = MustOpen(dir.File("out.db"));
+TEST_P(ApplyTest, ClashingNamesAreRenamedAndKnownContentGetsAnAlias) {
+  auto out = MustOpen(Location("out.db"));
   Populate(*out);
   CaseBaseContent incoming;
   incoming.schema = ReferenceHexapodSchema();
@@ -183,9 +182,8 @@ TEST(ApplyTest, ClashingNamesAreRenamedAndKnownContentGetsAnAlias) {
   EXPECT_EQ(refused.status().message(), "behavior 'b1' already exists with other content");
 }
 
-TEST(ApplyTest, RefusalsChangeNothing) {
-  TempDir dir;
-  auto out = MustOpen(dir.File("out.db"));
+TEST_P(ApplyTest, RefusalsChangeNothing) {
+  auto out = MustOpen(Location("out.db"));
   Populate(*out);
   ASSERT_TRUE(out->RecordExperiences("hexapod", RandomExperiences(51, 10, "e", "op1")).ok());
   Aggregate paper = MakeAggregate("entry", 10, 5, 1);
@@ -243,6 +241,8 @@ TEST(ApplyTest, RefusalsChangeNothing) {
             "content");
   EXPECT_EQ(Dump(*out), before);
 }
+
+BBLIB_STORE_TEST_SUITE(ApplyTest);
 
 }  // namespace
 }  // namespace bblib::testing

@@ -11,9 +11,11 @@
 namespace bblib::testing {
 namespace {
 
-TEST(WriteBatchTest, AFailingOpInTheMiddleIsRolledBackAlone) {
-  TempDir dir;
-  std::string path = dir.File("lib.db");
+class WriteBatchTest : public StoreTest {};
+class BackupTest : public StoreTest {};
+
+TEST_P(WriteBatchTest, AFailingOpInTheMiddleIsRolledBackAlone) {
+  std::string path = Location("lib.db");
   auto first = RandomExperiences(81, 10, "a", "op1");
   auto second = RandomExperiences(82, 10, "b", "op1");
   {
@@ -56,9 +58,8 @@ TEST(WriteBatchTest, AFailingOpInTheMiddleIsRolledBackAlone) {
   EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
 }
 
-TEST(BackupTest, ACopyMadeWhileAnotherConnectionWritesIsConsistent) {
-  TempDir dir;
-  std::string path = dir.File("lib.db");
+TEST_P(BackupTest, ACopyMadeWhileAnotherConnectionWritesIsConsistent) {
+  std::string path = Location("lib.db");
   auto writer = MustOpen(path);
   Populate(*writer);
   ASSERT_TRUE(writer->RecordExperiences("hexapod", RandomExperiences(90, 200, "s", "op1")).ok());
@@ -73,7 +74,7 @@ TEST(BackupTest, ACopyMadeWhileAnotherConnectionWritesIsConsistent) {
   });
   while (batches < 3) std::this_thread::yield();
   auto reader = MustOpen(path);
-  std::string copy = dir.File("copy.db");
+  std::string copy = File("copy.db");
   Status status = reader->Backup(copy);
   int written_before_end = batches;
   stop = true;
@@ -111,6 +112,9 @@ TEST(CheckpointTest, EmptiesTheWalAndKeepsEverything) {
   ASSERT_TRUE(inside.ok());
   EXPECT_EQ((*inside)[0].code(), StatusCode::kFailedPrecondition);
 }
+
+BBLIB_STORE_TEST_SUITE(WriteBatchTest);
+BBLIB_STORE_TEST_SUITE(BackupTest);
 
 }  // namespace
 }  // namespace bblib::testing

@@ -8,6 +8,8 @@
 namespace bblib::testing {
 namespace {
 
+class ContentTest : public StoreTest {};
+
 Behavior GraphBehavior() {
   Behavior b;
   b.name = "topology_0";
@@ -23,9 +25,8 @@ Behavior GraphBehavior() {
   return b;
 }
 
-TEST(ContentTest, BehaviorsAndConfigurationsSurviveReopening) {
-  TempDir dir;
-  std::string path = dir.File("lib.db");
+TEST_P(ContentTest, BehaviorsAndConfigurationsSurviveReopening) {
+  std::string path = Location("lib.db");
   Behavior graph = GraphBehavior();
   Behavior nested = ParameterBehavior("planar_pattern", 50);
   nested.parameters["walking_speed.LengthFactor"] = 0.51;
@@ -75,9 +76,8 @@ TEST(ContentTest, BehaviorsAndConfigurationsSurviveReopening) {
   EXPECT_EQ(names, (std::vector<std::string>{"b1", "b2", "b3", "planar_pattern", "topology_0"}));
 }
 
-TEST(ContentTest, ConfigurationsNeedKnownBehaviorsOfTheRightKind) {
-  TempDir dir;
-  auto store = MustOpen(dir.File("lib.db"));
+TEST_P(ContentTest, ConfigurationsNeedKnownBehaviorsOfTheRightKind) {
+  auto store = MustOpen(Location("lib.db"));
   Populate(*store);
   ASSERT_TRUE(store->PutBehavior("hexapod", GraphBehavior(), NamePolicy::kConflict).ok());
   std::string before = Dump(*store);
@@ -118,9 +118,8 @@ TEST(ContentTest, ConfigurationsNeedKnownBehaviorsOfTheRightKind) {
   EXPECT_EQ(store->CreateCaseBase(ReferenceHexapodSchema()).code(), StatusCode::kConflict);
 }
 
-TEST(ContentTest, EvaluationsFilterBySetupConfigurationAndPage) {
-  TempDir dir;
-  auto store = MustOpen(dir.File("lib.db"));
+TEST_P(ContentTest, EvaluationsFilterBySetupConfigurationAndPage) {
+  auto store = MustOpen(Location("lib.db"));
   Populate(*store);
   auto experiences = RandomExperiences(12, 60, "e", "op1");
   experiences[0].setup = "sim:ode-v1";
@@ -156,6 +155,8 @@ TEST(ContentTest, EvaluationsFilterBySetupConfigurationAndPage) {
   c2.configuration = "c404";
   EXPECT_EQ(store->ListEvaluations("hexapod", c2).status().code(), StatusCode::kUnprocessable);
 }
+
+BBLIB_STORE_TEST_SUITE(ContentTest);
 
 }  // namespace
 }  // namespace bblib::testing

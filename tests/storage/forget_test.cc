@@ -8,6 +8,8 @@
 namespace bblib::testing {
 namespace {
 
+class ForgetTest : public StoreTest {};
+
 LibraryContent AggregateContent(const std::string& seed, const std::string& source, double mean) {
   Schema schema = ReferenceHexapodSchema();
   Aggregate a;
@@ -25,10 +27,9 @@ LibraryContent AggregateContent(const std::string& seed, const std::string& sour
   return content;
 }
 
-TEST(ForgetTest, ForgettingASourceEqualsNeverHavingIt) {
-  TempDir dir;
-  auto mixed = MustOpen(dir.File("mixed.db"));
-  auto clean = MustOpen(dir.File("clean.db"));
+TEST_P(ForgetTest, ForgettingASourceEqualsNeverHavingIt) {
+  auto mixed = MustOpen(Location("mixed.db"));
+  auto clean = MustOpen(Location("clean.db"));
   Populate(*mixed);
   Populate(*clean);
   // Interleave op1 (kept) and op2 (forgotten) contributions; clean gets op1's in the same order.
@@ -82,6 +83,8 @@ TEST(ForgetTest, ForgettingASourceEqualsNeverHavingIt) {
   EXPECT_EQ(empty.status().message(), "forget needs a source name");
   EXPECT_EQ(Dump(*mixed), dump);
 }
+
+BBLIB_STORE_TEST_SUITE(ForgetTest);
 
 }  // namespace
 }  // namespace bblib::testing

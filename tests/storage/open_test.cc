@@ -20,6 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+class ReopenTest : public StoreTest {};
+
 void RawExec(const std::string& path, const std::string& sql) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
@@ -31,9 +33,8 @@ void RawExec(const std::string& path, const std::string& sql) {
   ASSERT_EQ(rc, SQLITE_OK) << message;
 }
 
-TEST(OpenTest, ReopenKeepsEverything) {
-  TempDir dir;
-  std::string path = dir.File("lib.db");
+TEST_P(ReopenTest, ReopenKeepsEverything) {
+  std::string path = Location("lib.db");
   std::string before, uuid;
   {
     auto store = MustOpen(path);
@@ -49,7 +50,7 @@ TEST(OpenTest, ReopenKeepsEverything) {
   EXPECT_NE(before.find("counts 3 3"), std::string::npos) << before;
   EXPECT_TRUE(std::regex_match(
       uuid, std::regex("[0-9a-f]{8}-[0-9a-f]{4}-4[0-9a-f]{3}-[89ab][0-9a-f]{3}-[0-9a-f]{12}")));
-  auto other = MustOpen(dir.File("other.db"));
+  auto other = MustOpen(Location("other.db"));
   EXPECT_NE(other->uuid(), uuid);
 }
 
@@ -261,13 +262,20 @@ TEST(OpenTest, InMemoryLibrariesWork) {
   EXPECT_EQ(store->schema_version(), LatestSchemaVersion());
 }
 
-TEST(OpenTest, PostgresUrlsAreNotSupportedYet) {
-  auto store = OpenStore("postgresql://user:secret@db/bblib", {});
+TEST(OpenTest, AnUnreachablePostgresLibraryIsUnavailableWithoutItsPassword) {
+  // Port 1 on the loopback refuses at once.
+  auto store = OpenStore("postgresql://user:secret@127.0.0.1:1/bblib", {});
   ASSERT_FALSE(store.ok());
-  EXPECT_EQ(store.status().code(), StatusCode::kUnavailable);
-  EXPECT_NE(store.status().message().find("not supported yet"), std::string::npos);
+  EXPECT_EQ(store.status().code(), StatusCode::kUnavailable) << store.status().ToString();
+#ifdef BBLIB_HAVE_POSTGRES
+  EXPECT_NE(store.status().message().find("postgresql://user:***@127.0.0.1:1/bblib"),
+            std::string::npos)
+      << store.status().message();
+#endif
   EXPECT_EQ(store.status().message().find("secret"), std::string::npos);
 }
+
+BBLIB_STORE_TEST_SUITE(ReopenTest);
 
 }  // namespace
 }  // namespace bblib::testing

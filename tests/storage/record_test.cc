@@ -13,13 +13,14 @@
 namespace bblib::testing {
 namespace {
 
+class RecordTest : public StoreTest {};
+
 void ExpectClose(double actual, double expected, const std::string& what) {
   EXPECT_NEAR(actual, expected, 1e-9 * std::max(1.0, std::fabs(expected))) << what;
 }
 
-TEST(RecordTest, IncrementalStatisticsEqualATwoPassReference) {
-  TempDir dir;
-  std::string path = dir.File("lib.db");
+TEST_P(RecordTest, IncrementalStatisticsEqualATwoPassReference) {
+  std::string path = Location("lib.db");
   Schema schema = ReferenceHexapodSchema();
   auto experiences = RandomExperiences(11, 400, "e", "op1");
   {
@@ -68,9 +69,8 @@ TEST(RecordTest, IncrementalStatisticsEqualATwoPassReference) {
   EXPECT_EQ(counts->failures, failures);
 }
 
-TEST(RecordTest, ExperiencesGetTheLibraryOriginAndTheirCommitTime) {
-  TempDir dir;
-  auto store = MustOpen(dir.File("lib.db"));
+TEST_P(RecordTest, ExperiencesGetTheLibraryOriginAndTheirCommitTime) {
+  auto store = MustOpen(Location("lib.db"));
   Populate(*store);
   std::int64_t before = NowMs();
   ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(3, 5, "e", "op1")).ok());
@@ -85,9 +85,8 @@ TEST(RecordTest, ExperiencesGetTheLibraryOriginAndTheirCommitTime) {
   }
 }
 
-TEST(RecordTest, AKnownIdWithTheSameContentIsADuplicate) {
-  TempDir dir;
-  auto store = MustOpen(dir.File("lib.db"));
+TEST_P(RecordTest, AKnownIdWithTheSameContentIsADuplicate) {
+  auto store = MustOpen(Location("lib.db"));
   Populate(*store);
   auto experiences = RandomExperiences(4, 20, "e", "op1");
   ASSERT_TRUE(store->RecordExperiences("hexapod", experiences).ok());
@@ -106,9 +105,8 @@ TEST(RecordTest, AKnownIdWithTheSameContentIsADuplicate) {
   EXPECT_EQ(twice->duplicates, 1);
 }
 
-TEST(RecordTest, AKnownIdWithOtherContentIsAConflictAndChangesNothing) {
-  TempDir dir;
-  auto store = MustOpen(dir.File("lib.db"));
+TEST_P(RecordTest, AKnownIdWithOtherContentIsAConflictAndChangesNothing) {
+  auto store = MustOpen(Location("lib.db"));
   Populate(*store);
   auto experiences = RandomExperiences(6, 3, "e", "op1");
   ASSERT_TRUE(store->RecordExperiences("hexapod", {experiences[0]}).ok());
@@ -124,9 +122,8 @@ TEST(RecordTest, AKnownIdWithOtherContentIsAConflictAndChangesNothing) {
   EXPECT_EQ(Dump(*store), before);
 }
 
-TEST(RecordTest, ABatchWithOneBadElementWritesNothing) {
-  TempDir dir;
-  auto store = MustOpen(dir.File("lib.db"));
+TEST_P(RecordTest, ABatchWithOneBadElementWritesNothing) {
+  auto store = MustOpen(Location("lib.db"));
   Populate(*store);
   ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(7, 10, "old", "op1")).ok());
   std::string before = Dump(*store);
@@ -163,9 +160,8 @@ TEST(RecordTest, ABatchWithOneBadElementWritesNothing) {
   EXPECT_EQ(unknown.status().message(), "case base 'quadruped' does not exist");
 }
 
-TEST(RecordTest, AFeatureAddedLaterCountsOnlyWhereGiven) {
-  TempDir dir;
-  std::string path = dir.File("lib.db");
+TEST_P(RecordTest, AFeatureAddedLaterCountsOnlyWhereGiven) {
+  std::string path = Location("lib.db");
   auto store = MustOpen(path);
   Populate(*store);
   Schema schema = ReferenceHexapodSchema();
@@ -204,6 +200,8 @@ TEST(RecordTest, AFeatureAddedLaterCountsOnlyWhereGiven) {
   ASSERT_TRUE(content.ok());
   EXPECT_TRUE(std::isnan(content->casebases[0].experiences[0].performance[10].mean));
 }
+
+BBLIB_STORE_TEST_SUITE(RecordTest);
 
 }  // namespace
 }  // namespace bblib::testing

@@ -2,13 +2,109 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <atomic>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
+
+#ifdef BBLIB_HAVE_POSTGRES
+#include <pqxx/pqxx>
+#endif
 
 #include "core/canonical.h"
 #include "core/context.h"
 
 namespace bblib::testing {
+
+std::string BackendName(const ::testing::TestParamInfo<Backend>& info) {
+  return info.param == Backend::kSqlite ? "Sqlite" : "Postgres";
+}
+
+void PrintTo(Backend backend, std::ostream* out) {
+  *out << (backend == Backend::kSqlite ? "Sqlite" : "Postgres");
+}
+
+std::string PostgresTestUrl() {
+  const char* url = std::getenv("BBLIB_TEST_PG_URL");
+  if (url != nullptr && *url != '\0') return url;
+  for (const char* name : {"PGHOST", "PGDATABASE"}) {
+    const char* value = std::getenv(name);
+    if (value != nullptr && *value != '\0') return "postgresql://";
+  }
+  return "";
+}
+
+namespace {
+
+// `url` with the search_path set to `schema` (libpq's options parameter, percent-encoded).
+std::string WithSchema(const std::string& url, const std::string& schema) {
+  return url + (url.find('?') == std::string::npos ? "?" : "&") +
+         "options=-csearch_path%3D" + schema;
+}
+
+}  // namespace
+
+LibraryPlace::~LibraryPlace() {
+#ifdef BBLIB_HAVE_POSTGRES
+  if (schemas_.empty()) return;
+  try {
+    pqxx::connection connection(PostgresTestUrl());
+    pqxx::nontransaction drop(connection);
+    for (const auto& [name, schema] : schemas_) {
+      drop.exec("DROP SCHEMA IF EXISTS " + schema + " CASCADE");
+    }
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "cannot drop the test schemas: " << e.what();
+  }
+#endif
+}
+
+std::string LibraryPlace::Location(const std::string& name) {
+  if (backend_ == Backend::kSqlite) return dir_.File(name);
+  auto found = schemas_.find(name);
+  if (found == schemas_.end()) {
+    static std::atomic<int> counter{0};
+    std::string schema = "bblib_t" + std::to_string(::getpid()) + "_" +
+                         std::to_string(counter++) + "_";
+    for (char c : name.substr(0, 16)) {
+      bool plain = std::isalnum(static_cast<unsigned char>(c)) != 0;
+      schema.push_back(plain ? static_cast<char>(std::tolower(static_cast<unsigned char>(c)))
+                             : '_');
+    }
+#ifdef BBLIB_HAVE_POSTGRES
+    try {
+      pqxx::connection connection(PostgresTestUrl());
+      pqxx::nontransaction create(connection);
+      create.exec("DROP SCHEMA IF EXISTS " + schema + " CASCADE; CREATE SCHEMA " + schema);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "cannot create the test schema " << schema << ": " << e.what();
+    }
+#endif
+    found = schemas_.emplace(name, schema).first;
+  }
+  return WithSchema(PostgresTestUrl(), found->second);
+}
+
+std::string LibraryPlace::SchemaOf(const std::string& name) const {
+  auto found = schemas_.find(name);
+  return found == schemas_.end() ? "" : found->second;
+}
+
+void StoreTest::SetUp() {
+  if (GetParam() == Backend::kPostgres) {
+#ifndef BBLIB_HAVE_POSTGRES
+    GTEST_SKIP() << "built without PostgreSQL support (BBLIB_POSTGRES=OFF)";
+#endif
+    if (PostgresTestUrl().empty()) {
+      GTEST_SKIP() << "no PostgreSQL server for tests: set BBLIB_TEST_PG_URL or PGHOST "
+                      "(./scripts/test runs the suite inside pg_virtualenv)";
+    }
+  }
+  place_ = std::make_unique<LibraryPlace>(GetParam());
+}
 
 std::unique_ptr<Store> MustOpen(const std::string& path, OpenOptions options) {
   auto store = OpenStore(path, options);

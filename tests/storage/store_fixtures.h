@@ -6,15 +6,70 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "core/experience.h"
 #include "core/schema.h"
 #include "storage/store.h"
+#include "tests/testing/temp_dir.h"
 
 namespace bblib::testing {
+
+// The engines the storage suite runs against.
+enum class Backend { kSqlite, kPostgres };
+std::string BackendName(const ::testing::TestParamInfo<Backend>& info);
+void PrintTo(Backend backend, std::ostream* out);  // gtest's name for the parameter
+
+// The PostgreSQL server tests use: BBLIB_TEST_PG_URL, or "postgresql://" (libpq's environment
+// defaults) when PGHOST or PGDATABASE is set, as pg_virtualenv does; empty when none is set.
+std::string PostgresTestUrl();
+
+// Where a test's libraries live: files in a temporary directory (SQLite), or one fresh
+// PostgreSQL schema per library name, dropped with the place. Location(name) names the same
+// library every time it is called with the same name.
+class LibraryPlace {
+ public:
+  explicit LibraryPlace(Backend backend) : backend_(backend) {}
+  ~LibraryPlace();
+  LibraryPlace(const LibraryPlace&) = delete;
+  LibraryPlace& operator=(const LibraryPlace&) = delete;
+
+  std::string Location(const std::string& name);
+  // A plain file path in the place's directory (backups, exports), for either backend.
+  std::string File(const std::string& name) const { return dir_.File(name); }
+  // The PostgreSQL schema of library `name` (after Location(name)); empty for SQLite.
+  std::string SchemaOf(const std::string& name) const;
+
+ private:
+  Backend backend_;
+  TempDir dir_;
+  std::map<std::string, std::string> schemas_;  // library name -> schema
+};
+
+// A storage test run once per backend; the PostgreSQL run is skipped, saying why, when no
+// server is configured (PostgresTestUrl() empty).
+class StoreTest : public ::testing::TestWithParam<Backend> {
+ protected:
+  void SetUp() override;
+  std::string Location(const std::string& name) { return place_->Location(name); }
+  std::string File(const std::string& name) const { return place_->File(name); }
+  LibraryPlace& place() { return *place_; }
+
+ private:
+  std::unique_ptr<LibraryPlace> place_;
+};
+
+// Instantiates the TEST_Ps of `suite` (a StoreTest subclass) for both backends.
+#define BBLIB_STORE_TEST_SUITE(suite)                                                        \
+  INSTANTIATE_TEST_SUITE_P(Backends, suite,                                                 \
+                           ::testing::Values(::bblib::testing::Backend::kSqlite,            \
+                                             ::bblib::testing::Backend::kPostgres),         \
+                           ::bblib::testing::BackendName)
 
 // Opens (creating) a store or fails the test.
 std::unique_ptr<Store> MustOpen(const std::string& path, OpenOptions options = {});

@@ -1,0 +1,145 @@
+#include "storage/postgres/pg_contribution_writer.h"
+
+#include <cmath>
+#include <utility>
+
+#include "storage/postgres/pg_evaluations.h"
+
+namespace bblib::pg {
+
+std::int64_t ContributionWriter::ContextId(const Context& context) {
+  auto found = context_cache_->find(context.bins);
+  if (found != context_cache_->end()) return found->second;
+  bool created = false;
+  std::int64_t id = FindOrCreateContext(tx_, *casebase_, context, &created);
+  if (created) ++contexts_added_;
+  context_cache_->emplace(context.bins, id);
+  return id;
+}
+
+ContributionWriter::Touched* ContributionWriter::Evaluation(const ConfigRef& configuration,
+                                                            const Context& context,
+                                                            std::int64_t context_id,
+                                                            const std::string& setup) {
+  EvaluationKey key{configuration.id, context_id, setup};
+  auto found = index_.find(key);
+  if (found != index_.end()) return &touched_[found->second];
+  Touched touched;
+  touched.configuration = configuration;
+  touched.context = context;
+  touched.setup = setup;
+  auto existing = LoadEvaluation(tx_, *casebase_, key);
+  if (existing) {
+    touched.id = existing->first;
+    touched.stats = std::move(existing->second);
+  } else {
+    touched.id = InsertEvaluation(tx_, key);
+    touched.stats.features.resize(casebase_->schema.performance.size());
+    ++evaluations_added_;
+  }
+  index_.emplace(key, touched_.size());
+  touched_.push_back(std::move(touched));
+  return &touched_.back();
+}
+
+Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::string& origin,
+                                               std::int64_t committed_at_ms,
+                                               const ConfigRef& configuration,
+                                               const std::string& digest, std::size_t index) {
+  pqxx::result known = tx_.exec_params(
+      "SELECT digest FROM experiences WHERE casebase_id = $1 AND origin = $2 AND "
+      "experience_id = $3",
+      casebase_->id, origin, e.experience_id);
+  if (!known.empty()) {
+    if (Text(known[0][0]) == digest) return false;
+    return Status(StatusCode::kConflict,
+                  "experience_id '" + e.experience_id + "' (index " + std::to_string(index) +
+                      ") is already stored with other content",
+                  {{"index", std::to_string(index)}, {"field", "/experience_id"}});
+  }
+  Context context = Context::Discretize(casebase_->schema, e.state);
+  std::int64_t context_id = ContextId(context);
+  Touched* touched = Evaluation(configuration, context, context_id, e.setup);
+  std::vector<std::int64_t> state_ids, performance_ids;
+  std::vector<double> state_values, means, stds;
+  for (std::size_t i = 0; i < e.state.size(); ++i) {
+    if (std::isnan(e.state[i])) continue;
+    state_ids.push_back(casebase_->state_ids[i]);
+    state_values.push_back(e.state[i]);
+  }
+  std::vector<std::pair<double, double>> values(e.performance.size());
+  for (std::size_t i = 0; i < e.performance.size(); ++i) {
+    values[i] = {e.performance[i].mean, e.performance[i].std};
+    if (std::isnan(e.performance[i].mean)) continue;
+    performance_ids.push_back(casebase_->performance_ids[i]);
+    means.push_back(e.performance[i].mean);
+    stds.push_back(e.performance[i].std);  // NaN: NULL
+  }
+  // One round trip: the experience row and its values (writable CTEs).
+  tx_.exec_params(
+      "WITH e AS (INSERT INTO experiences (casebase_id, origin, experience_id, digest, "
+      "configuration_id, setup, source, outcome, committed_at_ms, evaluation_id) VALUES ($1, "
+      "$2, $3, $4, $5, $6, $7, $8, $9, $10) RETURNING id), "
+      "s AS (INSERT INTO experience_state (experience_id, feature_id, value) SELECT e.id, u.f, "
+      "u.v FROM e, unnest($11::bigint[], $12::float8[]) AS u(f, v)), "
+      "p AS (INSERT INTO experience_performance (experience_id, feature_id, mean, std) SELECT "
+      "e.id, u.f, u.m, u.s FROM e, unnest($13::bigint[], $14::float8[], $15::float8[]) AS "
+      "u(f, m, s)) SELECT id FROM e",
+      casebase_->id, origin, e.experience_id, digest, configuration.id, e.setup, e.source,
+      std::string(OutcomeName(e.outcome)), committed_at_ms, touched->id, IntArray(state_ids),
+      DoubleArray(state_values), IntArray(performance_ids), DoubleArray(means),
+      DoubleArray(stds));
+  AddExperienceValues(e.outcome == Outcome::kFailure, values, &touched->stats);
+  return true;
+}
+
+Result<bool> ContributionWriter::AddAggregate(const Aggregate& a, const ConfigRef& configuration,
+                                              std::size_t index) {
+  Context context = a.context;
+  context.bins.resize(casebase_->schema.state.size(), Context::kMissing);
+  Aggregate padded = a;
+  padded.context = context;
+  padded.stats.features.resize(casebase_->schema.performance.size());
+  std::string content = AggregateContentDigest(casebase_->schema, padded, configuration.hash);
+  pqxx::result known =
+      tx_.exec_params("SELECT content FROM aggregates WHERE casebase_id = $1 AND digest = $2",
+                      casebase_->id, a.digest);
+  if (!known.empty()) {
+    if (Text(known[0][0]) == content) return false;
+    return Status(StatusCode::kConflict,
+                  "aggregate " + a.digest.substr(0, 12) + " (index " + std::to_string(index) +
+                      ") is already stored with other content",
+                  {{"index", std::to_string(index)}});
+  }
+  std::int64_t context_id = ContextId(context);
+  Touched* touched = Evaluation(configuration, context, context_id, a.setup);
+  std::int64_t id = Int(tx_.exec_params1(
+      "INSERT INTO aggregates (casebase_id, digest, content, configuration_id, setup, source, "
+      "context_id, n, failures, committed_at_ms, evaluation_id) VALUES ($1, $2, $3, $4, $5, $6, "
+      "$7, $8, $9, $10, $11) RETURNING id",
+      casebase_->id, a.digest, content, configuration.id, a.setup, a.source, context_id,
+      a.stats.n, a.stats.failures, a.committed_at_ms, touched->id)[0]);
+  for (std::size_t i = 0; i < padded.stats.features.size(); ++i) {
+    const FeatureStats& f = padded.stats.features[i];
+    if (f.count == 0 && f.cycle_count == 0) continue;
+    tx_.exec_params(
+        "INSERT INTO aggregate_stats (aggregate_id, feature_id, count, mean, m2, cycle_count, "
+        "cycle_mean) VALUES ($1, $2, $3, $4, $5, $6, $7)",
+        id, casebase_->performance_ids[i], f.count, Num(f.mean), Num(f.m2), f.cycle_count,
+        Num(f.cycle_mean));
+  }
+  touched->stats = EvaluationStats::Merge(touched->stats, padded.stats);
+  return true;
+}
+
+std::vector<EvaluationRecord> ContributionWriter::Finish() {
+  std::vector<EvaluationRecord> out;
+  out.reserve(touched_.size());
+  for (const Touched& t : touched_) {
+    SaveEvaluation(tx_, *casebase_, t.id, t.stats);
+    out.push_back({t.configuration.name, t.configuration.hash, t.context, t.setup, t.stats});
+  }
+  return out;
+}
+
+}  // namespace bblib::pg

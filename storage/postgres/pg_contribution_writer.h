@@ -1,0 +1,70 @@
+// Adds contributions (experiences and imported aggregates) to one case base of a PostgreSQL
+// library within the caller's write transaction, as storage/contribution_writer.h does for
+// SQLite: appends them to their tables (ids from the shared contribution_ids sequence, values
+// in one statement per experience) and pools them into their evaluations, each touched
+// evaluation read once and written once (Finish, an upsert of its feature rows).
+//
+// Ownership: borrows the transaction, the case base and the context cache, which must outlive
+// the writer. Thread-compatible. Database failures are pqxx exceptions (PgStore converts them);
+// a failing call leaves the transaction to be rolled back by the caller.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/evaluation.h"
+#include "core/experience.h"
+#include "storage/casebase_table.h"
+#include "storage/content_table.h"
+#include "storage/contribution_writer.h"
+#include "storage/evaluation_table.h"
+#include "storage/postgres/pg_values.h"
+
+namespace bblib::pg {
+
+class ContributionWriter {
+ public:
+  ContributionWriter(Tx& tx, const CaseBaseInfo* casebase, ContextCache* context_cache)
+      : tx_(tx), casebase_(casebase), context_cache_(context_cache) {}
+
+  // Stores a validated experience under (origin, experience_id) with its commit time. Returns
+  // false for a duplicate (same key, same digest); kConflict naming the id and `index` for a
+  // known key with another digest.
+  Result<bool> AddExperience(const Experience& experience, const std::string& origin,
+                             std::int64_t committed_at_ms, const ConfigRef& configuration,
+                             const std::string& digest, std::size_t index);
+  // Stores a validated aggregate (commit time set); false for a duplicate digest, kConflict for
+  // a known digest with other content.
+  Result<bool> AddAggregate(const Aggregate& aggregate, const ConfigRef& configuration,
+                            std::size_t index);
+
+  // Writes every touched evaluation and returns them, in the order first touched.
+  std::vector<EvaluationRecord> Finish();
+
+  std::int64_t contexts_added() const { return contexts_added_; }
+  std::int64_t evaluations_added() const { return evaluations_added_; }
+
+ private:
+  struct Touched {
+    std::int64_t id = 0;
+    ConfigRef configuration;
+    Context context;
+    std::string setup;
+    EvaluationStats stats;
+  };
+  std::int64_t ContextId(const Context& context);
+  Touched* Evaluation(const ConfigRef& configuration, const Context& context,
+                      std::int64_t context_id, const std::string& setup);
+
+  Tx& tx_;
+  const CaseBaseInfo* casebase_;
+  ContextCache* context_cache_;
+  std::map<EvaluationKey, std::size_t> index_;
+  std::vector<Touched> touched_;
+  std::int64_t contexts_added_ = 0;
+  std::int64_t evaluations_added_ = 0;
+};
+
+}  // namespace bblib::pg

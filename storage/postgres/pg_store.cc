@@ -1,0 +1,332 @@
+#include "storage/postgres/pg_store.h"
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <random>
+#include <thread>
+#include <utility>
+
+#include "storage/postgres/pg_casebase.h"
+#include "storage/postgres/pg_content.h"
+#include "storage/postgres/pg_migrator.h"
+#include "storage/sqlite_connection.h"
+#include "storage/sqlite_store.h"
+#include "storage/uuid.h"
+
+namespace bblib {
+
+namespace {
+
+constexpr int kMaxAttempts = 10;
+
+// What to do about an exception thrown by libpqxx (or by code under a transaction).
+struct Failure {
+  Status status;
+  bool retry = false;      // a transient conflict: run the transaction again
+  bool reconnect = false;  // the connection is gone: reopen it (and retry once)
+};
+
+bool IsConnectionState(const std::string& state) {
+  // Class 08 (connection exception), 57P01..57P03 (shutdown, crash, cannot connect now).
+  return state.rfind("08", 0) == 0 || state == "57P01" || state == "57P02" || state == "57P03";
+}
+
+// The one place where libpqxx exceptions become Status values.
+Failure Classify(std::exception_ptr error, const std::string& display) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const pqxx::broken_connection& e) {
+    return {Status(StatusCode::kUnavailable, display + " is unreachable: " + e.what()), true,
+            true};
+  } catch (const pqxx::in_doubt_error& e) {
+    return {Status(StatusCode::kUnavailable,
+                   display + ": the connection broke during a commit, whose outcome is "
+                             "unknown; sending the same experiences again is safe (" +
+                       e.what() + ")"),
+            false, true};
+  } catch (const pqxx::serialization_failure& e) {
+    return {Status(StatusCode::kUnavailable, display + ": serialization failure: " + e.what()),
+            true, false};
+  } catch (const pqxx::deadlock_detected& e) {
+    return {Status(StatusCode::kUnavailable, display + ": deadlock: " + e.what()), true, false};
+  } catch (const pqxx::statement_completion_unknown& e) {
+    return {Status(StatusCode::kUnavailable, display + ": " + e.what()), false, true};
+  } catch (const pqxx::sql_error& e) {
+    const std::string& state = e.sqlstate();
+    if (state == "40001" || state == "40P01") {
+      return {Status(StatusCode::kUnavailable, display + ": " + e.what()), true, false};
+    }
+    if (IsConnectionState(state)) {
+      return {Status(StatusCode::kUnavailable, display + " is unreachable: " + e.what()), true,
+              true};
+    }
+    if (state == "55P03" || state == "57014") {  // lock_timeout, statement_timeout
+      return {Status(StatusCode::kUnavailable, display + " is busy: " + e.what()), false, false};
+    }
+    return {Internal(display + ": " + e.what()).With("sqlstate", state), false, false};
+  } catch (const pqxx::failure& e) {
+    return {Status(StatusCode::kUnavailable, display + ": " + e.what()), false, true};
+  } catch (const std::exception& e) {
+    return {Internal(display + ": " + e.what()), false, false};
+  }
+  return {Internal(display + ": unknown exception"), false, false};
+}
+
+// `url` with a connect timeout unless it names one.
+std::string WithConnectTimeout(const std::string& url, int seconds) {
+  if (url.find("connect_timeout=") != std::string::npos) return url;
+  return url + (url.find('?') == std::string::npos ? "?" : "&") +
+         "connect_timeout=" + std::to_string(seconds);
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Store>> PgStore::Open(const std::string& url, const OpenOptions& options) {
+  std::unique_ptr<PgStore> store(new PgStore());
+  BBLIB_RETURN_IF_ERROR(store->Initialize(url, options));
+  return std::unique_ptr<Store>(std::move(store));
+}
+
+Status PgStore::Initialize(const std::string& url, const OpenOptions& options) {
+  display_ = pg::RedactLocation(url);
+  read_only_ = options.read_only;
+  lock_timeout_ms_ = options.busy_timeout_ms;
+  conninfo_ = WithConnectTimeout(url, std::max(2, options.busy_timeout_ms / 1000));
+  return Transact(Mode::kSetup, [&](pg::Tx& tx) -> Status {
+    BBLIB_ASSIGN_OR_RETURN(int version, pg::ReadSchemaVersion(tx, display_));
+    int latest = pg::LatestSchemaVersion();
+    if (version == 0 && (read_only_ || !options.create)) {
+      return NotFound(display_ + " holds no bblib library");
+    }
+    if (read_only_) {
+      BBLIB_RETURN_IF_ERROR(CheckNotNewer(display_, version, latest));
+      if (version < latest) {
+        return FailedPrecondition(display_ + " has schema version " + std::to_string(version) +
+                                  " and needs migrating to " + std::to_string(latest) +
+                                  ": open it for writing once (any bblib write command)");
+      }
+    } else {
+      BBLIB_RETURN_IF_ERROR(pg::Migrate(tx, EmbeddedPgMigrations(), display_));
+      // Under Migrate's advisory lock: two servers opening a new library make one UUID.
+      BBLIB_ASSIGN_OR_RETURN(std::string uuid, NewUuidV4());
+      tx.exec_params(
+          "INSERT INTO meta (key, value) VALUES ('uuid', $1), ('created_at_ms', $2) ON "
+          "CONFLICT (key) DO NOTHING",
+          uuid, std::to_string(NowMs()));
+    }
+    BBLIB_ASSIGN_OR_RETURN(schema_version_, pg::ReadSchemaVersion(tx, display_));
+    pqxx::result r = tx.exec("SELECT value FROM meta WHERE key = 'uuid'");
+    if (r.empty()) return DataLoss(display_ + " has no library UUID");
+    uuid_ = pg::Text(r[0][0]);
+    return Status::Ok();
+  });
+}
+
+void PgStore::Connect() {
+  if (connection_ != nullptr && connection_->is_open()) return;
+  connection_.reset();
+  auto connection = std::make_unique<pqxx::connection>(conninfo_);
+  pqxx::nontransaction setup(*connection);
+  // extra_float_digits 3: float8 printed shortest-exact (PostgreSQL 12+) or with 17 digits.
+  std::string settings = "SET extra_float_digits = 3; SET lock_timeout = " +
+                         std::to_string(std::max(0, lock_timeout_ms_));
+  if (conninfo_.find("application_name=") == std::string::npos) {
+    settings += "; SET application_name = 'bblib'";
+  }
+  setup.exec(settings);
+  setup.commit();
+  connection_ = std::move(connection);
+}
+
+void PgStore::DropCaches() {
+  casebases_.clear();
+  configurations_.clear();
+  contexts_.clear();
+}
+
+Status PgStore::Transact(Mode mode, const std::function<Status(pg::Tx&)>& body) {
+  if (mode == Mode::kWrite && read_only_) {
+    return FailedPrecondition(display_ + " is open read-only");
+  }
+  if (batch_ == nullptr) return RunTopLevel(mode, body);
+  // Inside WriteBatch: a savepoint. A failure that dooms the transaction is left for
+  // WriteBatch (batch_failure_), which aborts and possibly retries the whole batch.
+  pg::Tx* outer = batch_;
+  Status status;
+  try {
+    pqxx::subtransaction savepoint(*outer, "bblib");
+    batch_ = &savepoint;
+    status = body(savepoint);
+    batch_ = outer;
+    if (status.ok()) {
+      savepoint.commit();
+    } else {
+      savepoint.abort();
+      DropCaches();
+    }
+    return status;
+  } catch (...) {
+    batch_ = outer;
+    Failure failure = Classify(std::current_exception(), display_);
+    DropCaches();
+    if (failure.retry || failure.reconnect) {
+      batch_failure_ = failure.status;
+      batch_retry_ = failure.retry;
+    }
+    return failure.status;
+  }
+}
+
+Status PgStore::RunTopLevel(Mode mode, const std::function<Status(pg::Tx&)>& body) {
+  std::mt19937 jitter(std::random_device{}());
+  for (int attempt = 1;; ++attempt) {
+    Failure failure;
+    try {
+      Connect();
+      std::unique_ptr<pg::Tx> tx;
+      if (mode == Mode::kRead) {
+        tx = std::make_unique<pqxx::transaction<pqxx::repeatable_read, pqxx::read_only>>(
+            *connection_);
+      } else {
+        tx = std::make_unique<pqxx::transaction<pqxx::read_committed>>(*connection_);
+      }
+      // The writer row: serializes writers and counts commits (see the class comment).
+      if (mode == Mode::kWrite) tx->exec("UPDATE writer SET changes = changes + 1 WHERE id = 1");
+      Status status = body(*tx);
+      if (!status.ok()) {
+        tx->abort();
+        DropCaches();
+        return status;
+      }
+      tx->commit();
+      return Status::Ok();
+    } catch (...) {
+      failure = Classify(std::current_exception(), display_);
+    }
+    DropCaches();
+    if (failure.reconnect) connection_.reset();
+    bool again = failure.retry && attempt < (failure.reconnect ? 2 : kMaxAttempts);
+    if (!again) return failure.status;
+    if (!failure.reconnect) {
+      // Exponential backoff with jitter: 1, 2, 4 ... ms, at most 256 ms.
+      int ceiling = 1 << std::min(attempt, 8);
+      std::uniform_int_distribution<int> wait(ceiling / 2, ceiling);
+      std::this_thread::sleep_for(std::chrono::milliseconds(wait(jitter)));
+    }
+  }
+}
+
+Result<const CaseBaseInfo*> PgStore::CaseBase(pg::Tx& tx, const std::string& name) {
+  auto revision = pg::CaseBaseRevision(tx, name);
+  if (!revision) {
+    casebases_.erase(name);
+    return NotFound("case base '" + name + "' does not exist");
+  }
+  auto found = casebases_.find(name);
+  if (found != casebases_.end() && found->second.id == revision->first &&
+      found->second.revision == revision->second) {
+    return &found->second;
+  }
+  auto info = pg::LoadCaseBase(tx, name);
+  if (!info) return NotFound("case base '" + name + "' does not exist");
+  casebases_[name] = std::move(*info);
+  return &casebases_[name];
+}
+
+std::optional<ConfigRef> PgStore::Configuration(pg::Tx& tx, const CaseBaseInfo& casebase,
+                                                const std::string& name) {
+  auto& names = configurations_[casebase.id];
+  auto found = names.find(name);
+  if (found != names.end()) return found->second;
+  auto ref = pg::FindConfiguration(tx, casebase.id, name);
+  if (ref) names.emplace(name, *ref);
+  return ref;
+}
+
+Result<std::vector<Status>> PgStore::WriteBatch(
+    const std::vector<std::function<Status(Store&)>>& ops) {
+  if (read_only_) return FailedPrecondition(display_ + " is open read-only");
+  if (batch_ != nullptr) return FailedPrecondition("WriteBatch inside a write batch");
+  std::vector<Status> results;
+  Status status = RunTopLevel(Mode::kWrite, [&](pg::Tx& tx) -> Status {
+    results.clear();
+    batch_failure_.reset();
+    batch_retry_ = false;
+    for (const auto& op : ops) {
+      // The op's savepoint, in SQL: a pqxx::subtransaction issues its SAVEPOINT only when a
+      // command runs through it, and the op's commands run through nested savepoints.
+      tx.exec("SAVEPOINT bblib_op");
+      batch_ = &tx;
+      Status result;
+      try {
+        result = op(*this);
+      } catch (const std::exception& e) {
+        result = Internal(std::string("a batch operation threw: ") + e.what());
+      }
+      batch_ = nullptr;
+      if (batch_failure_) {
+        // The transaction is doomed: abort it and let RunTopLevel retry or report.
+        if (batch_retry_) throw pqxx::serialization_failure(batch_failure_->message());
+        throw pqxx::broken_connection(batch_failure_->message());
+      }
+      if (result.ok()) {
+        tx.exec("RELEASE SAVEPOINT bblib_op");
+      } else {
+        tx.exec("ROLLBACK TO SAVEPOINT bblib_op");
+        DropCaches();
+      }
+      results.push_back(std::move(result));
+    }
+    return Status::Ok();
+  });
+  batch_ = nullptr;
+  BBLIB_RETURN_IF_ERROR(status);
+  return results;
+}
+
+Result<std::int64_t> PgStore::ChangeCounter() {
+  std::int64_t changes = 0;
+  Status done = Transact(Mode::kRead, [&](pg::Tx& tx) -> Status {
+    changes = pg::Int(tx.exec1("SELECT changes FROM writer WHERE id = 1")[0]);
+    return Status::Ok();
+  });
+  if (!done.ok()) return done;
+  return changes;
+}
+
+Status PgStore::Backup(const std::string& out_path) {
+  if (batch_ != nullptr) {
+    return FailedPrecondition("cannot back up " + display_ + " inside a write batch");
+  }
+  BBLIB_ASSIGN_OR_RETURN(LibraryContent content, Read(""));
+  std::string temp = out_path + ".tmp";
+  std::remove(temp.c_str());
+  {
+    OpenOptions options;
+    BBLIB_ASSIGN_OR_RETURN(auto copy, SqliteStore::Open(temp, options));
+    Result<ApplyReport> applied = copy->Apply(content);
+    if (!applied.ok()) {
+      copy.reset();
+      std::remove(temp.c_str());
+      return applied.status().Prefixed("backup");
+    }
+  }
+  {
+    // The copy is this library: it carries its UUID, as an SQLite backup does.
+    BBLIB_ASSIGN_OR_RETURN(auto connection,
+                           Connection::Open(temp, SQLITE_OPEN_READWRITE, out_path));
+    BBLIB_ASSIGN_OR_RETURN(Statement stmt,
+                           connection->Prepare("UPDATE meta SET value = ? WHERE key = 'uuid'"));
+    stmt.Bind(1, uuid_);
+    BBLIB_RETURN_IF_ERROR(stmt.Run());
+  }
+  for (const char* suffix : {"-wal", "-shm"}) std::remove((temp + suffix).c_str());
+  if (std::rename(temp.c_str(), out_path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    return Internal("cannot move the backup to " + out_path);
+  }
+  return Status::Ok();
+}
+
+}  // namespace bblib
