@@ -390,12 +390,72 @@ paths:
   /v1/casebases/{cb}/stats:
     parameters: [{$ref: "#/components/parameters/casebase"}]
     get:
-      summary: maturity statistics (SPEC section 6)
+      summary: maturity statistics (SPEC section 6, docs/maturity.md)
+      description: |
+        Counts (the case base's and the selection's), counts per setup and per source, a
+        histogram per state feature, box plots of the action and the meta features, coverage,
+        confidence, the share of contexts known only from simulation, action gaps, the most
+        visited contexts and the growth curve. The filters `setup` (sim admits sim:*) and
+        `source` select contributions.
       parameters:
         - {name: setup, in: query, schema: {type: string}}
+        - {name: source, in: query, schema: {type: string}}
+        - {name: min_n, in: query, schema: {type: integer, minimum: 1, default: 5}}
+        - {name: top, in: query, schema: {type: integer, minimum: 0, maximum: 1000, default: 10}}
       responses:
         "200": {description: ok}
+        "400": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+  /v1/casebases/{cb}/plots/{name}:
+    parameters:
+      - {$ref: "#/components/parameters/casebase"}
+      - {$ref: "#/components/parameters/name"}
+    get:
+      summary: an SVG plot of the case base's maturity (drawn by report/)
+      description: |
+        `name` is growth.svg, boxplot-action.svg, boxplot-meta.svg, coverage.svg (over the state
+        features `x` and `y`, default the first two) or histogram-FEATURE.svg. The filters and
+        options of the stats route apply.
+      parameters:
+        - {name: setup, in: query, schema: {type: string}}
+        - {name: source, in: query, schema: {type: string}}
+        - {name: x, in: query, schema: {type: string}}
+        - {name: y, in: query, schema: {type: string}}
+      responses:
+        "200":
+          description: a standalone SVG document
+          content:
+            image/svg+xml: {schema: {type: string}}
+        "400": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+  /:
+    get:
+      summary: the dashboard (HTML; no token needed, it holds no data and reads the API)
+      security: []
+      responses:
+        "200":
+          description: the page
+          content:
+            text/html: {schema: {type: string}}
+  /dashboard.js:
+    get:
+      summary: the dashboard's script
+      security: []
+      responses:
+        "200":
+          description: the script
+          content:
+            text/javascript: {schema: {type: string}}
+  /dashboard.css:
+    get:
+      summary: the dashboard's style sheet
+      security: []
+      responses:
+        "200":
+          description: the style sheet
+          content:
+            text/css: {schema: {type: string}}
   /v1/casebases/{cb}/import:
     parameters: [{$ref: "#/components/parameters/casebase"}]
     post:

@@ -18,14 +18,29 @@ target_include_directories(bblib_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(bblib_service PUBLIC bblib_storage bblib_query Threads::Threads
                       PRIVATE bblib_warnings)
 
+# The dashboard's page, script and style sheet, embedded as byte arrays (dashboard/embed.cmake).
+set(dashboard_assets index.html dashboard.js dashboard.css)
+set(dashboard_header ${CMAKE_CURRENT_BINARY_DIR}/generated/server/dashboard_assets.h)
+list(TRANSFORM dashboard_assets PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/
+     OUTPUT_VARIABLE dashboard_files)
+string(REPLACE ";" "," dashboard_list "${dashboard_assets}")
+add_custom_command(OUTPUT ${dashboard_header}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${dashboard_header} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/dashboard
+          -DASSETS=${dashboard_list} -P ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/embed.cmake
+  DEPENDS ${dashboard_files} ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/embed.cmake
+  COMMENT "Embedding the dashboard" VERBATIM)
+
 # No Eigen in these files: httplib.h's <resolv.h> breaks Eigen's headers.
 add_library(bblib_http
+  ${dashboard_header}
+  dashboard_routes.cc
   http_guard.cc
   http_router.cc
   http_routes.cc
   http_server.cc
   serve.cc
 )
-target_include_directories(bblib_http PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(bblib_http PUBLIC ${PROJECT_SOURCE_DIR}
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(bblib_http PUBLIC bblib_service bblib_protocol PRIVATE PkgConfig::HTTPLIB
-                      bblib_warnings)
+                      bblib_report bblib_warnings)

@@ -48,6 +48,10 @@ HttpRouter::HttpRouter(std::size_t body_cap, std::size_t import_body_cap)
       {RouteId::kStats, "GET", cb + "/stats"},
       {RouteId::kImport, "POST", cb + "/import"},
       {RouteId::kExport, "GET", cb + "/export"},
+      {RouteId::kPlot, "GET", cb + "/plots/{name}"},
+      {RouteId::kDashboard, "GET", "/"},
+      {RouteId::kDashboardScript, "GET", "/dashboard.js"},
+      {RouteId::kDashboardStyle, "GET", "/dashboard.css"},
   };
   for (const auto& def : defs) {
     routes_.push_back({def.id, def.method, def.pattern, Split(def.pattern)});
@@ -88,6 +92,9 @@ RouteMatch HttpRouter::Match(std::string_view method, std::string_view path) con
       match.writes = route.method == "POST" || route.method == "DELETE";
       // Queries are reads that carry a body.
       if (route.id == RouteId::kQuery) match.writes = false;
+      match.public_asset = route.id == RouteId::kDashboard ||
+                           route.id == RouteId::kDashboardScript ||
+                           route.id == RouteId::kDashboardStyle;
       match.body_cap = route.id == RouteId::kImport ? import_body_cap_ : body_cap_;
       return match;
     }

@@ -27,6 +27,10 @@ enum class RouteId {
   kStats,
   kImport,
   kExport,
+  kPlot,             // dashboard_routes.h
+  kDashboard,
+  kDashboardScript,
+  kDashboardStyle,
 };
 
 struct RouteMatch {
@@ -37,6 +41,7 @@ struct RouteMatch {
   std::vector<std::string> params;  // decoded path parameters, in pattern order
   std::string allowed;             // "GET, POST" (Allow header) for kWrongMethod
   bool writes = false;             // POST / DELETE: needs the write token
+  bool public_asset = false;       // the dashboard's page, script and style: no token, no data
   std::size_t body_cap = 0;        // bytes
 };
 

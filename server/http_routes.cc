@@ -3,12 +3,11 @@
 #include <charconv>
 
 #include "core/canonical.h"
-#include "core/maturity.h"
 #include "protocol/feature_json.h"
 #include "protocol/json_codec.h"
 #include "protocol/library_document.h"
-#include "protocol/maturity_json.h"
 #include "protocol/query_json.h"
+#include "server/dashboard_routes.h"
 #include "server/metrics.h"
 #include "server/service.h"
 
@@ -204,18 +203,6 @@ RouteReply Evaluations(Service& service, const std::string& casebase, const Para
   return Json(ComposeJsonObject(members));
 }
 
-RouteReply Stats(Service& service, const std::string& casebase, const ParamGetter& param) {
-  auto schema = service.GetCaseBase(casebase);
-  if (!schema.ok()) return Error(schema.status());
-  auto counts = service.Count(casebase);
-  if (!counts.ok()) return Error(counts.status());
-  EvaluationFilter filter;
-  filter.setup = param("setup").value_or("");
-  auto records = service.ListEvaluations(casebase, filter);
-  if (!records.ok()) return Error(records.status());
-  return Json(EncodeMaturityJson(*schema, *counts, ComputeMaturity(*schema, *records)));
-}
-
 RouteReply Import(Service& service, const std::string& casebase, const std::string& body) {
   auto content = DecodeLibraryDocument(body, "request body");
   if (!content.ok()) return Error(content.status());
@@ -281,7 +268,11 @@ RouteReply HandleRoute(Service& service, Metrics& metrics, const RouteMatch& m,
     case RouteId::kExperiences: return Experiences(service, m, method, body, param);
     case RouteId::kQuery: return QueryRoute(service, m.params[0], body);
     case RouteId::kEvaluations: return Evaluations(service, m.params[0], param);
-    case RouteId::kStats: return Stats(service, m.params[0], param);
+    case RouteId::kStats: return StatsRoute(service, m.params[0], param);
+    case RouteId::kPlot: return PlotRoute(service, m.params[0], m.params[1], param);
+    case RouteId::kDashboard:
+    case RouteId::kDashboardScript:
+    case RouteId::kDashboardStyle: return DashboardAssetRoute(m.route);
     case RouteId::kImport: return Import(service, m.params[0], body);
     case RouteId::kExport: return Export(service, m.params[0], param);
   }

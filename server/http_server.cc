@@ -7,6 +7,7 @@
 #include <ctime>
 
 #include "core/canonical.h"
+#include "server/dashboard_routes.h"
 #include "server/http_guard.h"
 #include "server/http_router.h"
 #include "server/http_routes.h"
@@ -104,6 +105,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   tls_request.start = std::chrono::steady_clock::now();
   tls_request.match = router.Match(req.method, req.path);
   const RouteMatch& match = tls_request.match;
+  for (const auto& [name, value] : SecurityHeaders()) res.set_header(name, value);
   if (!options.cors_origin.empty()) {
     res.set_header("Access-Control-Allow-Origin", options.cors_origin);
     res.set_header("Vary", "Origin");
@@ -134,7 +136,9 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
     return HR::Handled;
   }
   AuthConfig auth{options.token, options.read_token};
-  if (auto failure = CheckAuth(auth, match.writes, req.get_header_value("Authorization"))) {
+  if (auto failure = match.public_asset
+                         ? std::nullopt
+                         : CheckAuth(auth, match.writes, req.get_header_value("Authorization"))) {
     if (failure->http_status == 401) res.set_header("WWW-Authenticate", "Bearer");
     SendError(res, failure->http_status, failure->http_status == 401 ? "unauthorized" : "forbidden",
               failure->status.message(), {});

@@ -3,6 +3,8 @@
 // writes errors to stderr as "bblib: error: ...".
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -48,7 +50,12 @@ struct StatsOptions {
   DbOptions db;
   std::string casebase = kDefaultCaseBase;
   std::string setup;  // filter: a setup (sim admits sim:*), empty for all
+  std::string source;  // filter: a source, empty for all
   bool json = false;
+  std::int64_t min_n = 5;  // confidence: evaluations with n below it
+  std::size_t top = 10;    // most visited contexts listed
+  std::string compare;         // a second library, side by side
+  std::string compare_source;  // a second source of the same library, side by side
 };
 
 struct ForgetOptions {

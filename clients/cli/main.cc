@@ -86,7 +86,14 @@ int main(int argc, char** argv) {
   AddServer(c_stats, &stats.db);
   c_stats->add_option("--casebase", stats.casebase, "case base")->capture_default_str();
   c_stats->add_option("--setup", stats.setup, "only evaluations of this setup (sim admits sim:*)");
+  c_stats->add_option("--source", stats.source, "only contributions of this source");
   c_stats->add_flag("--json", stats.json, "print JSON");
+  c_stats->add_option("--min-n", stats.min_n, "confidence: count evaluations with n below it")
+      ->capture_default_str();
+  c_stats->add_option("--top", stats.top, "most visited contexts to list")->capture_default_str();
+  c_stats->add_option("--compare", stats.compare, "a second library FILE, side by side");
+  c_stats->add_option("--compare-source", stats.compare_source,
+                      "a second source of the same library, side by side");
   c_stats->callback([&] { code = cli::RunStats(stats); });
 
   cli::PlotOptions plot;
