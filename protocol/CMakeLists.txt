@@ -5,5 +5,5 @@ if(NOT BBLIB_PROTOCOL_SOURCES)
 endif()
 add_library(bblib_protocol ${BBLIB_PROTOCOL_SOURCES})
 target_include_directories(bblib_protocol PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(bblib_protocol PUBLIC bblib_core PRIVATE nlohmann_json::nlohmann_json
+target_link_libraries(bblib_protocol PUBLIC bblib_core bblib_graph PRIVATE nlohmann_json::nlohmann_json
                       PkgConfig::YAMLCPP bblib_warnings)

@@ -6,6 +6,7 @@
 
 #include "protocol/bagel_yaml.h"
 #include "protocol/file_paths.h"
+#include "protocol/graph_ranges.h"
 #include "protocol/library_document.h"
 #include "protocol/paper_yaml.h"
 
@@ -158,6 +159,13 @@ Result<CaseBaseContent> ImportOne(std::string_view text, const std::string& labe
       behavior.graph = std::move(graph).value();
       Status valid = behavior.Validate();
       if (!valid.ok()) return valid.With("file", label);
+      // Declared ranges (a top-level `ranges:` key) travel as the companion behavior.
+      BBLIB_ASSIGN_OR_RETURN(DeclaredRanges ranges, ParseDeclaredRanges(text, label));
+      if (!ranges.empty()) {
+        auto companion = RangesBehavior(behavior.name, ranges);
+        if (!companion.ok()) return companion.status().With("file", label);
+        part.behaviors.push_back(std::move(companion).value());
+      }
       part.behaviors.push_back(std::move(behavior));
       return part;
     }
@@ -192,7 +200,10 @@ Result<LibraryContent> ImportFiles(const std::vector<std::string>& paths, const 
     BBLIB_RETURN_IF_ERROR(collector.Add(std::move(part), path));
   }
   BBLIB_RETURN_IF_ERROR(collector.CheckKinds());
-  return collector.Take();
+  LibraryContent content = collector.Take();
+  BBLIB_RETURN_IF_ERROR(
+      CheckDeclaredRanges(content.casebases.front(), paths.empty() ? "" : paths.back()));
+  return content;
 }
 
 Result<LibraryContent> ImportText(std::string_view text, const std::string& label,
@@ -201,7 +212,9 @@ Result<LibraryContent> ImportText(std::string_view text, const std::string& labe
   BBLIB_ASSIGN_OR_RETURN(CaseBaseContent part, ImportOne(text, label, "", target, options));
   BBLIB_RETURN_IF_ERROR(collector.Add(std::move(part), label));
   BBLIB_RETURN_IF_ERROR(collector.CheckKinds());
-  return collector.Take();
+  LibraryContent content = collector.Take();
+  BBLIB_RETURN_IF_ERROR(CheckDeclaredRanges(content.casebases.front(), label));
+  return content;
 }
 
 }  // namespace bblib

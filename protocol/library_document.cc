@@ -4,6 +4,7 @@
 #include <tuple>
 
 #include "protocol/codec_tree.h"
+#include "protocol/graph_ranges.h"
 #include "protocol/yaml_tree.h"
 
 namespace bblib {
@@ -195,7 +196,28 @@ std::string EncodeLibraryDocument(const LibraryContent& content, DocumentFormat 
   return protocol::DumpJson(out, 1) + "\n";
 }
 
+namespace {
+
+// Declared graph ranges are checked on every decoded document (docs/graphs.md).
+Result<LibraryContent> CheckRanges(Result<LibraryContent> content, const std::string& label) {
+  if (!content.ok()) return content;
+  for (const auto& casebase : content->casebases) {
+    BBLIB_RETURN_IF_ERROR(CheckDeclaredRanges(casebase, label));
+  }
+  return content;
+}
+
+Result<LibraryContent> DecodeLibraryText(std::string_view text, const std::string& label);
+
+}  // namespace
+
 Result<LibraryContent> DecodeLibraryDocument(std::string_view text, const std::string& label) {
+  return CheckRanges(DecodeLibraryText(text, label), label);
+}
+
+namespace {
+
+Result<LibraryContent> DecodeLibraryText(std::string_view text, const std::string& label) {
   using protocol::Json;
   if (protocol::StartsLikeJson(text)) {
     auto tree = protocol::ParseJson(text);
@@ -218,6 +240,8 @@ Result<LibraryContent> DecodeLibraryDocument(std::string_view text, const std::s
   if (!content.ok()) return protocol::LocateInYaml(content.status(), documents[0], label);
   return content;
 }
+
+}  // namespace
 
 Result<Schema> DecodeSchemaDocument(std::string_view text, const std::string& label) {
   using protocol::Json;
