@@ -42,7 +42,7 @@ find_package(Eigen3 3.4 QUIET NO_MODULE)
 include(CTest)
 
 # Components, linked only along the arrows of docs/architecture.md.
-foreach(component core storage protocol query graph report server clients/cpp clients/cli bench sim_runner)
+foreach(component core storage protocol query graph report server clients/cpp clients/cli bench evolution sim_runner)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

@@ -19,7 +19,7 @@ endfunction()
 
 add_subdirectory(testing)
 
-foreach(component core storage protocol query graph report server clients cli python bench sim_runner)
+foreach(component core storage protocol query graph report server clients cli python bench sim_runner evolution)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

@@ -31,9 +31,10 @@ forbid protocol "$sqlite|$http|query/|clients/|sim_runner/" "SQLite, HTTP, stora
 forbid report "$sqlite|$http|$json|$yaml|query/|clients/|sim_runner/|storage/" "anything but core (std only)"
 forbid sim_runner "$sqlite" "storage (it is a client of the server)"
 forbid clients/cpp "$sqlite" "storage"
+forbid evolution "$sqlite|$json|$yaml|server/|query/|sim_runner/" "storage, server, JSON/YAML or sim_runner (a client of the server)"
 
 # nlohmann-json only in protocol/ (STYLE.md: the only nlohmann user), plus tests and tools.
-for folder in core storage query server clients sim_runner; do
+for folder in core storage query server clients sim_runner evolution; do
   forbid "$folder" "nlohmann/" "nlohmann-json (protocol/ is its only user)"
 done
 
