@@ -43,6 +43,7 @@ endif()
 
 add_executable(bblib-sim main.cc)
 target_link_libraries(bblib-sim PRIVATE bblib_sim bblib_warnings)
+target_link_libraries(bblib-sim PRIVATE bblib_evolution)  # `evolve` (evolution/)
 if(TARGET CLI11::CLI11)
   target_link_libraries(bblib-sim PRIVATE CLI11::CLI11)
 endif()

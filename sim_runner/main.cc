@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sim_runner/run_modes.h"
+#include "evolution/evolve_command.h"
 
 namespace {
 
@@ -60,12 +61,14 @@ int main(int argc, char** argv) {
   bench_cmd->add_flag("--json", bench.json, "one JSON object");
 
   CLI::App* list_cmd = app.add_subcommand("list", "shipped courses, configurations, operators");
+  bblib::evolution::EvolveCommand evolve(&app);  // evolution/ (docs/evolution.md)
 
   CLI11_PARSE(app, argc, argv);
   if (run_cmd->parsed()) return bblib::sim::RunMode(run);
   if (op_cmd->parsed()) return bblib::sim::OperatorMode(op);
   if (bench_cmd->parsed()) return bblib::sim::BenchMode(bench);
   if (auto_cmd->parsed()) return bblib::sim::AutoMode(autonomous);
+  if (evolve.parsed()) return evolve.Run();
   if (list_cmd->parsed()) return bblib::sim::ListMode();
   return 2;
 }
