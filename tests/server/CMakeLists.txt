@@ -4,4 +4,7 @@ if(TARGET bblib_http)
     SOURCES http_test.cc http_guard_test.cc openapi_test.cc concurrency_test.cc server_fixture.cc
     LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST PkgConfig::YAMLCPP
     nlohmann_json::nlohmann_json)
+  bblib_add_test(NAME maturity_http_test
+    SOURCES maturity_routes_test.cc maturity_fixture.cc server_fixture.cc
+    LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST nlohmann_json::nlohmann_json)
 endif()
