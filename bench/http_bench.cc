@@ -16,8 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "bench/http_load.h"
 #include "bench/http_bench_library.h"
+#include "bench/http_load.h"
+#include "protocol/query_json.h"
 
 namespace bblib::bench {
 namespace {
@@ -77,6 +78,33 @@ void PrintTarget(const char* what, double value, const char* op, double target) 
               met ? "met" : "MISSED");
 }
 
+// Where a query's server CPU goes, in process and without HTTP: median microseconds of decoding
+// the body, answering it (snapshot lookup and retrieval), and encoding the answer.
+void PrintQueryPhases(Service& service, const std::string& body) {
+  auto schema = service.GetCaseBase("hexapod");
+  if (!schema.ok()) return;
+  std::vector<double> decode, answer, encode;
+  std::size_t bytes = 0;
+  for (int i = 0; i < 2000; ++i) {
+    auto t0 = std::chrono::steady_clock::now();
+    auto request = DecodeQuery(body, *schema);
+    auto t1 = std::chrono::steady_clock::now();
+    if (!request.ok()) return;
+    auto result = service.Query("hexapod", *request);
+    auto t2 = std::chrono::steady_clock::now();
+    if (!result.ok()) return;
+    std::string json = EncodeAnswer(*result, *schema);
+    bytes = json.size();
+    if (i == 0 && std::getenv("BENCH_DEBUG")) std::printf("%s\n", json.c_str());
+    auto t3 = std::chrono::steady_clock::now();
+    decode.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    answer.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    encode.push_back(std::chrono::duration<double, std::micro>(t3 - t2).count());
+  }
+  std::printf("  query phases in process (median us): decode %.1f, answer %.1f, encode %.1f "
+              "(%zu bytes)\n", Median(decode), Median(answer), Median(encode), bytes);
+}
+
 int Run(const Args& args) {
   namespace fs = std::filesystem;
   std::string dir = args.dir;
@@ -130,6 +158,7 @@ int Run(const Args& args) {
   // The figures below: a server started on the existing library (snapshots built at Open).
   BenchServer query(query_db, SyncMode::kNormal, 256, threads);
   if (!query.ok()) return 1;
+  PrintQueryPhases(query.service(), query_body);
 
   Series s_ingest, s_naive, s_echo_ingest, s_echo_query, s_query1, s_query32;
   const std::string experiences = "/v1/casebases/hexapod/experiences";

@@ -68,6 +68,11 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
     }
   }
   block->offsets.push_back(size);
+  block->same_context.assign(size, 0);
+  for (std::uint32_t j = 1; j < size; ++j) {
+    block->same_context[j] =
+        slots[j].config == slots[j - 1].config && slots[j].bins == slots[j - 1].bins;
+  }
   block->slots = std::move(slots);
   block->hot_state = block->state.data();
   block->hot_offsets = block->offsets.data();

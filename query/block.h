@@ -58,6 +58,9 @@ struct Block {
   std::uint64_t setup_bits = 0;           // bit min(id, 63) for each setup present
   std::vector<std::uint32_t> configs;     // configuration ids, in block order
   std::vector<std::uint32_t> offsets;     // configs.size() + 1 slot offsets
+  // Per slot: 1 where it has the bins of the slot before it (same configuration), so that the
+  // runs of one context (prefer_real's twins) are found without comparing bins per query.
+  std::vector<std::uint8_t> same_context;
   std::vector<Slot> slots;                // cold data, `size` entries
 
   // Builds a block from slots grouped by configuration (each configuration's slots adjacent).

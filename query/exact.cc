@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "query/scan.h"
+
 namespace bblib::query {
 
 double StateSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Slot& slot) {
@@ -45,40 +47,54 @@ double TaskSimilarity(const Snapshot& snapshot, const PreparedQuery& query, cons
 std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
                                                   const PreparedQuery& query,
                                                   std::uint32_t block_index,
-                                                  std::size_t position) {
+                                                  std::size_t position, const float* scan) {
   const Block& block = *snapshot.blocks()[block_index];
   const std::uint32_t begin = block.offsets[position];
   const std::uint32_t end = block.offsets[position + 1];
   const bool prefer_real = query.request->prefer_real;
 
   // Step 1: admitted evaluations; with prefer_real a sim one yields to a real one of the
-  // same context. Slots of a configuration are sorted by bins, so twins are adjacent runs:
-  // one pass over the runs decides every slot (linear in the configuration's evaluations).
+  // same context. Slots of a configuration are sorted by bins, so twins are adjacent runs
+  // (Block::same_context): one pass over the runs decides every slot.
   thread_local std::vector<std::uint8_t> admitted_mask;
   admitted_mask.assign(end - begin, 0);
   for (std::uint32_t run = begin; run < end;) {
-    std::uint32_t run_end = run;
+    std::uint32_t run_end = run + 1;
+    while (run_end < end && block.same_context[run_end]) ++run_end;
     bool has_real = false;
-    while (run_end < end && block.slots[run_end].bins == block.slots[run].bins) {
-      const std::uint16_t setup = block.slots[run_end].setup;
+    for (std::uint32_t t = run; prefer_real && t < run_end; ++t) {
+      const std::uint16_t setup = block.slots[t].setup;
       has_real = has_real || (query.admitted[setup] && query.is_real[setup]);
-      ++run_end;
     }
     for (std::uint32_t t = run; t < run_end; ++t) {
       const std::uint16_t setup = block.slots[t].setup;
-      admitted_mask[t - begin] =
-          query.admitted[setup] && !(prefer_real && has_real && query.is_sim[setup]);
+      admitted_mask[t - begin] = query.admitted[setup] && !(has_real && query.is_sim[setup]);
     }
     run = run_end;
   }
   auto admitted = [&](std::uint32_t j) { return admitted_mask[j - begin] != 0; };
+
+  // Only slots whose scan Sim_e is within 2 kScanSlack + kStateTie of the best admitted scan
+  // value can reach best - kStateTie exactly (each scan value is within kScanSlack of its
+  // exact one); without `scan` every admitted slot is a candidate.
+  float scan_floor = -2.0f;
+  if (scan != nullptr) {
+    float scan_best = -2.0f;
+    for (std::uint32_t j = begin; j < end; ++j) {
+      if (admitted(j)) scan_best = std::max(scan_best, scan[j]);
+    }
+    scan_floor = scan_best - static_cast<float>(2 * kScanSlack + kStateTie) - 1e-6f;
+  }
+  auto candidate = [&](std::uint32_t j) {
+    return admitted(j) && (scan == nullptr || scan[j] >= scan_floor);
+  };
 
   // Steps 2-3: Sim^State = max_e Sim_e; e_max among the ties by n, context, setup name (a
   // second pass recomputes Sim_e, identically, instead of storing it).
   double best = -1;
   bool any = false;
   for (std::uint32_t j = begin; j < end; ++j) {
-    if (!admitted(j)) continue;
+    if (!candidate(j)) continue;
     best = std::max(best, StateSimilarity(snapshot, query, block.slots[j]));
     any = true;
   }
@@ -87,7 +103,7 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
   std::uint32_t e_max = 0;
   bool have = false;
   for (std::uint32_t j = begin; j < end; ++j) {
-    if (!admitted(j)) continue;
+    if (!candidate(j)) continue;
     if (StateSimilarity(snapshot, query, block.slots[j]) < best - kStateTie) continue;
     if (!have) {
       e_max = j;

@@ -33,10 +33,14 @@ struct ConfigResult {
 };
 
 // Evaluates the `position`-th configuration of block `block`; nullopt when none of its
-// evaluations is admitted (setups, prefer_real).
+// evaluations is admitted (setups, prefer_real). `scan` (optional) holds the block's fp32
+// Sim_e from ScanBlock: then Sim_e is computed exactly only for the slots whose scan value is
+// within the scan's error of the maximum (the only ones that can be or tie with e_max); the
+// result is the same as without it.
 std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
                                                   const PreparedQuery& query,
-                                                  std::uint32_t block, std::size_t position);
+                                                  std::uint32_t block, std::size_t position,
+                                                  const float* scan = nullptr);
 
 // Sim_e of one slot: 1 - sum_i w_i (q_i - x_i)^2 / sum_i w_i, a missing feature counting as the
 // policy's error; 1 when no state feature counts.

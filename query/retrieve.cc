@@ -70,7 +70,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   const auto& blocks = snapshot.blocks();
   const auto& refs = snapshot.refs();
   Pool pool(request.k, request.min_relative_similarity);
-  std::vector<float> sims;
+  std::vector<float> sims, products;
 
   // Scans one block: fp32 Sim_e of every slot (Sim <= Sim^State prunes the block), then the
   // product bound per slot, then per configuration the exact phase when its bound can reach
@@ -82,21 +82,28 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       return;
     }
     ++counters.blocks_scanned;
-    if (sims.size() < ref.capacity) sims.resize(ref.capacity);
+    if (sims.size() < ref.capacity) {
+      sims.resize(ref.capacity);
+      products.resize(ref.capacity);
+    }
     // Most blocks hold no configuration that can reach the threshold: the block's maximum,
     // computed by the scan, decides.
     const float block_bound = ScanBlock(ref, *blocks[b], query, sims.data());
     if (block_bound + kScanSlack < pool.threshold() - kRankTie) return;
     // Then the product bound per slot (Sim <= (Sim_e + slack) * (Sim^Task_e + slack) of some
     // slot), first for the block, then per configuration.
-    if (TaskScan(*blocks[b], query, sims.data()) < pool.threshold() - kRankTie) return;
+    if (TaskScan(*blocks[b], query, sims.data(), products.data()) < pool.threshold() - kRankTie) {
+      return;
+    }
     const std::uint32_t* offsets = ref.offsets;
     for (std::uint32_t c = 0; c < ref.runs; ++c) {
       float bound = -1.0f;
-      for (std::uint32_t j = offsets[c]; j < offsets[c + 1]; ++j) bound = std::max(bound, sims[j]);
+      for (std::uint32_t j = offsets[c]; j < offsets[c + 1]; ++j) {
+        bound = std::max(bound, products[j]);
+      }
       if (bound < 0 || bound < pool.threshold() - kRankTie) continue;
       ++counters.configurations_evaluated;
-      if (auto result = EvaluateConfiguration(snapshot, query, b, c)) pool.Add(*result);
+      if (auto result = EvaluateConfiguration(snapshot, query, b, c, sims.data())) pool.Add(*result);
     }
   };
 

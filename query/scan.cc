@@ -118,7 +118,8 @@ void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, floa
 }
 
 BBLIB_SCAN_CLONES
-float TaskScan(const Block& block, const PreparedQuery& query, float* __restrict sims) {
+float TaskScan(const Block& block, const PreparedQuery& query, const float* __restrict sims,
+               float* __restrict bounds) {
   // Sim^Task_e = 1 - sum_a w_a (p_a - p_a^e)^2 (SPEC section 4 eq. 4) in fp32, then the
   // product bound (max(Sim_e, 0) + slack) * (max(Sim^Task_e, 0) + slack) per slot: a
   // configuration's Sim is Sim_e * Sim^Task_e of one of its slots (e_max), so the maximum of
@@ -146,7 +147,7 @@ float TaskScan(const Block& block, const PreparedQuery& query, float* __restrict
     std::memcpy(&s, sims + j, sizeof(s));
     const V16 clipped = s > zero ? s : zero;
     const V16 product = s < rejected ? zero - 1.0f : (clipped + slack_v) * (t + slack_v);
-    std::memcpy(sims + j, &product, sizeof(product));
+    std::memcpy(bounds + j, &product, sizeof(product));
     best_v = best_v > product ? best_v : product;
   }
   float best = -1.0f;

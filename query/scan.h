@@ -24,11 +24,12 @@ float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& q
 // the feature). `out` has room for block_count() rounded up to kBoxGroup.
 void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, float* out);
 
-// Replaces each slot's scan Sim_e in `sims` (as ScanBlock left them) by an upper bound of the
-// Sim its configuration can have when that slot is e_max: (max(Sim_e, 0) + kScanSlack) *
+// Writes to `bounds`, for each slot, from its scan Sim_e in `sims` (as ScanBlock left them),
+// an upper bound of the Sim its configuration can have when that slot is e_max: (max(Sim_e, 0) + kScanSlack) *
 // (max(Sim^Task_e, 0) + kScanSlack), -1 for slots the setup filter rejected. A configuration's
 // Sim is at most the maximum over its slots. Returns the block's maximum.
-float TaskScan(const Block& block, const PreparedQuery& query, float* sims);
+float TaskScan(const Block& block, const PreparedQuery& query, const float* sims,
+               float* bounds);
 
 // Hints the hardware to fetch the block's state columns that the query reads.
 void PrefetchBlock(const BlockRef& block, const PreparedQuery& query);
