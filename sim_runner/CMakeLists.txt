@@ -12,6 +12,7 @@ add_library(bblib_sim
   hexapod.cc
   leg_kinematics.cc
   bench.cc
+  cmaes.cc
   configuration_file.cc
   cycle_meter.cc
   experience_json.cc
@@ -19,7 +20,12 @@ add_library(bblib_sim
   grid_map.cc
   ode_handles.cc
   operator_profile.cc
+  pattern_optimizer.cc
   physics_world.cc
+  query_weights.cc
+  mode_support.cc
+  auto_mode.cc
+  optimize_mode.cc
   robot_controller.cc
   run_modes.cc
   simulation.cc

@@ -62,10 +62,15 @@ std::string CycleLine(const ExperienceRecord& r) {
 
 std::string SummaryLine(const RunSummary& s) {
   return "{\"summary\":{\"distance_m\":" + Num(s.distance_m) + ",\"time_s\":" + Num(s.time_s) +
-         ",\"completed\":" + (s.completed ? "true" : "false") + ",\"failure\":" +
-         (s.failure.empty() ? "null" : JsonQuote(s.failure)) +
-         ",\"cycles\":" + std::to_string(s.cycles) + ",\"scores\":{\"position_accuracy\":" +
-         Num(s.position_accuracy) + ",\"energy_efficiency\":" + Num(s.energy_efficiency) +
+         ",\"completed\":" + (s.completed ? "true" : "false") +
+         ",\"failure\":" + (s.failure.empty() ? "null" : JsonQuote(s.failure)) +
+         ",\"failure_at\":" +
+         (s.failure.empty() ? std::string("null")
+                            : "{\"x\":" + Num(s.failure_x) + ",\"y\":" + Num(s.failure_y) +
+                                  ",\"progress_m\":" + Num(s.distance_m) + "}") +
+         ",\"cycles\":" + std::to_string(s.cycles) + ",\"energy_wh\":" + Num(s.energy_wh) +
+         ",\"scores\":{\"position_accuracy\":" + Num(s.position_accuracy) +
+         ",\"energy_efficiency\":" + Num(s.energy_efficiency) +
          ",\"stability\":" + Num(s.stability) + "}}}";
 }
 

@@ -16,12 +16,12 @@ struct ExperienceRecord {
   std::string configuration;  // configuration (and behavior) name
   GaitParams params;          // its parameters, for the inline definition
   std::string setup = "sim";
-  std::string source;         // operator or run name, such as out_op3
+  std::string source;  // operator or run name, such as out_op3
   bool failure = false;
-  std::string failure_reason; // "tipped_over", "fallen", "stuck", "out_of_map" or empty
+  std::string failure_reason;  // "tipped_over", "fallen", "stuck", "out_of_map" or empty
   int cycle = 0;
-  double t = 0;               // simulated time at the end of the cycle (s)
-  double progress = 0;        // m along the path at the end of the cycle
+  double t = 0;         // simulated time at the end of the cycle (s)
+  double progress = 0;  // m along the path at the end of the cycle
   CycleResult result;
 };
 
@@ -41,12 +41,15 @@ struct RunSummary {
   double distance_m = 0;  // progress along the path
   double time_s = 0;
   bool completed = false;
-  std::string failure;    // empty: none
+  std::string failure;                  // empty: none
+  double failure_x = 0, failure_y = 0;  // where the failure happened (world m), with `failure`
+  double energy_wh = 0;                 // energy drawn over the whole run (power model), Wh
   int cycles = 0;
   double position_accuracy = 0, energy_efficiency = 0, stability = 0;  // scores in %
 };
 
-// {"summary":{"distance_m",..,"failure":null|"..","cycles",..,"scores":{..}}}
+// {"summary":{"distance_m",..,"failure":null|"..","failure_at":null|{"x","y","progress_m"},
+//  "cycles",..,"energy_wh",..,"scores":{..}}}
 std::string SummaryLine(const RunSummary& summary);
 
 }  // namespace bblib::sim

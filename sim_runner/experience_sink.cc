@@ -33,4 +33,14 @@ Status StreamSink::Flush() {
   return Status::Ok();
 }
 
+Status TeeSink::Write(const ExperienceRecord& record) {
+  for (ExperienceSink* sink : sinks_) BBLIB_RETURN_IF_ERROR(sink->Write(record));
+  return Status::Ok();
+}
+
+Status TeeSink::Flush() {
+  for (ExperienceSink* sink : sinks_) BBLIB_RETURN_IF_ERROR(sink->Flush());
+  return Status::Ok();
+}
+
 }  // namespace bblib::sim

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "core/status.h"
 #include "sim_runner/experience_json.h"
@@ -43,6 +44,18 @@ class StreamSink : public ExperienceSink {
   bool owned_;
   std::set<std::string> defined_;
   int written_ = 0;
+};
+
+// Writes every experience to each of its sinks in order (not owned; they outlive it); the first
+// error stops and is returned. Thread-safe as its sinks are.
+class TeeSink : public ExperienceSink {
+ public:
+  explicit TeeSink(std::vector<ExperienceSink*> sinks) : sinks_(std::move(sinks)) {}
+  Status Write(const ExperienceRecord& record) override;
+  Status Flush() override;
+
+ private:
+  std::vector<ExperienceSink*> sinks_;
 };
 
 }  // namespace bblib::sim

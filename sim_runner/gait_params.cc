@@ -7,13 +7,7 @@
 namespace bblib::sim {
 namespace {
 
-// One row of the table: the dotted path, its range and the member it sets.
-struct Row {
-  const char* path;
-  double min;
-  double max;
-  double GaitParams::*member;
-};
+using Row = GaitParameterRange;
 
 constexpr Row kRows[] = {
     {"walking_speed.SpeedX", 0, 200, &GaitParams::speed_x_mm_s},
@@ -32,6 +26,8 @@ constexpr const char* kLiftFirst = "swing.LiftFirst";
 
 }  // namespace
 
+std::span<const GaitParameterRange> GaitParameterRanges() { return kRows; }
+
 double GaitParams::SwingSeconds() const {
   return (lift_time_ms + shift_time_ms + touchdown_time_ms) / 1000.0;
 }
@@ -41,7 +37,8 @@ Result<GaitParams> GaitParamsFromParameters(const ParameterMap& parameters,
   GaitParams params;
   for (const auto& [path, value] : parameters) {
     const std::string field = "/parameters/" + path;
-    if (!std::isfinite(value)) return InvalidArgument("parameter " + path + " is not finite", field);
+    if (!std::isfinite(value))
+      return InvalidArgument("parameter " + path + " is not finite", field);
     bool known = false;
     for (const Row& row : kRows) {
       if (path != row.path) continue;

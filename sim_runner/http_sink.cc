@@ -14,8 +14,8 @@ Result<std::unique_ptr<HttpSink>> HttpSink::Open(const std::string& url, const s
   options.token = token;
   BBLIB_ASSIGN_OR_RETURN(std::unique_ptr<client::Client> c, client::Client::Create(options));
   BBLIB_ASSIGN_OR_RETURN(Schema schema, c->GetCaseBase(casebase));
-  return std::unique_ptr<HttpSink>(new HttpSink(std::move(c), casebase, std::move(schema),
-                                                patience));
+  return std::unique_ptr<HttpSink>(
+      new HttpSink(std::move(c), casebase, std::move(schema), patience));
 }
 
 HttpSink::HttpSink(std::unique_ptr<client::Client> client, std::string casebase, Schema schema,
@@ -29,7 +29,16 @@ HttpSink::~HttpSink() = default;
 
 Status HttpSink::Write(const ExperienceRecord& record) {
   std::lock_guard<std::mutex> lock(mutex_);
-  const bool first = defined_.count(record.configuration) == 0;
+  bool first = defined_.count(record.configuration) == 0;
+  if (first) {
+    // A configuration the server already has (chosen by its query, or posted by an earlier
+    // run) goes by name: an inline copy of another content would be a conflict.
+    Result<ConfigurationSpec> known = client_->GetConfiguration(casebase_, record.configuration);
+    if (known.ok()) {
+      defined_.insert(record.configuration);
+      first = false;
+    }
+  }
   const std::string body = ExperienceBody(record, first);
   const auto deadline = std::chrono::steady_clock::now() + patience_;
   for (;;) {

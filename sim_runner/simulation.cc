@@ -18,8 +18,7 @@ constexpr int kStateSamplesPerCycle = 4;
 
 std::string ExperienceId(const std::string& source, std::uint64_t seed, int cycle) {
   char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "-s%llu-%06d", static_cast<unsigned long long>(seed),
-                cycle);
+  std::snprintf(buffer, sizeof buffer, "-s%llu-%06d", static_cast<unsigned long long>(seed), cycle);
   return source + buffer;
 }
 
@@ -63,8 +62,8 @@ Result<RunResult> Simulation::Run(ConfigurationChooser& chooser, ExperienceSink*
   RunResult out;
   PhysicsWorld world(course_, options_.physics);
   TrajectoryFollower follower(course_.path, chooser.Follower());
-  GridMap map([&world](double x, double y) { return world.terrain().HeightAt(x, y); },
-              0.08, options_.map_noise, options_.seed);
+  GridMap map([&world](double x, double y) { return world.terrain().HeightAt(x, y); }, 0.08,
+              options_.map_noise, options_.seed);
   const double dt = options_.physics.step;
   const Eigen::Vector2d start = course_.path.front();
   const double yaw0 = course_.StartYaw();
@@ -101,17 +100,17 @@ Result<RunResult> Simulation::Run(ConfigurationChooser& chooser, ExperienceSink*
   int current_config = config_index(decision.name);
 
   RobotController controller(options_.geometry, decision.params);
-  const double z0 = world.terrain().HeightAt(start.x(), start.y()) +
-                    decision.params.body_height_m + 0.005;
-  Hexapod& robot = world.SpawnRobot(options_.geometry, options_.servo,
-                                    {start.x(), start.y(), z0}, yaw0, controller.InitialPose());
+  const double z0 =
+      world.terrain().HeightAt(start.x(), start.y()) + decision.params.body_height_m + 0.005;
+  Hexapod& robot = world.SpawnRobot(options_.geometry, options_.servo, {start.x(), start.y(), z0},
+                                    yaw0, controller.InitialPose());
   FailureDetector detector{options_, course_};
   CycleMeter meter;
   meter.Begin(robot, 0);
   MotionCommand command;
   std::string failure;
   double next_state = 0, next_track = 0, next_progress = 1;
-  double distance_sum = 0, dsa_sum = 0, energy = 0, travel = 0;
+  double distance_sum = 0, dsa_sum = 0, energy = 0, travel = 0, run_energy_j = 0;
   int distance_samples = 0;
   long step = 0;
   double t = 0;
@@ -126,7 +125,8 @@ Result<RunResult> Simulation::Run(ConfigurationChooser& chooser, ExperienceSink*
     ExperienceRecord r;
     r.result = meter.End(robot, controller.gait(), t);
     r.cycle = static_cast<int>(out.cycles.size());
-    r.experience_id = ExperienceId(options_.source, options_.seed, r.cycle);
+    r.experience_id = ExperienceId(
+        options_.id_prefix.empty() ? options_.source : options_.id_prefix, options_.seed, r.cycle);
     r.configuration = decision.name;
     r.params = decision.params;
     r.setup = options_.setup;
@@ -154,7 +154,9 @@ Result<RunResult> Simulation::Run(ConfigurationChooser& chooser, ExperienceSink*
     world.Step();
     ++step;
     t = world.time();
-    meter.Step(robot, options_.power.Power(robot), dt, t);
+    const double power = options_.power.Power(robot);
+    meter.Step(robot, power, dt, t);
+    run_energy_j += power * dt;
     if (t >= next_state) {
       sample_state();
       next_state = t + controller.gait().Period() / kStateSamplesPerCycle;
@@ -201,6 +203,9 @@ Result<RunResult> Simulation::Run(ConfigurationChooser& chooser, ExperienceSink*
   s.time_s = t;
   s.completed = failure.empty() && follower.done();
   s.failure = failure;
+  if (out.has_failure_point)
+    s.failure_x = out.failure_point.x(), s.failure_y = out.failure_point.y();
+  s.energy_wh = run_energy_j / 3600;
   s.cycles = static_cast<int>(out.cycles.size());
   const double mean_distance = distance_samples > 0 ? distance_sum / distance_samples : 0;
   s.position_accuracy = Score(mean_distance, 0.5, 0.1);

@@ -28,11 +28,11 @@ struct Decision {
 
 // What a chooser sees at a cycle boundary.
 struct CycleContext {
-  int cycle = 0;                  // index of the cycle about to start
+  int cycle = 0;  // index of the cycle about to start
   double t = 0;
-  double progress = 0;            // m along the path
-  TerrainFeatures ahead;          // features of the ROI now
-  MotionCommand command;          // the follower's current command
+  double progress = 0;                // m along the path
+  TerrainFeatures ahead;              // features of the ROI now
+  MotionCommand command;              // the follower's current command
   const CycleResult* last = nullptr;  // the cycle that just ended (null before the first)
 };
 
@@ -62,17 +62,20 @@ struct ProgressInfo {
 
 struct SimulationOptions {
   std::uint64_t seed = 1;
-  double max_time = 600;        // simulated s
-  std::string source = "run";   // source tag and experience id prefix
+  double max_time = 600;       // simulated s
+  std::string source = "run";  // source tag and experience id prefix
   std::string setup = "sim";
+  // Prefix of the experience ids (<prefix>-s<seed>-<cycle>); empty: the source. The autonomous
+  // mode puts the library's size in it, so that a rerun on a grown library makes new ids.
+  std::string id_prefix;
   PhysicsSettings physics;
   ServoSettings servo;
   LegGeometry geometry;
   PowerModel power;
-  double map_noise = 0.005;     // m, std of a map cell's height
-  double stuck_time = 30;       // s without 5 cm of progress
-  double tip_angle_deg = 60;    // body tilt that counts as tipped over
-  double fallen_contact_s = 1;  // s of belly contact that count as fallen
+  double map_noise = 0.005;                           // m, std of a map cell's height
+  double stuck_time = 30;                             // s without 5 cm of progress
+  double tip_angle_deg = 60;                          // body tilt that counts as tipped over
+  double fallen_contact_s = 1;                        // s of belly contact that count as fallen
   std::function<void(const ProgressInfo&)> progress;  // called every simulated second
 };
 

@@ -1,65 +1,26 @@
 // An operator run against a real server on 127.0.0.1: the `bblib serve` binary of this build
 // on an OS-chosen port with a temporary library. Every cycle is stored; a rerun with the same
 // seed posts the same experience_ids and is all duplicates.
-#include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "sim_runner/http_sink.h"
 
-#include <chrono>
-#include <filesystem>
-#include <fstream>
-#include <thread>
+#include <gtest/gtest.h>
 
 #include "sim_runner/configuration_file.h"
-#include "sim_runner/http_sink.h"
 #include "sim_runner/operator_profile.h"
 #include "sim_runner/simulation.h"
+#include "tests/sim_runner/server_process.h"
 #include "tests/testing/temp_dir.h"
-
-extern char** environ;
 
 namespace bblib::sim {
 namespace {
 
-// `bblib serve` as a child process, stopped with SIGTERM.
-class ServerProcess {
- public:
-  explicit ServerProcess(const testing::TempDir& dir) {
-    const std::string binary = std::string(BBLIB_BIN_DIR) + "/bblib";
-    const std::string db = dir.File("lib.db"), port_file = dir.File("port");
-    std::vector<std::string> args = {binary, "serve", "--db", db, "--port", "0",
-                                     "--port-file", port_file, "--no-log"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, binary.c_str(), nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    for (int i = 0; i < 100 && pid_ > 0 && port_ == 0; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      std::ifstream in(port_file);
-      in >> port_;
-    }
-  }
-  ~ServerProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      int status = 0;
-      waitpid(pid_, &status, 0);
-    }
-  }
-  int port() const { return port_; }
-
- private:
-  pid_t pid_ = -1;
-  int port_ = 0;
-};
+using test_server::ServerProcess;
 
 TEST(HttpSinkTest, OperatorRunIsRecordedByARealServerAndARerunIsAllDuplicates) {
-  if (!std::filesystem::exists(std::string(BBLIB_BIN_DIR) + "/bblib"))
+  if (!test_server::ServerBuilt())
     GTEST_SKIP() << "bblib (the server) is not built in this build directory";
   testing::TempDir dir;
-  ServerProcess server(dir);
+  ServerProcess server(dir.File("lib.db"));
   ASSERT_GT(server.port(), 0) << "the server did not start";
   OdeThreadScope ode;
   Result<Course> course = LoadCourse(*ResolveDataFile("transfer", "courses"));
