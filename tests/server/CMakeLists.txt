@@ -7,4 +7,9 @@ if(TARGET bblib_http)
   bblib_add_test(NAME maturity_http_test
     SOURCES maturity_routes_test.cc maturity_fixture.cc server_fixture.cc
     LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST nlohmann_json::nlohmann_json)
+  # Headless chromium (skips without it); about 15 s.
+  bblib_add_test(NAME dashboard_test
+    SOURCES dashboard_test.cc chromium.cc maturity_fixture.cc server_fixture.cc
+    LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST nlohmann_json::nlohmann_json
+    LABELS slow)
 endif()
