@@ -34,8 +34,9 @@ Result<ShapingResult> RunShaping(const TaskSetup& task, const ShapingOptions& o)
     while (p.success && distance <= o.max_distance) {
       ever_succeeded = true;
       out.last_success_distance = distance;
-      distance += o.harden_distance;
       ++out.hardenings;
+      // start + n * 1 cm, not a running sum (which would drift: 0.11999999999999998).
+      distance = task.start_distance + out.hardenings * o.harden_distance;
       BBLIB_ASSIGN_OR_RETURN(p, evaluate(parent, distance));
     }
     return Status::Ok();
@@ -56,8 +57,9 @@ Result<ShapingResult> RunShaping(const TaskSetup& task, const ShapingOptions& o)
     rec.steps = steps;
     bool accept = c.fitness >= p.fitness;
     if (accept && ever_succeeded && !c.success) {
-      // PreviousSuccess (Fig. 2 lines 25-29): the child in the environment one step back.
-      BBLIB_ASSIGN_OR_RETURN(EpisodeResult back, evaluate(child, distance - o.harden_distance));
+      // PreviousSuccess (Fig. 2 lines 25-29): the child in the environment one step back (the
+      // last distance succeeded at).
+      BBLIB_ASSIGN_OR_RETURN(EpisodeResult back, evaluate(child, out.last_success_distance));
       rec.child_previous_success = back.success;
       accept = back.success;
     }
