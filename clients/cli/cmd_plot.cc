@@ -1,13 +1,12 @@
-// `bblib plot --db FILE [--casebase NAME] --out DIR [--heatmap X,Y]`: SVG plots of a case
-// base's maturity: a histogram per state feature, box plots of the action and the meta
+// `bblib plot --db FILE [--casebase NAME] --out DIR [--heatmap X,Y] [--setup S] [--source S]`:
+// SVG plots of a case base's maturity: a histogram per state feature, box plots of the action and the meta
 // features, a coverage heatmap over two state features and the growth curve.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include "clients/cli/cli_common.h"
-#include "core/growth.h"
-#include "core/maturity.h"
+#include "core/maturity_summary.h"
 #include "report/plots.h"
 
 namespace bblib::cli {
@@ -48,12 +47,19 @@ int RunPlot(const PlotOptions& options) {
   filter.setup = options.setup;
   auto evaluations = (*store)->ListEvaluations(options.casebase, filter);
   if (!evaluations.ok()) return Fail(evaluations.status());
+  auto counts = (*store)->Count(options.casebase);
+  if (!counts.ok()) return Fail(counts.status());
   auto content = (*store)->Read(options.casebase);
   if (!content.ok()) return Fail(content.status());
+  if (content->casebases.empty()) return Fail(NotFound("no case base '" + options.casebase + "'"));
   std::error_code error;
   std::filesystem::create_directories(options.out, error);
   if (error) return Fail(InvalidArgument("cannot create " + options.out + ": " + error.message()));
-  Maturity maturity = ComputeMaturity(*schema, *evaluations);
+  // The same selection as `bblib stats --setup --source` (core/maturity_summary.h).
+  StatsReport stats = BuildStatsReport(*schema, *counts, &content->casebases[0],
+                                        std::move(*evaluations), {options.setup, options.source},
+                                        {}, 400);
+  const Maturity& maturity = stats.maturity;
   std::string base = options.out + "/" + options.casebase + "-";
   for (const auto& h : maturity.histograms) {
     Status s = Write(base + "histogram-" + h.feature + ".svg", report::HistogramSvg(h, schema->name));
@@ -66,10 +72,9 @@ int RunPlot(const PlotOptions& options) {
   }
   Status s = Write(base + "coverage-" + schema->state[fx].name + "-" + schema->state[fy].name +
                        ".svg",
-                   report::CoverageHeatmapSvg(*schema, *evaluations, fx, fy));
+                   report::CoverageHeatmapSvg(*schema, stats.evaluations, fx, fy));
   if (!s.ok()) return Fail(s);
-  const CaseBaseContent& cb = content->casebases.at(0);
-  s = Write(base + "growth.svg", report::GrowthSvg(ComputeGrowth(cb, 400), schema->name));
+  s = Write(base + "growth.svg", report::GrowthSvg(stats.growth, schema->name));
   if (!s.ok()) return Fail(s);
   return 0;
 }

@@ -96,6 +96,7 @@ struct PlotOptions {
   std::string casebase = kDefaultCaseBase;
   std::string out;
   std::string setup;
+  std::string source;
   std::string heatmap;  // "X,Y": two state features
 };
 

@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
   c_plot->add_option("--casebase", plot.casebase, "case base")->capture_default_str();
   c_plot->add_option("--out", plot.out, "output directory")->required();
   c_plot->add_option("--setup", plot.setup, "only evaluations of this setup");
+  c_plot->add_option("--source", plot.source, "only contributions of this source");
   c_plot->add_option("--heatmap", plot.heatmap,
                      "two state features for the coverage heatmap: X,Y (default: the first two)");
   c_plot->callback([&] { code = cli::RunPlot(plot); });

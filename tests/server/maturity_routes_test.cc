@@ -188,6 +188,12 @@ TEST(DashboardAssetsTest, PageNeedsNoTokenDataDoesAndHostIsChecked) {
   EXPECT_EQ(raw.rfind("HTTP/1.1 403", 0), 0u) << raw.substr(0, 200);
 }
 
+std::size_t Count(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
 struct CliRun {
   int code = -1;
   std::string out, err;
@@ -254,6 +260,34 @@ TEST(StatsCliTest, TextJsonFiltersAndComparisons) {
   EXPECT_EQ(both.code, 1);
   EXPECT_NE(both.err.find("--compare"), std::string::npos) << both.err;
   EXPECT_EQ(Bblib(dir, "stats --db " + db + " --min-n 0").code, 1);
+}
+
+TEST(PlotCliTest, WritesEveryPlotForTheSelection) {
+  testing::TempDir dir;
+  std::string db = dir.File("a.db");
+  {
+    TestServer server({}, {}, db);
+    testing::SeedMaturityLibrary(server);
+    server.Shutdown();
+  }
+  std::string out = dir.File("plots");
+  CliRun plot = Bblib(dir, "plot --db " + db + " --out " + out +
+                               " --source op1 --heatmap slope_x,roughness");
+  ASSERT_EQ(plot.code, 0) << plot.err;
+  for (const char* name : {"histogram-step_hazard", "histogram-slope_x", "histogram-slope_y",
+                           "histogram-roughness", "boxplot-action", "boxplot-meta",
+                           "coverage-slope_x-roughness", "growth"}) {
+    std::string file = out + "/hexapod-" + name + ".svg";
+    ASSERT_TRUE(std::filesystem::exists(file)) << file << "\n" << plot.out;
+    EXPECT_EQ(testing::ReadFile(file).rfind("<svg", 0), 0u) << file;
+  }
+  // op1's two experiences only: slope_x bin 8 holds 2, bin 9 (turn's) nothing.
+  std::string histogram = testing::ReadFile(out + "/hexapod-histogram-slope_x.svg");
+  EXPECT_NE(histogram.find("data-bin=\"8\" data-count=\"2\""), std::string::npos);
+  EXPECT_EQ(histogram.find("data-bin=\"9\""), std::string::npos);
+  std::string heat = testing::ReadFile(out + "/hexapod-coverage-slope_x-roughness.svg");
+  EXPECT_EQ(Count(heat, "class=\"cell\""), 1u);
+  EXPECT_EQ(Bblib(dir, "plot --db " + db + " --out " + out + " --heatmap slope_x").code, 1);
 }
 
 }  // namespace
