@@ -22,9 +22,10 @@ std::string EvaluationJson(const PatternEvaluation& e) {
   char buffer[256];
   std::snprintf(buffer, sizeof buffer,
                 "{\"objective\":%.6g,\"epd_wh_m\":%.6g,\"power_w\":%.6g,\"distance_m\":%.6g,"
-                "\"failure\":%s%s%s,\"parameters\":",
-                e.objective, e.epd_wh_m, e.power_w, e.distance_m, e.failure.empty() ? "null" : "\"",
-                e.failure.c_str(), e.failure.empty() ? "" : "\"");
+                "\"speed_mm_s\":%.6g,\"failure\":%s%s%s,\"parameters\":",
+                e.objective, e.epd_wh_m, e.power_w, e.distance_m, e.speed_mm_s,
+                e.failure.empty() ? "null" : "\"", e.failure.c_str(),
+                e.failure.empty() ? "" : "\"");
   return buffer + ParametersCanonicalJson(GaitParamsToParameters(e.params)) + "}";
 }
 
@@ -126,11 +127,13 @@ int OptimizeMode(const OptimizeFlags& flags) {
         "%g s\n",
         course->name.c_str(), flags.speed, flags.objective.c_str(), r->generations, r->evaluations,
         flags.eval_seconds);
-    std::printf("  %-34s %10s %9s %14s\n", "pattern", "epd Wh/m", "power W", "distance m");
+    std::printf("  %-34s %9s %9s %8s %11s %10s\n", "pattern", "epd Wh/m", "power W", "dist m",
+                "speed mm/s", "objective");
     for (const auto* e : {&r->start, &r->best})
-      std::printf("  %-34s %10.3f %9.1f %14.2f%s%s\n",
+      std::printf("  %-34s %9.3f %9.1f %8.2f %11.1f %10.3f%s%s\n",
                   e == &r->start ? start->name.c_str() : name.c_str(), e->epd_wh_m, e->power_w,
-                  e->distance_m, e->failure.empty() ? "" : "  ", e->failure.c_str());
+                  e->distance_m, e->speed_mm_s, e->objective, e->failure.empty() ? "" : "  ",
+                  e->failure.c_str());
     std::printf("  best parameters: %s\n",
                 ParametersCanonicalJson(GaitParamsToParameters(r->best.params)).c_str());
     if (!flags.server.empty())

@@ -10,16 +10,19 @@
 namespace bblib::sim {
 namespace {
 
-constexpr double kFailedEpd = 10;  // Wh/m, the cap of a cycle that barely moves
+constexpr double kFailedEpd = 10;        // Wh/m, the cap of a cycle that barely moves
+constexpr double kSpeedAllowance = 1.1;  // distance counted up to this share of speed x time
 
-// The grid a parameter is rounded to, by its unit (ms, mm, m, deg, 1).
-double GridOf(const GaitParameterRange& row) {
+// Steps per unit of the grid a parameter is rounded to, by its unit: 1 ms, 0.1 mm, 0.01 deg,
+// 0.1 mm (posture, m) and 1e-3 (factors). Rounding as round(v * steps) / steps keeps the
+// decimal value exact to print (0.045, not 0.045000000000000005).
+double StepsPerUnit(const GaitParameterRange& row) {
   const std::string path = row.path;
-  if (path.ends_with("Time")) return 1;              // ms
-  if (path.ends_with("SwingAmplitude")) return 0.1;  // mm
-  if (path.ends_with("BodyLean")) return 0.01;       // deg
-  if (path.rfind("posture.", 0) == 0) return 1e-4;   // m
-  return 1e-3;                                       // factors
+  if (path.ends_with("Time")) return 1;
+  if (path.ends_with("SwingAmplitude")) return 10;
+  if (path.ends_with("BodyLean")) return 100;
+  if (path.rfind("posture.", 0) == 0) return 1e4;
+  return 1e3;
 }
 
 // The searched rows: every row but SpeedX.
@@ -43,8 +46,8 @@ GaitParams Denormalize(const Eigen::VectorXd& x, const GaitParams& base,
   GaitParams p = base;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const double v = rows[i].min + x[static_cast<Eigen::Index>(i)] * (rows[i].max - rows[i].min);
-    const double grid = GridOf(rows[i]);
-    p.*rows[i].member = std::clamp(std::round(v / grid) * grid, rows[i].min, rows[i].max);
+    const double steps = StepsPerUnit(rows[i]);
+    p.*rows[i].member = std::clamp(std::round(v * steps) / steps, rows[i].min, rows[i].max);
   }
   return p;
 }
@@ -52,7 +55,12 @@ GaitParams Denormalize(const Eigen::VectorXd& x, const GaitParams& base,
 }  // namespace
 
 Result<double> ObjectiveValue(const std::string& objective, const PatternEvaluation& e) {
-  if (objective == "epd") return e.failure.empty() ? e.epd_wh_m : kFailedEpd;
+  if (objective == "epd") {
+    // epd at the requested speed: the distance counts up to 110 % of speed x time, so a
+    // pattern that outruns the command gains nothing by it (its power still counts).
+    if (!e.failure.empty() || e.counted_distance_m <= 0.1) return kFailedEpd;
+    return std::min(e.energy_wh / e.counted_distance_m, kFailedEpd);
+  }
   return InvalidArgument("unknown objective '" + objective + "' (known: epd)", "/objective");
 }
 
@@ -71,7 +79,13 @@ Result<PatternEvaluation> EvaluatePattern(const Course& course, const GaitParams
   const RunSummary& s = e.run.summary;
   e.distance_m = s.distance_m;
   e.failure = s.failure;
+  e.energy_wh = s.energy_wh;
   e.power_w = s.time_s > 0 ? s.energy_wh * 3600 / s.time_s : 0;
+  e.speed_mm_s = s.time_s > 0 ? 1000 * s.distance_m / s.time_s : 0;
+  e.counted_distance_m =
+      options.speed_mm_s > 0
+          ? std::min(s.distance_m, kSpeedAllowance * options.speed_mm_s / 1000 * s.time_s)
+          : s.distance_m;
   e.epd_wh_m = s.distance_m > 0.1 ? std::min(s.energy_wh / s.distance_m, kFailedEpd) : kFailedEpd;
   BBLIB_ASSIGN_OR_RETURN(e.objective, ObjectiveValue(options.objective, e));
   return e;

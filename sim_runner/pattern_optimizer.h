@@ -4,11 +4,12 @@
 // the table's ranges), starting from a given pattern (the handcrafted one). A candidate is
 // evaluated by walking it for `eval_seconds` on the course with the trajectory follower; the
 // objective `epd` is the run's energy (power model, whole run) over the distance walked along
-// the path, a failure or a run under 10 cm counting as 10 Wh/m. Candidates of a generation run
-// on `threads` threads (each simulation is deterministic on its own, so the result does not
-// depend on the thread count). Parameters are rounded to a fixed grid before evaluation
-// (1 ms, 0.1 mm, 0.01 deg, 1e-3), so a stored pattern is exactly the one evaluated.
-// Deterministic for a given seed. Thread-compatible; failures are Status values.
+// the path, the distance counted up to 110 % of the requested speed times the time (so outrunning
+// the command is not rewarded), a failure or a run under 10 cm counting as 10 Wh/m. Candidates of a
+// generation run on `threads` threads (each simulation is deterministic on its own, so the result
+// does not depend on the thread count). Parameters are rounded to a fixed grid before evaluation (1
+// ms, 0.1 mm, 0.01 deg, 1e-3), so a stored pattern is exactly the one evaluated. Deterministic for
+// a given seed. Thread-compatible; failures are Status values.
 #pragma once
 
 #include <cstdint>
@@ -40,8 +41,11 @@ struct PatternEvaluation {
   double epd_wh_m = 0;    // run energy / distance along the path
   double power_w = 0;     // mean power over the run
   double distance_m = 0;  // along the path in eval_seconds
-  std::string failure;    // empty: none
-  RunResult run;          // its cycles (the experiences to store)
+  double speed_mm_s = 0;  // distance / time
+  double energy_wh = 0;
+  double counted_distance_m = 0;  // what the objective counts (see above)
+  std::string failure;            // empty: none
+  RunResult run;                  // its cycles (the experiences to store)
 };
 
 struct OptimizeResult {

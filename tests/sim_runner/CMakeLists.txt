@@ -19,6 +19,6 @@ bblib_add_test(NAME sim_physics_test SOURCES physics_test.cc failure_test.cc LIB
 # a server restart, autonomous traversal, optimization.
 if(TARGET bblib_client)
   bblib_add_test(NAME sim_server_test
-                 SOURCES http_sink_test.cc restart_test.cc auto_test.cc
+                 SOURCES http_sink_test.cc restart_test.cc auto_test.cc optimize_test.cc
                  LIBS bblib_sim bblib_client nlohmann_json::nlohmann_json LABELS slow)
 endif()
