@@ -159,6 +159,10 @@ int Run(const Args& args) {
   BenchServer query(query_db, SyncMode::kNormal, 256, threads);
   if (!query.ok()) return 1;
   PrintQueryPhases(query.service(), query_body);
+  if (std::getenv("BENCH_PHASES")) {  // only the phases, repeated, for a profiler
+    for (int i = 0; i < 10; ++i) PrintQueryPhases(query.service(), query_body);
+    return 0;
+  }
 
   Series s_ingest, s_naive, s_echo_ingest, s_echo_query, s_query1, s_query32;
   const std::string experiences = "/v1/casebases/hexapod/experiences";

@@ -56,55 +56,55 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
   // Step 1: admitted evaluations; with prefer_real a sim one yields to a real one of the
   // same context. Slots of a configuration are sorted by bins, so twins are adjacent runs
   // (Block::same_context): one pass over the runs decides every slot.
+  // Reads only the block's contiguous per-slot arrays (setup ids, context runs), and keeps the
+  // best admitted scan value on the way.
   thread_local std::vector<std::uint8_t> admitted_mask;
-  admitted_mask.assign(end - begin, 0);
+  admitted_mask.resize(end - begin);
+  const std::uint16_t* setup = block.setup.data();
+  float scan_best = -2.0f;
   for (std::uint32_t run = begin; run < end;) {
     std::uint32_t run_end = run + 1;
     while (run_end < end && block.same_context[run_end]) ++run_end;
     bool has_real = false;
     for (std::uint32_t t = run; prefer_real && t < run_end; ++t) {
-      const std::uint16_t setup = block.slots[t].setup;
-      has_real = has_real || (query.admitted[setup] && query.is_real[setup]);
+      has_real = has_real || (query.admitted[setup[t]] && query.is_real[setup[t]]);
     }
     for (std::uint32_t t = run; t < run_end; ++t) {
-      const std::uint16_t setup = block.slots[t].setup;
-      admitted_mask[t - begin] = query.admitted[setup] && !(has_real && query.is_sim[setup]);
+      const bool admitted = query.admitted[setup[t]] && !(has_real && query.is_sim[setup[t]]);
+      admitted_mask[t - begin] = admitted;
+      if (admitted && scan != nullptr) scan_best = std::max(scan_best, scan[t]);
     }
     run = run_end;
   }
-  auto admitted = [&](std::uint32_t j) { return admitted_mask[j - begin] != 0; };
 
-  // Only slots whose scan Sim_e is within 2 kScanSlack + kStateTie of the best admitted scan
-  // value can reach best - kStateTie exactly (each scan value is within kScanSlack of its
-  // exact one); without `scan` every admitted slot is a candidate.
-  float scan_floor = -2.0f;
-  if (scan != nullptr) {
-    float scan_best = -2.0f;
-    for (std::uint32_t j = begin; j < end; ++j) {
-      if (admitted(j)) scan_best = std::max(scan_best, scan[j]);
-    }
-    scan_floor = scan_best - static_cast<float>(2 * kScanSlack + kStateTie) - 1e-6f;
-  }
-  auto candidate = [&](std::uint32_t j) {
-    return admitted(j) && (scan == nullptr || scan[j] >= scan_floor);
-  };
-
-  // Steps 2-3: Sim^State = max_e Sim_e; e_max among the ties by n, context, setup name (a
-  // second pass recomputes Sim_e, identically, instead of storing it).
-  double best = -1;
-  bool any = false;
+  // The candidates for e_max: only slots whose scan Sim_e is within 2 kScanSlack + kStateTie
+  // of the best admitted scan value can reach best - kStateTie exactly (each scan value is
+  // within kScanSlack of its exact one); without `scan` every admitted slot.
+  const float scan_floor =
+      scan != nullptr ? scan_best - static_cast<float>(2 * kScanSlack + kStateTie) - 1e-6f : -2.0f;
+  thread_local std::vector<std::uint32_t> candidates;
+  candidates.clear();
   for (std::uint32_t j = begin; j < end; ++j) {
-    if (!candidate(j)) continue;
-    best = std::max(best, StateSimilarity(snapshot, query, block.slots[j]));
-    any = true;
+    if (admitted_mask[j - begin] && (scan == nullptr || scan[j] >= scan_floor)) {
+      candidates.push_back(j);
+    }
   }
-  if (!any) return std::nullopt;
+  if (candidates.empty()) return std::nullopt;
+
+  // Steps 2-3: Sim^State = max_e Sim_e; e_max among the ties by n, context, setup name.
+  thread_local std::vector<double> sims;
+  sims.resize(candidates.size());
+  double best = -1;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    sims[i] = StateSimilarity(snapshot, query, block.slots[candidates[i]]);
+    best = std::max(best, sims[i]);
+  }
   const auto& setups = snapshot.setups();
   std::uint32_t e_max = 0;
   bool have = false;
-  for (std::uint32_t j = begin; j < end; ++j) {
-    if (!candidate(j)) continue;
-    if (StateSimilarity(snapshot, query, block.slots[j]) < best - kStateTie) continue;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const std::uint32_t j = candidates[i];
+    if (sims[i] < best - kStateTie) continue;
     if (!have) {
       e_max = j;
       have = true;
