@@ -110,7 +110,9 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   const auto count = static_cast<std::uint32_t>(blocks.size());
   if (!options.block_pruning) {
     for (std::uint32_t b = 0; b < count; ++b) {
-      if (b + kPrefetchDistance < count) PrefetchBlock(refs[b + kPrefetchDistance], query);
+      if (b + kPrefetchDistance < count) {
+        PrefetchBlock(refs[b + kPrefetchDistance], *blocks[b + kPrefetchDistance], query);
+      }
       scan(b);
     }
   } else {
@@ -118,29 +120,47 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     // the rest in order, skipping blocks whose bound cannot reach the threshold.
     std::vector<float> bounds((count + kBoxGroup - 1) / kBoxGroup * kBoxGroup);
     BlockUpperBounds(snapshot, query, bounds.data());
-    std::vector<std::uint32_t> seeds(count);
-    for (std::uint32_t b = 0; b < count; ++b) seeds[b] = b;
-    const std::size_t seed_count = std::min<std::size_t>(4, count);
-    std::partial_sort(seeds.begin(), seeds.begin() + static_cast<std::ptrdiff_t>(seed_count),
-                      seeds.end(), [&](std::uint32_t a, std::uint32_t b) {
-                        return bounds[a] != bounds[b] ? bounds[a] > bounds[b] : a < b;
-                      });
-    seeds.resize(seed_count);
-    std::vector<std::uint8_t> done(count, 0);
-    for (std::uint32_t b : seeds) {
-      done[b] = 1;
-      scan(b);
+    // The seeds: the kSeeds highest bounds (ties by index), found in one pass.
+    constexpr std::size_t kSeeds = 4;
+    std::uint32_t seeds[kSeeds];
+    std::size_t seed_count = 0;
+    for (std::uint32_t b = 0; b < count; ++b) {
+      std::size_t at = seed_count;
+      while (at > 0 && bounds[b] > bounds[seeds[at - 1]]) --at;
+      if (at >= kSeeds) continue;
+      if (seed_count < kSeeds) ++seed_count;
+      for (std::size_t i = seed_count - 1; i > at; --i) seeds[i] = seeds[i - 1];
+      seeds[at] = b;
+    }
+    for (std::size_t i = 0; i < seed_count; ++i) scan(seeds[i]);
+    // A scanned seed is not visited again: its bound is lowered below any threshold.
+    for (std::size_t i = 0; i < seed_count; ++i) {
+      bounds[seeds[i]] = -std::numeric_limits<float>::infinity();
     }
     auto reachable = [&](std::uint32_t b) {
       return bounds[b] >= pool.threshold() - kRankTie;
     };
+    // Reachable blocks are scattered: the next kLookahead of them are prefetched (their
+    // state columns and the task columns the query reads) while the current one is scanned.
+    constexpr int kLookahead = 3;
+    std::uint32_t cursor = 0;  // the next block the prefetcher looks at
+    int ahead = 0;             // reachable blocks prefetched beyond the one being scanned
     for (std::uint32_t b = 0; b < count; ++b) {
-      if (done[b]) continue;
       if (!reachable(b)) {
-        ++counters.blocks_skipped;
+        if (bounds[b] != -std::numeric_limits<float>::infinity()) ++counters.blocks_skipped;
         continue;
       }
-      if (b + 1 < count && !done[b + 1] && reachable(b + 1)) PrefetchBlock(refs[b + 1], query);
+      if (cursor <= b) {
+        cursor = b + 1;
+        ahead = 0;
+      } else {
+        --ahead;
+      }
+      for (; cursor < count && ahead < kLookahead; ++cursor) {
+        if (!reachable(cursor)) continue;
+        PrefetchBlock(refs[cursor], *blocks[cursor], query);
+        ++ahead;
+      }
       scan(b);
     }
   }

@@ -31,7 +31,7 @@ void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, floa
 float TaskScan(const Block& block, const PreparedQuery& query, const float* sims,
                float* bounds);
 
-// Hints the hardware to fetch the block's state columns that the query reads.
-void PrefetchBlock(const BlockRef& block, const PreparedQuery& query);
+// Hints the hardware to fetch the block's state and task columns that the query reads.
+void PrefetchBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query);
 
 }  // namespace bblib::query
