@@ -12,7 +12,8 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   std::unique_ptr<Service> service(new Service());
   service->options_ = options;
   service->metrics_ = metrics;
-  bool is_new = !std::filesystem::exists(options.db);
+  bool is_url = options.db.find("://") != std::string::npos;  // postgresql://: no file to check
+  bool is_new = !is_url && !std::filesystem::exists(options.db);
   if (is_new && options.read_only) {
     return NotFound(options.db + " does not exist (a read-only server needs a library)");
   }
@@ -21,7 +22,15 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   open.sync = options.sync;
   open.hold_writer_lock = true;
   BBLIB_ASSIGN_OR_RETURN(std::unique_ptr<Store> store, OpenStore(options.db, open));
-  if (is_new) BBLIB_RETURN_IF_ERROR(store->CreateCaseBase(ReferenceHexapodSchema()));
+  if (is_url && !options.read_only) {
+    auto known = store->ListCaseBases();  // a database without case bases is a new library
+    is_new = known.ok() && known->empty();
+  }
+  if (is_new) {
+    Status created = store->CreateCaseBase(ReferenceHexapodSchema());
+    // Another server on the same database may have created it meanwhile.
+    if (!created.ok() && !(is_url && created.code() == StatusCode::kConflict)) return created;
+  }
   service->uuid_ = store->uuid();
   service->schema_version_ = store->schema_version();
   BBLIB_RETURN_IF_ERROR(service->RefreshSchemas(*store));

@@ -14,19 +14,25 @@ int Fail(const Status& status) {
   return 1;
 }
 
+bool IsDatabaseUrl(const std::string& location) {
+  return location.find("://") != std::string::npos;
+}
+
 Result<std::unique_ptr<Store>> OpenForWrite(const DbOptions& db, bool create) {
   OpenOptions options;
   options.create = create;
   options.sync = db.sync == "normal" ? SyncMode::kNormal : SyncMode::kFull;
   options.hold_writer_lock = true;
-  if (!create && !std::filesystem::exists(db.db)) {
+  if (!create && !IsDatabaseUrl(db.db) && !std::filesystem::exists(db.db)) {
     return NotFound(db.db + " does not exist (create it with: bblib init --db " + db.db + ")");
   }
   return OpenStore(db.db, options);
 }
 
 Result<std::unique_ptr<Store>> OpenForRead(const std::string& path) {
-  if (!std::filesystem::exists(path)) return NotFound(path + " does not exist");
+  if (!IsDatabaseUrl(path) && !std::filesystem::exists(path)) {
+    return NotFound(path + " does not exist");
+  }
   OpenOptions options;
   options.read_only = true;
   options.create = false;

@@ -11,6 +11,9 @@
 
 namespace bblib::cli {
 
+// True for a database URL (postgresql://...), which names no file to check or rename.
+bool IsDatabaseUrl(const std::string& location);
+
 // Opens (creating when `create`) a library for writing, holding its writer lock so that a
 // running server is not written behind its back.
 Result<std::unique_ptr<Store>> OpenForWrite(const DbOptions& db, bool create);

@@ -47,8 +47,9 @@ int RunMerge(const MergeOptions& options) {
     contents.push_back(std::move(content).value());
   }
   // A new OUT is built under a temporary name and renamed once complete, so a failed merge
-  // leaves no file behind; an existing OUT is changed in one transaction or not at all.
-  bool existed = std::filesystem::exists(options.into);
+  // leaves no file behind; an existing OUT (or a database URL) is changed in one transaction
+  // or not at all.
+  bool existed = IsDatabaseUrl(options.into) || std::filesystem::exists(options.into);
   std::string target = existed ? options.into : options.into + ".merging";
   auto remove_target = [&] {
     std::error_code ignored;

@@ -1,6 +1,7 @@
 #include "storage/postgres/pg_contribution_writer.h"
 
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include "storage/postgres/pg_evaluations.h"
@@ -42,16 +43,40 @@ ContributionWriter::Touched* ContributionWriter::Evaluation(const ConfigRef& con
   return &touched_.back();
 }
 
+void ContributionWriter::Prefetch(const std::vector<std::pair<std::string, std::string>>& keys) {
+  std::vector<std::string> origins, ids;
+  for (const auto& [origin, id] : keys) {
+    origins.push_back(origin);
+    ids.push_back(id);
+  }
+  for (const auto& row : tx_.exec_params(
+           "SELECT e.origin, e.experience_id, e.digest FROM unnest($2::text[], $3::text[]) AS "
+           "k(o, i) JOIN experiences e ON e.casebase_id = $1 AND e.origin = k.o AND "
+           "e.experience_id = k.i",
+           casebase_->id, TextArray(origins), TextArray(ids))) {
+    known_[{Text(row[0]), Text(row[1])}] = Text(row[2]);
+  }
+  prefetched_ = true;
+}
+
 Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::string& origin,
                                                std::int64_t committed_at_ms,
                                                const ConfigRef& configuration,
                                                const std::string& digest, std::size_t index) {
-  pqxx::result known = tx_.exec_params(
-      "SELECT digest FROM experiences WHERE casebase_id = $1 AND origin = $2 AND "
-      "experience_id = $3",
-      casebase_->id, origin, e.experience_id);
-  if (!known.empty()) {
-    if (Text(known[0][0]) == digest) return false;
+  std::pair<std::string, std::string> key(origin, e.experience_id);
+  std::optional<std::string> stored;
+  if (prefetched_) {
+    auto found = known_.find(key);
+    if (found != known_.end()) stored = found->second;
+  } else {
+    pqxx::result known = tx_.exec_params(
+        "SELECT digest FROM experiences WHERE casebase_id = $1 AND origin = $2 AND "
+        "experience_id = $3",
+        casebase_->id, origin, e.experience_id);
+    if (!known.empty()) stored = Text(known[0][0]);
+  }
+  if (stored) {
+    if (*stored == digest) return false;
     return Status(StatusCode::kConflict,
                   "experience_id '" + e.experience_id + "' (index " + std::to_string(index) +
                       ") is already stored with other content",
@@ -90,6 +115,7 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
       DoubleArray(state_values), IntArray(performance_ids), DoubleArray(means),
       DoubleArray(stds));
   AddExperienceValues(e.outcome == Outcome::kFailure, values, &touched->stats);
+  if (prefetched_) known_.emplace(std::move(key), digest);
   return true;
 }
 

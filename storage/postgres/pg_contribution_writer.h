@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/evaluation.h"
@@ -28,6 +29,11 @@ class ContributionWriter {
  public:
   ContributionWriter(Tx& tx, const CaseBaseInfo* casebase, ContextCache* context_cache)
       : tx_(tx), casebase_(casebase), context_cache_(context_cache) {}
+
+  // Reads the stored digests of these (origin, experience_id) keys in one query; afterwards
+  // AddExperience looks keys up there instead of asking the database one by one, so every
+  // key it is given must be among them.
+  void Prefetch(const std::vector<std::pair<std::string, std::string>>& keys);
 
   // Stores a validated experience under (origin, experience_id) with its commit time. Returns
   // false for a duplicate (same key, same digest); kConflict naming the id and `index` for a
@@ -61,6 +67,8 @@ class ContributionWriter {
   Tx& tx_;
   const CaseBaseInfo* casebase_;
   ContextCache* context_cache_;
+  bool prefetched_ = false;
+  std::map<std::pair<std::string, std::string>, std::string> known_;  // key -> digest
   std::map<EvaluationKey, std::size_t> index_;
   std::vector<Touched> touched_;
   std::int64_t contexts_added_ = 0;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <optional>
 #include <random>
 #include <thread>
 #include <utility>
@@ -72,6 +73,30 @@ Failure Classify(std::exception_ptr error, const std::string& display) {
   }
   return {Internal(display + ": unknown exception"), false, false};
 }
+
+// A session-level advisory lock on the connection's schema, released on destruction (or by
+// the server when the connection breaks).
+class SessionLock {
+ public:
+  explicit SessionLock(pqxx::connection& connection) : connection_(connection) {
+    pqxx::nontransaction lock(connection_);
+    lock.exec(std::string("SELECT pg_advisory_lock(") + kKey + ")");
+  }
+  ~SessionLock() {
+    try {
+      pqxx::nontransaction unlock(connection_);
+      unlock.exec(std::string("SELECT pg_advisory_unlock(") + kKey + ")");
+    } catch (const std::exception&) {
+      // A broken connection has released the lock already.
+    }
+  }
+  SessionLock(const SessionLock&) = delete;
+  SessionLock& operator=(const SessionLock&) = delete;
+
+ private:
+  static constexpr const char* kKey = "1651076204, hashtext(coalesce(current_schema(), ''))";
+  pqxx::connection& connection_;
+};
 
 // `url` with a connect timeout unless it names one.
 std::string WithConnectTimeout(const std::string& url, int seconds) {
@@ -184,6 +209,12 @@ Status PgStore::RunTopLevel(Mode mode, const std::function<Status(pg::Tx&)>& bod
     Failure failure;
     try {
       Connect();
+      // Setup (migrations, the UUID) holds a session advisory lock on the schema around its
+      // transaction, so servers opening a library together set it up once. Taken before the
+      // transaction begins: a transaction processes catalog changes committed by others when
+      // it starts, not when an advisory lock it waited for is granted.
+      std::optional<SessionLock> setup_lock;
+      if (mode == Mode::kSetup) setup_lock.emplace(*connection_);
       std::unique_ptr<pg::Tx> tx;
       if (mode == Mode::kRead) {
         tx = std::make_unique<pqxx::transaction<pqxx::repeatable_read, pqxx::read_only>>(

@@ -90,6 +90,11 @@ Result<RecordReport> PgStore::RecordExperiences(const std::string& casebase,
     BBLIB_ASSIGN_OR_RETURN(const CaseBaseInfo* info, CaseBase(tx, casebase));
     std::int64_t now = NowMs();  // the commit time of the whole batch
     pg::ContributionWriter writer(tx, info, &contexts_[info->id]);
+    std::vector<std::pair<std::string, std::string>> keys;
+    for (const Experience& e : experiences) {
+      keys.emplace_back(e.origin.empty() ? uuid_ : e.origin, e.experience_id);
+    }
+    writer.Prefetch(keys);
     for (std::size_t i = 0; i < experiences.size(); ++i) {
       const Experience& e = experiences[i];
       Status valid = e.Validate(info->schema, true);
@@ -207,6 +212,11 @@ Status PgStore::ApplyCaseBase(pg::Tx& tx, const CaseBaseContent& content, ApplyR
   // Contributions, copied by their keys.
   std::int64_t now = NowMs();
   pg::ContributionWriter writer(tx, info, &contexts_[info->id]);
+  std::vector<std::pair<std::string, std::string>> keys;
+  for (const Experience& e : content.experiences) {
+    keys.emplace_back(e.origin.empty() ? uuid_ : e.origin, e.experience_id);
+  }
+  writer.Prefetch(keys);
   for (std::size_t i = 0; i < content.experiences.size(); ++i) {
     const Experience& e = content.experiences[i];
     std::string index = std::to_string(i);

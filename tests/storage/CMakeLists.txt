@@ -6,3 +6,10 @@ if(BBLIB_POSTGRES)
   list(APPEND storage_test_sources pg_test.cc)
 endif()
 bblib_add_test(NAME storage_test SOURCES ${storage_test_sources} LIBS bblib_storage)
+
+# The bblib binary on a PostgreSQL library (merge into it, export from it).
+if(BBLIB_POSTGRES AND TARGET bblib)
+  bblib_add_test(NAME storage_pg_cli_test SOURCES store_fixtures.cc pg_cli_test.cc
+                 LIBS bblib_storage)
+  add_dependencies(storage_pg_cli_test bblib)
+endif()

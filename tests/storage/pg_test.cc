@@ -65,6 +65,30 @@ TEST_F(PgTest, MigrationsAreRecordedAndANewerLibraryIsRefused) {
   EXPECT_EQ(Sql("lib", "SELECT count(*) FROM behaviors")[0][0].as<int>(), 3);
 }
 
+TEST_F(PgTest, StoresOpeningANewLibraryTogetherSetItUpOnce) {
+  constexpr int kOpeners = 4;
+  std::vector<std::string> uuids(kOpeners), errors(kOpeners);
+  std::string location = place_.Location("new");
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kOpeners; ++i) {
+    threads.emplace_back([&, i] {
+      auto store = OpenStore(location, {});
+      if (store.ok()) {
+        uuids[i] = (*store)->uuid();
+      } else {
+        errors[i] = store.status().ToString();
+      }
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  for (int i = 0; i < kOpeners; ++i) {
+    EXPECT_EQ(errors[i], "") << "opener " << i;
+    EXPECT_EQ(uuids[i], uuids[0]);
+  }
+  EXPECT_EQ(Sql("new", "SELECT count(*) FROM schema_version")[0][0].as<int>(), 1);
+  EXPECT_EQ(Sql("new", "SELECT count(*) FROM meta WHERE key = 'uuid'")[0][0].as<int>(), 1);
+}
+
 TEST_F(PgTest, ASchemaWithForeignTablesIsNotALibrary) {
   Sql("other", "CREATE TABLE meta (key TEXT, value TEXT)");
   auto store = OpenStore(place_.Location("other"), {});
