@@ -56,7 +56,9 @@ std::string CycleLine(const ExperienceRecord& r) {
   return "{\"t\":" + Num(r.t) + ",\"cycle\":" + std::to_string(r.cycle) +
          ",\"configuration\":" + JsonQuote(r.configuration) + ",\"outcome\":\"" + Outcome(r) +
          "\",\"failure\":" + (r.failure ? JsonQuote(r.failure_reason) : "null") +
-         ",\"progress_m\":" + Num(r.progress) + ",\"state\":" + StateObject(r.result) +
+         ",\"progress_m\":" + Num(r.progress) +
+         ",\"parameters\":" + ParametersCanonicalJson(GaitParamsToParameters(r.params)) +
+         ",\"state\":" + StateObject(r.result) +
          ",\"performance\":" + PerformanceObject(r.result) + "}";
 }
 

@@ -34,7 +34,7 @@ std::string ExperienceBody(const ExperienceRecord& record, bool inline_configura
 std::string InlineConfiguration(const std::string& name, const GaitParams& params);
 
 // One `--json` line: state, performance, outcome, configuration, t (and cycle, progress_m,
-// failure); nothing that depends on the wall clock.
+// failure, the configuration's parameters); nothing that depends on the wall clock.
 std::string CycleLine(const ExperienceRecord& record);
 
 struct RunSummary {

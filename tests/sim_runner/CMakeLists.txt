@@ -22,3 +22,16 @@ if(TARGET bblib_client)
                  SOURCES http_sink_test.cc restart_test.cc auto_test.cc optimize_test.cc
                  LIBS bblib_sim bblib_client nlohmann_json::nlohmann_json LABELS slow)
 endif()
+
+# The study's quick mode (scripts/study --quick): every stage end to end against real servers.
+if(TARGET bblib AND TARGET bblib-sim)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_FOUND)
+    add_test(NAME study_quick
+             COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/study --quick
+                     --bin-dir ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/study/results.md
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/study/work)
+    set_tests_properties(study_quick PROPERTIES LABELS slow TIMEOUT 1200)
+  endif()
+endif()

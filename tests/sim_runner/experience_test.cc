@@ -74,7 +74,8 @@ TEST(ExperienceTest, CycleLineAndSummaryCarrySpecFields) {
   r.failure_reason = "stuck";
   const std::string line = CycleLine(r);
   for (const char* field : {"\"state\":", "\"performance\":", "\"outcome\":\"failure\"",
-                            "\"configuration\":\"handcrafted\"", "\"t\":3.6"})
+                            "\"configuration\":\"handcrafted\"", "\"t\":3.6",
+                            "\"parameters\":{\"posture\":{\"BodyHeight\":0.25"})
     EXPECT_NE(line.find(field), std::string::npos) << field << " in " << line;
   RunSummary s;
   s.failure = "stuck";
