@@ -1,6 +1,12 @@
 #include "server/dashboard_routes.h"
 
 #include <charconv>
+#include <chrono>
+#include <functional>
+#include <future>
+#include <map>
+#include <memory>
+#include <mutex>
 
 #include "core/maturity_summary.h"
 #include "protocol/maturity_json.h"
@@ -38,9 +44,63 @@ Result<std::int64_t> IntParam(const ParamGetter& param, const std::string& key,
   return value;
 }
 
+// Reports shared by the requests of one dashboard refresh (the stats and eight plots): keyed by
+// library, case base, filters, options, the case base's counts and its schema's size, kept for
+// kReportTtl after it was built. A write that adds contributions changes the counts and so misses at once; one
+// that leaves every count as it was (a forget and an equal-sized import) shows after the TTL at
+// the latest. Concurrent requests for one key wait for one build. Thread-safe.
+class ReportCache {
+ public:
+  using Shared = std::shared_ptr<const Result<StatsReport>>;
+  static constexpr auto kReportTtl = std::chrono::seconds(2);
+
+  Shared Get(const std::string& key, const std::function<Result<StatsReport>()>& build) {
+    std::shared_future<Shared> future;
+    std::promise<Shared> promise;
+    bool builder = false;
+    auto now = std::chrono::steady_clock::now();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto it = entries_.begin(); it != entries_.end();) {
+        it = now - it->second.at > kReportTtl ? entries_.erase(it) : std::next(it);
+      }
+      auto it = entries_.find(key);
+      if (it != entries_.end()) {
+        future = it->second.report;
+      } else {
+        builder = true;
+        future = promise.get_future().share();
+        if (entries_.size() < 16) entries_[key] = Entry{now, future};
+      }
+    }
+    if (builder) {
+      promise.set_value(std::make_shared<const Result<StatsReport>>(build()));
+      // The TTL counts from the end of the build.
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (auto it = entries_.find(key); it != entries_.end()) {
+        it->second.at = std::chrono::steady_clock::now();
+      }
+    }
+    return future.get();
+  }
+
+ private:
+  struct Entry {
+    std::chrono::steady_clock::time_point at;
+    std::shared_future<Shared> report;
+  };
+  std::mutex mutex_;
+  std::map<std::string, Entry> entries_;
+};
+
+ReportCache& Cache() {
+  static ReportCache cache;
+  return cache;
+}
+
 // The report of a case base under the request's filters (setup, source) and options.
-Result<StatsReport> BuildReport(Service& service, const std::string& casebase,
-                                const ParamGetter& param) {
+Result<ReportCache::Shared> BuildReport(Service& service, const std::string& casebase,
+                                        const ParamGetter& param) {
   BBLIB_ASSIGN_OR_RETURN(Schema schema, service.GetCaseBase(casebase));
   SummaryOptions options;
   BBLIB_ASSIGN_OR_RETURN(options.min_n, IntParam(param, "min_n", 5, 1, 1'000'000'000));
@@ -48,13 +108,24 @@ Result<StatsReport> BuildReport(Service& service, const std::string& casebase,
   options.top_contexts = static_cast<std::size_t>(top);
   MaturityFilter filter{param("setup").value_or(""), param("source").value_or("")};
   BBLIB_ASSIGN_OR_RETURN(Counts counts, service.Count(casebase));
-  EvaluationFilter evaluation_filter;
-  evaluation_filter.setup = filter.setup;
-  BBLIB_ASSIGN_OR_RETURN(auto evaluations, service.ListEvaluations(casebase, evaluation_filter));
-  BBLIB_ASSIGN_OR_RETURN(LibraryContent content, service.Export(casebase));
-  if (content.casebases.empty()) return NotFound("no case base '" + casebase + "'");
-  return BuildStatsReport(schema, counts, &content.casebases[0], std::move(evaluations), filter,
-                          options);
+  std::string key = service.uuid() + '\n' + casebase + '\n' + filter.setup + '\n' +
+                    filter.source + '\n';
+  for (std::int64_t v : {options.min_n, top, counts.behaviors, counts.configurations,
+                         counts.contexts, counts.evaluations, counts.experiences,
+                         counts.aggregates, counts.failures,
+                         static_cast<std::int64_t>(schema.state.size()),
+                         static_cast<std::int64_t>(schema.performance.size())}) {
+    key += std::to_string(v) + ',';
+  }
+  return Cache().Get(key, [&]() -> Result<StatsReport> {
+    EvaluationFilter evaluation_filter;
+    evaluation_filter.setup = filter.setup;
+    BBLIB_ASSIGN_OR_RETURN(auto evaluations, service.ListEvaluations(casebase, evaluation_filter));
+    BBLIB_ASSIGN_OR_RETURN(LibraryContent content, service.Export(casebase));
+    if (content.casebases.empty()) return NotFound("no case base '" + casebase + "'");
+    return BuildStatsReport(schema, counts, &content.casebases[0], std::move(evaluations),
+                            filter, options);
+  });
 }
 
 constexpr const char* kSvg = "image/svg+xml";
@@ -62,14 +133,18 @@ constexpr const char* kSvg = "image/svg+xml";
 }  // namespace
 
 RouteReply StatsRoute(Service& service, const std::string& casebase, const ParamGetter& param) {
-  auto report = BuildReport(service, casebase, param);
+  auto shared = BuildReport(service, casebase, param);
+  if (!shared.ok()) return Error(shared.status());
+  const Result<StatsReport>& report = **shared;
   if (!report.ok()) return Error(report.status());
   return Reply(EncodeStatsReportJson(*report), "application/json");
 }
 
 RouteReply PlotRoute(Service& service, const std::string& casebase, const std::string& name,
                      const ParamGetter& param) {
-  auto report = BuildReport(service, casebase, param);
+  auto shared = BuildReport(service, casebase, param);
+  if (!shared.ok()) return Error(shared.status());
+  const Result<StatsReport>& report = **shared;
   if (!report.ok()) return Error(report.status());
   const Schema& schema = report->schema;
   if (name == "growth.svg") return Reply(report::GrowthSvg(report->growth, schema.name), kSvg);

@@ -118,6 +118,27 @@ TEST(StatsRouteTest, FiltersBySourceAndSetup) {
   EXPECT_EQ(server.Client().Get("/v1/casebases/nope/stats")->status, 404);
 }
 
+TEST(StatsRouteTest, FollowsEveryWriteAtOnce) {
+  // The report cache (server/dashboard_routes.cc) is keyed by the counts: a write that adds a
+  // contribution is seen by the next request, though it comes within the cache's TTL.
+  TestServer server;
+  testing::SeedMaturityLibrary(server);
+  EXPECT_EQ(Get(server, kCb + "/stats")["counts"]["experiences"], 4);
+  EXPECT_NE(server.Client().Get(kCb + "/plots/histogram-slope_x.svg")->body.find(
+                "data-bin=\"9\" data-count=\"1\""),
+            std::string::npos);
+  auto r = server.Client().Post(
+      kCb + "/experiences", testing::MaturityExperience("e5", "turn", "sim", "op3", 5, -50, 0),
+      "application/json");
+  ASSERT_EQ(r->status, 201) << r->body;
+  json s = Get(server, kCb + "/stats");
+  EXPECT_EQ(s["counts"]["experiences"], 5);
+  // e5 joins e4 (turn/ctx1/sim): velocity_x mean (0 - 50) / 2 = -25 <= -20 mm/s.
+  EXPECT_EQ(Named(s["gaps"], "direction", "backward")["gap"], false);
+  std::string histogram = server.Client().Get(kCb + "/plots/histogram-slope_x.svg")->body;
+  EXPECT_NE(histogram.find("data-bin=\"9\" data-count=\"2\""), std::string::npos);
+}
+
 TEST(PlotRouteTest, ServesEachPlotAsSvgWithTheLibrarysNumbers) {
   TestServer server;
   testing::SeedMaturityLibrary(server);
