@@ -167,6 +167,7 @@ Result<CaseBaseContent> ImportOne(std::string_view text, const std::string& labe
         part.behaviors.push_back(std::move(companion).value());
       }
       part.behaviors.push_back(std::move(behavior));
+      BBLIB_RETURN_IF_ERROR(CheckDeclaredRanges(part, label));
       return part;
     }
     case ImportKind::kPaperYaml: {
@@ -201,8 +202,11 @@ Result<LibraryContent> ImportFiles(const std::vector<std::string>& paths, const 
   }
   BBLIB_RETURN_IF_ERROR(collector.CheckKinds());
   LibraryContent content = collector.Take();
-  BBLIB_RETURN_IF_ERROR(
-      CheckDeclaredRanges(content.casebases.front(), paths.empty() ? "" : paths.back()));
+  // Each Bagel file and library document was checked on its own (naming its file); this pass
+  // finds a graph and its declared ranges that came from different files.
+  std::string files;
+  for (const auto& path : paths) files += (files.empty() ? "" : ", ") + path;
+  BBLIB_RETURN_IF_ERROR(CheckDeclaredRanges(content.casebases.front(), files));
   return content;
 }
 

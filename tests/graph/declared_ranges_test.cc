@@ -142,6 +142,30 @@ TEST(DeclaredRangesTest, LibraryDocumentsAreCheckedAndStoredRangesSurviveAReopen
   EXPECT_TRUE(CheckDeclaredRanges(read->casebases.front(), "lib.sqlite").ok());
 }
 
+TEST(DeclaredRangesTest, RangesFromAnotherFileOfTheImportAreCheckedToo) {
+  TempDir dir;
+  std::string graph = dir.File("nan.yml");
+  testing::WriteFile(graph, Fixture("nanTest.yml"));
+  auto write_ranges = [&](double hi) {
+    DeclaredRanges ranges;
+    ranges.inputs["INPUT1"] = Interval::Of(0, hi);
+    LibraryContent doc;
+    CaseBaseContent casebase;
+    casebase.schema = ReferenceHexapodSchema();
+    casebase.behaviors.push_back(RangesBehavior("nan", ranges).value());
+    doc.casebases.push_back(casebase);
+    std::string path = dir.File("ranges" + std::to_string(static_cast<int>(hi)) + ".json");
+    testing::WriteFile(path, EncodeLibraryDocument(doc, DocumentFormat::kJson));
+    return path;
+  };
+  std::string over_pole = write_ranges(2);
+  auto refused = ImportFiles({graph, over_pole}, ReferenceHexapodSchema(), {});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(Detail(refused.status(), "node"), "DIVIDE2");
+  EXPECT_EQ(Detail(refused.status(), "file"), graph + ", " + over_pole);
+  EXPECT_TRUE(ImportFiles({graph, write_ranges(1)}, ReferenceHexapodSchema(), {}).ok());
+}
+
 TEST(DeclaredRangesTest, CompanionPathsOutsideTheSchemeAreRefused) {
   Behavior b;
   b.name = "g#ranges";
