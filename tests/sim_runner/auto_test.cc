@@ -1,7 +1,8 @@
 // `bblib-sim auto` against a real server (issue 7): `bblib serve` on 127.0.0.1 with a temporary
 // library seeded by two short runs (handcrafted and fast_low on flat), then the autonomous
 // traversal of a 2 m course. It completes or fails cleanly, its four scores are within
-// 0-100 %, and every cycle it made is recorded on the server (unless --no-record).
+// 0-100 %, and every cycle it made is recorded on the server (unless --no-record), also when
+// the same seed runs again on the grown library.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -118,6 +119,14 @@ TEST(AutoTest, TraversesAShortCourseWithTheServersChoicesAndRecordsEveryCycle) {
   ASSERT_FALSE(quiet.lines.empty());
   ExpectScores(quiet.lines.back()["summary"]);
   EXPECT_EQ(test_server::ServerExperiences(server.url()), before + cycles);
+
+  // The same seed again, recorded, on the library that has grown: its ids carry the library's
+  // size, so they are new experiences (not conflicts with the first run's ids).
+  const Output again = RunSim("auto --course " + course + " --server " + server.url() +
+                              " --json --max-time 90 --seed 3");
+  ASSERT_EQ(again.code, 0);
+  const int cycles_again = again.lines.back()["summary"]["cycles"].get<int>();
+  EXPECT_EQ(test_server::ServerExperiences(server.url()), before + cycles + cycles_again);
 }
 
 TEST(AutoTest, AWeightsFileNamingAnUnknownFeatureIsRefusedBeforeTheRun) {
