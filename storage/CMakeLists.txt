@@ -46,7 +46,8 @@ endif()
 option(BBLIB_POSTGRES "Build the PostgreSQL store (libpqxx)" ${bblib_postgres_default})
 if(BBLIB_POSTGRES)
   if(NOT PQXX_FOUND)
-    message(FATAL_ERROR "BBLIB_POSTGRES is ON but libpqxx was not found (apt-get install libpqxx-dev)")
+    message(FATAL_ERROR
+            "BBLIB_POSTGRES is ON but libpqxx was not found (apt-get install libpqxx-dev)")
   endif()
   file(GLOB BBLIB_PG_MIGRATION_FILES CONFIGURE_DEPENDS
        ${PROJECT_SOURCE_DIR}/migrations/postgres/[0-9][0-9][0-9][0-9]_*.sql)

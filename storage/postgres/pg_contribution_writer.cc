@@ -1,5 +1,6 @@
 #include "storage/postgres/pg_contribution_writer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <utility>
@@ -69,6 +70,7 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
     auto found = known_.find(key);
     if (found != known_.end()) stored = found->second;
   } else {
+    FlushExperiences();  // the lookup must see the held rows
     pqxx::result known = tx_.exec_params(
         "SELECT digest FROM experiences WHERE casebase_id = $1 AND origin = $2 AND "
         "experience_id = $3",
@@ -85,42 +87,101 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
   Context context = Context::Discretize(casebase_->schema, e.state);
   std::int64_t context_id = ContextId(context);
   Touched* touched = Evaluation(configuration, context, context_id, e.setup);
-  std::vector<std::int64_t> state_ids, performance_ids;
-  std::vector<double> state_values, means, stds;
+  Pending row;
+  row.origin = origin;
+  row.experience_id = e.experience_id;
+  row.digest = digest;
+  row.setup = e.setup;
+  row.source = e.source;
+  row.outcome = OutcomeName(e.outcome);
+  row.configuration_id = configuration.id;
+  row.committed_at_ms = committed_at_ms;
+  row.evaluation_id = touched->id;
   for (std::size_t i = 0; i < e.state.size(); ++i) {
     if (std::isnan(e.state[i])) continue;
-    state_ids.push_back(casebase_->state_ids[i]);
-    state_values.push_back(e.state[i]);
+    row.state_ids.push_back(casebase_->state_ids[i]);
+    row.state_values.push_back(e.state[i]);
   }
   std::vector<std::pair<double, double>> values(e.performance.size());
   for (std::size_t i = 0; i < e.performance.size(); ++i) {
     values[i] = {e.performance[i].mean, e.performance[i].std};
     if (std::isnan(e.performance[i].mean)) continue;
-    performance_ids.push_back(casebase_->performance_ids[i]);
-    means.push_back(e.performance[i].mean);
-    stds.push_back(e.performance[i].std);  // NaN: NULL
+    row.performance_ids.push_back(casebase_->performance_ids[i]);
+    row.means.push_back(e.performance[i].mean);
+    row.stds.push_back(e.performance[i].std);  // NaN: NULL
   }
-  // One round trip: the experience row and its values (writable CTEs).
-  tx_.exec_params(
-      "WITH e AS (INSERT INTO experiences (casebase_id, origin, experience_id, digest, "
-      "configuration_id, setup, source, outcome, committed_at_ms, evaluation_id) VALUES ($1, "
-      "$2, $3, $4, $5, $6, $7, $8, $9, $10) RETURNING id), "
-      "s AS (INSERT INTO experience_state (experience_id, feature_id, value) SELECT e.id, u.f, "
-      "u.v FROM e, unnest($11::bigint[], $12::float8[]) AS u(f, v)), "
-      "p AS (INSERT INTO experience_performance (experience_id, feature_id, mean, std) SELECT "
-      "e.id, u.f, u.m, u.s FROM e, unnest($13::bigint[], $14::float8[], $15::float8[]) AS "
-      "u(f, m, s)) SELECT id FROM e",
-      casebase_->id, origin, e.experience_id, digest, configuration.id, e.setup, e.source,
-      std::string(OutcomeName(e.outcome)), committed_at_ms, touched->id, IntArray(state_ids),
-      DoubleArray(state_values), IntArray(performance_ids), DoubleArray(means),
-      DoubleArray(stds));
+  pending_.push_back(std::move(row));
   AddExperienceValues(e.outcome == Outcome::kFailure, values, &touched->stats);
   if (prefetched_) known_.emplace(std::move(key), digest);
   return true;
 }
 
+void ContributionWriter::FlushExperiences() {
+  if (pending_.empty()) return;
+  // Ids in call order: writers are serialized (the writer row), so nobody else draws from the
+  // sequence meanwhile, and the values drawn by one statement ascend.
+  std::vector<std::int64_t> ids;
+  for (const auto& row : tx_.exec_params(
+           "SELECT nextval('contribution_ids') FROM generate_series(1, $1)",
+           static_cast<std::int64_t>(pending_.size()))) {
+    ids.push_back(Int(row[0]));
+  }
+  std::sort(ids.begin(), ids.end());
+  std::vector<std::string> origins, experience_ids, digests, setups, sources, outcomes;
+  std::vector<std::int64_t> configurations, committed, evaluations;
+  std::vector<std::int64_t> state_rows, state_features, performance_rows, performance_features;
+  std::vector<double> state_values, means, stds;
+  for (std::size_t i = 0; i < pending_.size(); ++i) {
+    Pending& p = pending_[i];
+    origins.push_back(std::move(p.origin));
+    experience_ids.push_back(std::move(p.experience_id));
+    digests.push_back(std::move(p.digest));
+    setups.push_back(std::move(p.setup));
+    sources.push_back(std::move(p.source));
+    outcomes.push_back(std::move(p.outcome));
+    configurations.push_back(p.configuration_id);
+    committed.push_back(p.committed_at_ms);
+    evaluations.push_back(p.evaluation_id);
+    for (std::size_t k = 0; k < p.state_ids.size(); ++k) {
+      state_rows.push_back(ids[i]);
+      state_features.push_back(p.state_ids[k]);
+      state_values.push_back(p.state_values[k]);
+    }
+    for (std::size_t k = 0; k < p.performance_ids.size(); ++k) {
+      performance_rows.push_back(ids[i]);
+      performance_features.push_back(p.performance_ids[k]);
+      means.push_back(p.means[k]);
+      stds.push_back(p.stds[k]);
+    }
+  }
+  pending_.clear();
+  tx_.exec_params(
+      "INSERT INTO experiences (id, casebase_id, origin, experience_id, digest, "
+      "configuration_id, setup, source, outcome, committed_at_ms, evaluation_id) SELECT u.id, "
+      "$1, u.o, u.x, u.d, u.c, u.s, u.src, u.r, u.t, u.e FROM unnest($2::bigint[], $3::text[], "
+      "$4::text[], $5::text[], $6::bigint[], $7::text[], $8::text[], $9::text[], $10::bigint[], "
+      "$11::bigint[]) AS u(id, o, x, d, c, s, src, r, t, e)",
+      casebase_->id, IntArray(ids), TextArray(origins), TextArray(experience_ids),
+      TextArray(digests), IntArray(configurations), TextArray(setups), TextArray(sources),
+      TextArray(outcomes), IntArray(committed), IntArray(evaluations));
+  if (!state_rows.empty()) {
+    tx_.exec_params(
+        "INSERT INTO experience_state (experience_id, feature_id, value) SELECT * FROM "
+        "unnest($1::bigint[], $2::bigint[], $3::float8[])",
+        IntArray(state_rows), IntArray(state_features), DoubleArray(state_values));
+  }
+  if (!performance_rows.empty()) {
+    tx_.exec_params(
+        "INSERT INTO experience_performance (experience_id, feature_id, mean, std) SELECT * "
+        "FROM unnest($1::bigint[], $2::bigint[], $3::float8[], $4::float8[])",
+        IntArray(performance_rows), IntArray(performance_features), DoubleArray(means),
+        DoubleArray(stds));
+  }
+}
+
 Result<bool> ContributionWriter::AddAggregate(const Aggregate& a, const ConfigRef& configuration,
                                               std::size_t index) {
+  FlushExperiences();  // ids in call order
   Context context = a.context;
   context.bins.resize(casebase_->schema.state.size(), Context::kMissing);
   Aggregate padded = a;
@@ -159,12 +220,15 @@ Result<bool> ContributionWriter::AddAggregate(const Aggregate& a, const ConfigRe
 }
 
 std::vector<EvaluationRecord> ContributionWriter::Finish() {
+  FlushExperiences();
+  std::vector<std::pair<std::int64_t, const EvaluationStats*>> rows;
   std::vector<EvaluationRecord> out;
   out.reserve(touched_.size());
   for (const Touched& t : touched_) {
-    SaveEvaluation(tx_, *casebase_, t.id, t.stats);
+    rows.emplace_back(t.id, &t.stats);
     out.push_back({t.configuration.name, t.configuration.hash, t.context, t.setup, t.stats});
   }
+  SaveEvaluations(tx_, *casebase_, rows);
   return out;
 }
 

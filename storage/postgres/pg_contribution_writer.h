@@ -1,8 +1,11 @@
 // Adds contributions (experiences and imported aggregates) to one case base of a PostgreSQL
 // library within the caller's write transaction, as storage/contribution_writer.h does for
-// SQLite: appends them to their tables (ids from the shared contribution_ids sequence, values
-// in one statement per experience) and pools them into their evaluations, each touched
-// evaluation read once and written once (Finish, an upsert of its feature rows).
+// SQLite: appends them to their tables and pools them into their evaluations, each touched
+// evaluation read once and written once (Finish: three statements for all of them, an upsert
+// of their feature rows). Experiences are held and written together (four statements: ids
+// reserved from the shared contribution_ids sequence in call order, the rows, their state and
+// performance values) before an aggregate is added and in Finish, so ids follow call order,
+// which is the fold order.
 //
 // Ownership: borrows the transaction, the case base and the context cache, which must outlive
 // the writer. Thread-compatible. Database failures are pqxx exceptions (PgStore converts them);
@@ -60,6 +63,14 @@ class ContributionWriter {
     std::string setup;
     EvaluationStats stats;
   };
+  // A held experience row and its values.
+  struct Pending {
+    std::string origin, experience_id, digest, setup, source, outcome;
+    std::int64_t configuration_id = 0, committed_at_ms = 0, evaluation_id = 0;
+    std::vector<std::int64_t> state_ids, performance_ids;
+    std::vector<double> state_values, means, stds;
+  };
+  void FlushExperiences();
   std::int64_t ContextId(const Context& context);
   Touched* Evaluation(const ConfigRef& configuration, const Context& context,
                       std::int64_t context_id, const std::string& setup);
@@ -67,6 +78,7 @@ class ContributionWriter {
   Tx& tx_;
   const CaseBaseInfo* casebase_;
   ContextCache* context_cache_;
+  std::vector<Pending> pending_;
   bool prefetched_ = false;
   std::map<std::pair<std::string, std::string>, std::string> known_;  // key -> digest
   std::map<EvaluationKey, std::size_t> index_;

@@ -100,38 +100,58 @@ std::int64_t InsertEvaluation(Tx& tx, const EvaluationKey& key) {
 
 void SaveEvaluation(Tx& tx, const CaseBaseInfo& casebase, std::int64_t id,
                     const EvaluationStats& stats) {
-  tx.exec_params("UPDATE evaluations SET n = $1, failures = $2 WHERE id = $3", stats.n,
-                 stats.failures, id);
-  std::vector<std::int64_t> empty, features, counts, cycle_counts;
+  SaveEvaluations(tx, casebase, {{id, &stats}});
+}
+
+void SaveEvaluations(Tx& tx, const CaseBaseInfo& casebase,
+                     const std::vector<std::pair<std::int64_t, const EvaluationStats*>>& rows) {
+  if (rows.empty()) return;
+  std::vector<std::int64_t> ids, ns, failures;
+  std::vector<std::int64_t> empty_evaluations, empty_features;
+  std::vector<std::int64_t> evaluations, features, counts, cycle_counts;
   std::vector<double> means, m2s, cycle_means;
-  for (std::size_t i = 0; i < stats.features.size() && i < casebase.performance_ids.size(); ++i) {
-    const FeatureStats& f = stats.features[i];
-    if (f.count == 0 && f.cycle_count == 0) {
-      empty.push_back(casebase.performance_ids[i]);
-      continue;
+  for (const auto& [id, stats] : rows) {
+    ids.push_back(id);
+    ns.push_back(stats->n);
+    failures.push_back(stats->failures);
+    for (std::size_t i = 0; i < stats->features.size() && i < casebase.performance_ids.size();
+         ++i) {
+      const FeatureStats& f = stats->features[i];
+      if (f.count == 0 && f.cycle_count == 0) {
+        empty_evaluations.push_back(id);
+        empty_features.push_back(casebase.performance_ids[i]);
+        continue;
+      }
+      evaluations.push_back(id);
+      features.push_back(casebase.performance_ids[i]);
+      counts.push_back(f.count);
+      means.push_back(f.mean);
+      m2s.push_back(f.m2);
+      cycle_counts.push_back(f.cycle_count);
+      cycle_means.push_back(f.cycle_mean);
     }
-    features.push_back(casebase.performance_ids[i]);
-    counts.push_back(f.count);
-    means.push_back(f.mean);
-    m2s.push_back(f.m2);
-    cycle_counts.push_back(f.cycle_count);
-    cycle_means.push_back(f.cycle_mean);
   }
-  if (!empty.empty()) {
+  tx.exec_params(
+      "UPDATE evaluations v SET n = u.n, failures = u.f FROM unnest($1::bigint[], "
+      "$2::bigint[], $3::bigint[]) AS u(id, n, f) WHERE v.id = u.id",
+      IntArray(ids), IntArray(ns), IntArray(failures));
+  if (!empty_evaluations.empty()) {
     tx.exec_params(
-        "DELETE FROM evaluation_stats WHERE evaluation_id = $1 AND feature_id = ANY($2::bigint[])",
-        id, IntArray(empty));
+        "DELETE FROM evaluation_stats s USING unnest($1::bigint[], $2::bigint[]) AS u(e, f) "
+        "WHERE s.evaluation_id = u.e AND s.feature_id = u.f",
+        IntArray(empty_evaluations), IntArray(empty_features));
   }
-  if (features.empty()) return;
+  if (evaluations.empty()) return;
+  // An upsert: the incremental update of the evaluations' feature rows.
   tx.exec_params(
       "INSERT INTO evaluation_stats (evaluation_id, feature_id, count, mean, m2, cycle_count, "
-      "cycle_mean) SELECT $1, f, c, m, s, cc, cm FROM unnest($2::bigint[], $3::bigint[], "
-      "$4::float8[], $5::float8[], $6::bigint[], $7::float8[]) AS u(f, c, m, s, cc, cm) "
-      "ON CONFLICT (evaluation_id, feature_id) DO UPDATE SET count = excluded.count, "
+      "cycle_mean) SELECT e, f, c, m, s, cc, cm FROM unnest($1::bigint[], $2::bigint[], "
+      "$3::bigint[], $4::float8[], $5::float8[], $6::bigint[], $7::float8[]) AS u(e, f, c, m, "
+      "s, cc, cm) ON CONFLICT (evaluation_id, feature_id) DO UPDATE SET count = excluded.count, "
       "mean = excluded.mean, m2 = excluded.m2, cycle_count = excluded.cycle_count, "
       "cycle_mean = excluded.cycle_mean",
-      id, IntArray(features), IntArray(counts), DoubleArray(means), DoubleArray(m2s),
-      IntArray(cycle_counts), DoubleArray(cycle_means));
+      IntArray(evaluations), IntArray(features), IntArray(counts), DoubleArray(means),
+      DoubleArray(m2s), IntArray(cycle_counts), DoubleArray(cycle_means));
 }
 
 void DeleteEvaluation(Tx& tx, std::int64_t id) {

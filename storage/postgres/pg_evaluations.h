@@ -31,6 +31,9 @@ std::int64_t InsertEvaluation(Tx& tx, const EvaluationKey& key);
 // Writes n, failures and the per-feature rows (count > 0; an upsert) of evaluation `id`.
 void SaveEvaluation(Tx& tx, const CaseBaseInfo& casebase, std::int64_t id,
                     const EvaluationStats& stats);
+// The same for several evaluations (distinct ids), in three statements.
+void SaveEvaluations(Tx& tx, const CaseBaseInfo& casebase,
+                     const std::vector<std::pair<std::int64_t, const EvaluationStats*>>& rows);
 void DeleteEvaluation(Tx& tx, std::int64_t id);
 // Folds the evaluation's remaining contributions in id order.
 EvaluationStats RecomputeEvaluation(Tx& tx, const CaseBaseInfo& casebase, std::int64_t id);

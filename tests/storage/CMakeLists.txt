@@ -7,6 +7,15 @@ if(BBLIB_POSTGRES)
 endif()
 bblib_add_test(NAME storage_test SOURCES ${storage_test_sources} LIBS bblib_storage)
 
+# The PostgreSQL server restarted under a writing store; alone, since it cuts every connection.
+if(BBLIB_POSTGRES)
+  add_executable(storage_pg_fault_test store_fixtures.cc pg_fault_test.cc)
+  target_link_libraries(storage_pg_fault_test PRIVATE bblib_storage bblib_testing GTest::gtest
+                        GTest::gtest_main bblib_warnings)
+  gtest_discover_tests(storage_pg_fault_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS slow RUN_SERIAL TRUE)
+endif()
+
 # The bblib binary on a PostgreSQL library (merge into it, export from it).
 if(BBLIB_POSTGRES AND TARGET bblib)
   bblib_add_test(NAME storage_pg_cli_test SOURCES store_fixtures.cc pg_cli_test.cc

@@ -218,8 +218,9 @@ TEST_F(PgTest, ConcurrentWritersOnOneLibraryCountEveryExperienceOnce) {
     EXPECT_EQ(record.stats.failures, r.failures);
     for (std::size_t i = 0; i < schema.performance.size(); ++i) {
       EXPECT_EQ(record.stats.features[i].count, r.count[i]);
-      EXPECT_NEAR(record.stats.features[i].mean, r.mean[i], 1e-9 * std::max(1.0, std::fabs(r.mean[i])));
-      EXPECT_NEAR(record.stats.features[i].m2, r.m2[i], 1e-9 * std::max(1.0, std::fabs(r.m2[i])));
+      const FeatureStats& f = record.stats.features[i];
+      EXPECT_NEAR(f.mean, r.mean[i], 1e-9 * std::max(1.0, std::fabs(r.mean[i])));
+      EXPECT_NEAR(f.m2, r.m2[i], 1e-9 * std::max(1.0, std::fabs(r.m2[i])));
     }
   }
   // The stored statistics are the exact fold of the contributions in id order: forgetting a
