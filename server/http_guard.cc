@@ -52,13 +52,9 @@ bool HostAllowed(std::string_view host_header, std::string_view bound_host, int 
     name = host_header.substr(0, colon);
     port_text = host_header.substr(colon + 1);
   }
-  if (!port_text.empty()) {
-    int value = -1;
-    auto [ptr, error] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), value);
-    if (error != std::errc() || ptr != port_text.data() + port_text.size() || value != port) {
-      return false;
-    }
-  }
+  // The port as a browser writes it: the decimal number, no sign, no leading zero (found by
+  // fuzz_http_guard: "127.0.0.1:08080" was taken for port 8080; kept in its regressions).
+  if (!port_text.empty() && port_text != std::to_string(port)) return false;
   return name == "localhost" || name == "127.0.0.1" || name == "[::1]" || name == bound_host;
 }
 

@@ -35,6 +35,8 @@ TEST(HttpGuardTest, HostHeaderMustNameTheLoopbackServer) {
   EXPECT_TRUE(HostAllowed("localhost", "127.0.0.1", 8080, {}));
   EXPECT_TRUE(HostAllowed("[::1]:8080", "127.0.0.1", 8080, {}));
   EXPECT_FALSE(HostAllowed("localhost:9090", "127.0.0.1", 8080, {}));
+  EXPECT_FALSE(HostAllowed("127.0.0.1:08080", "127.0.0.1", 8080, {}));  // fuzz finding
+  EXPECT_FALSE(HostAllowed("127.0.0.1:+8080", "127.0.0.1", 8080, {}));
   EXPECT_FALSE(HostAllowed("evil.example:8080", "127.0.0.1", 8080, {}));
   EXPECT_FALSE(HostAllowed("", "127.0.0.1", 8080, {}));
   EXPECT_TRUE(HostAllowed("robot.lab:8080", "127.0.0.1", 8080, {"robot.lab:8080"}));
