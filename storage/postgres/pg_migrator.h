@@ -1,9 +1,10 @@
 // Numbered schema migrations for PostgreSQL libraries (migrations/postgres/NNNN_what.sql,
 // embedded at build time). Each applied migration is a row of the table schema_version
 // (version, name, applied_at), which the runner creates itself; the library's version is the
-// largest row. MigratePg runs in the caller's transaction under a transaction-scoped advisory
-// lock on the schema, so servers starting together migrate once; a library newer than the code
-// is refused with kFailedPrecondition naming both versions. Throws pqxx exceptions (the caller,
+// largest row. Migrate runs in the caller's transaction and takes a transaction-scoped advisory
+// lock on the schema; PgStore also holds the same lock at session level from before that
+// transaction begins (see pg_store.cc), so servers starting together migrate once. A library
+// newer than the code is refused with kFailedPrecondition naming both versions. Throws pqxx exceptions (the caller,
 // PgStore, converts them); thread-compatible.
 #pragma once
 
