@@ -5,7 +5,8 @@
 'use strict';
 
 const state = { token: '', casebase: '', signature: '', schema: null, stats: null,
-                autoSubmit: false, submitted: false, refreshing: false };
+                autoSubmit: false, submitted: false, refreshing: false,
+                plotGeneration: 0 };
 const POLL_MS = 3000;
 
 function el(tag, attrs, ...children) {
@@ -91,8 +92,21 @@ const GAP_TEXT = { forward: 'walks forwards', backward: 'walks backwards',
                    sideways_left: 'walks sideways (left)', sideways_right: 'walks sideways (right)',
                    turn_left: 'turns left', turn_right: 'turns right' };
 
+// The heatmap's two state features: kept while the case base's features stay the same.
+function fillHeatmapChoices(stats) {
+  const features = stats.histograms.map((h) => h.feature);
+  for (const [id, fallback] of [['heatmap-x', 0], ['heatmap-y', 1]]) {
+    const select = document.getElementById(id);
+    const known = Array.from(select.options).map((o) => o.value);
+    if (known.join() === features.join()) continue;
+    select.replaceChildren(...features.map((f) => el('option', { value: f }, f)));
+    select.value = features[Math.min(fallback, features.length - 1)] || '';
+  }
+}
+
 function renderStats(stats) {
   document.getElementById('detail').hidden = false;
+  fillHeatmapChoices(stats);
   document.getElementById('detail-title').textContent =
       'Case base ' + stats.casebase + ': ' + stats.counts.evaluations + ' evaluations of ' +
       stats.counts.experiences + ' experiences';
@@ -130,7 +144,8 @@ function renderStats(stats) {
   }
   fillTable(document.getElementById('top-contexts'),
             ['context', 'contributions', 'evaluations', 'configurations', 'real'],
-            stats.top_contexts.map((c) => ({ cells: [c.context, fmt(c.contributions),
+            stats.top_contexts.map((c) => ({ cells: [c.context.replaceAll(';', '; '),
+                                                     fmt(c.contributions),
                                                      fmt(c.evaluations), fmt(c.configurations),
                                                      c.real ? 'yes' : 'no'] })));
 }
@@ -140,10 +155,16 @@ async function renderPlots(stats) {
       .concat(stats.histograms.map((h) => 'histogram-' + h.feature + '.svg'));
   const box = document.getElementById('plots');
   const base = '/v1/casebases/' + encodeURIComponent(stats.casebase) + '/plots/';
+  // Only the latest call may draw: an older one still fetching must not overwrite it.
+  const generation = ++state.plotGeneration;
+  const x = document.getElementById('heatmap-x').value;
+  const y = document.getElementById('heatmap-y').value;
+  const query = (name) => name === 'coverage.svg' && x && y ?
+      '?x=' + encodeURIComponent(x) + '&y=' + encodeURIComponent(y) : '';
   const nodes = await Promise.all(names.map(async (name) => {
     const holder = el('div', { class: 'plot', 'data-plot': name });
     try {
-      const text = await (await request(base + encodeURIComponent(name))).text();
+      const text = await (await request(base + encodeURIComponent(name) + query(name))).text();
       const doc = new DOMParser().parseFromString(text, 'image/svg+xml');
       const svg = doc.documentElement;
       if (svg.nodeName !== 'svg') throw new Error('not an SVG document');
@@ -153,7 +174,7 @@ async function renderPlots(stats) {
     }
     return holder;
   }));
-  box.replaceChildren(...nodes);
+  if (generation === state.plotGeneration) box.replaceChildren(...nodes);
 }
 
 function defaultQuery(stats) {
@@ -250,6 +271,12 @@ function start() {
     refresh();
   });
   document.getElementById('query-form').addEventListener('submit', sendQuery);
+  for (const id of ['heatmap-x', 'heatmap-y']) {
+    document.getElementById(id).addEventListener('change', () => {
+      if (state.stats) renderPlots(state.stats);
+    });
+  }
+  document.getElementById('heatmap-form').addEventListener('submit', (e) => e.preventDefault());
   refresh();
   setInterval(refresh, POLL_MS);
 }

@@ -3,7 +3,8 @@
 // token: (1) --dump-dom after the page has loaded, filled and sent its query form (page mode
 // ?query=...&submit=1, token in the #fragment), then --screenshot; (2) a live session over
 // --remote-debugging-pipe: the counts follow experiences posted while the page is open, and a
-// query typed into the form and submitted by a click shows its answer. Skips only when chromium
+// query typed into the form and submitted by a click shows its answer, and the heatmap follows
+// the two state features chosen in the page. Skips only when chromium
 // is absent. The screenshot goes to $BBLIB_DASHBOARD_SCREENSHOT when set (docs/img/dashboard.png
 // is made so), else into a temporary directory.
 #include <gtest/gtest.h>
@@ -148,6 +149,17 @@ TEST(DashboardBrowserTest, RefreshesAsExperiencesArriveAndAnswersTheTypedQuery) 
       10));
   EXPECT_EQ(browser->Evaluate("document.getElementById('sim-only').textContent"),
             "Contexts known only from simulation: 0 of 2 (0%)");
+  // The heatmap over two other state features, chosen in the page.
+  ASSERT_EQ(browser->Evaluate(
+                "const x = document.getElementById('heatmap-x'), y = document.getElementById('heatmap-y');"
+                "x.value = 'slope_x'; y.value = 'roughness'; y.dispatchEvent(new Event('change')); true"),
+            true);
+  EXPECT_TRUE(browser->WaitFor(
+      "document.querySelector('[data-plot=\"coverage.svg\"] svg title').textContent"
+      ".endsWith('coverage of slope_x x roughness')",
+      10))
+      << browser->Evaluate("document.querySelector('[data-plot=\"coverage.svg\"]').innerHTML"
+                           ".slice(0, 200)");
   // A query typed into the form and sent with the button: turning right in ctx1, which turn's
   // real evaluation (preferred over its sim one) matches exactly.
   std::string query = kQuery;
