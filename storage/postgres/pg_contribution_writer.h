@@ -38,6 +38,25 @@ class ContributionWriter {
   // key it is given must be among them.
   void Prefetch(const std::vector<std::pair<std::string, std::string>>& keys);
 
+  // The duplicate check of AddExperience alone: false for a known key with the same digest,
+  // kConflict for another digest, true for a new key, which it notes as known (so the same key
+  // later in the call is a duplicate).
+  Result<bool> CheckExperience(const std::string& origin, const std::string& experience_id,
+                               const std::string& digest, std::size_t index);
+  // An evaluation a call is about to touch.
+  struct Key {
+    ConfigRef configuration;
+    Context context;
+    std::string setup;
+  };
+  // Finds or creates the contexts and evaluations of `keys` in a few statements (instead of a
+  // few per evaluation); they count as touched in this order.
+  void Preload(const std::vector<Key>& keys);
+  // Stores an experience that CheckExperience found new.
+  void AppendExperience(const Experience& experience, const std::string& origin,
+                        std::int64_t committed_at_ms, const ConfigRef& configuration,
+                        const std::string& digest);
+
   // Stores a validated experience under (origin, experience_id) with its commit time. Returns
   // false for a duplicate (same key, same digest); kConflict naming the id and `index` for a
   // known key with another digest.

@@ -95,6 +95,15 @@ Result<RecordReport> PgStore::RecordExperiences(const std::string& casebase,
       keys.emplace_back(e.origin.empty() ? uuid_ : e.origin, e.experience_id);
     }
     writer.Prefetch(keys);
+    // Checks first (in index order, so the first problem is the one reported), then the
+    // contexts and evaluations of the new experiences in a few statements, then the rows.
+    struct Planned {
+      ConfigRef configuration;
+      std::string digest;
+      bool fresh = false;
+    };
+    std::vector<Planned> plan(experiences.size());
+    std::vector<pg::ContributionWriter::Key> touched;
     for (std::size_t i = 0; i < experiences.size(); ++i) {
       const Experience& e = experiences[i];
       Status valid = e.Validate(info->schema, true);
@@ -106,11 +115,25 @@ Result<RecordReport> PgStore::RecordExperiences(const std::string& casebase,
                           casebase + "'",
                       {{"field", "/configuration"}, {"index", std::to_string(i)}});
       }
-      const std::string& origin = e.origin.empty() ? uuid_ : e.origin;
-      std::string digest = e.ContentDigest(info->schema, configuration->hash);
-      BBLIB_ASSIGN_OR_RETURN(bool stored,
-                             writer.AddExperience(e, origin, now, *configuration, digest, i));
-      ++(stored ? report.stored : report.duplicates);
+      plan[i].configuration = *configuration;
+      plan[i].digest = e.ContentDigest(info->schema, configuration->hash);
+      BBLIB_ASSIGN_OR_RETURN(plan[i].fresh, writer.CheckExperience(keys[i].first,
+                                                                   e.experience_id,
+                                                                   plan[i].digest, i));
+      if (plan[i].fresh) {
+        touched.push_back(
+            {*configuration, Context::Discretize(info->schema, e.state), e.setup});
+      }
+    }
+    writer.Preload(touched);
+    for (std::size_t i = 0; i < experiences.size(); ++i) {
+      if (!plan[i].fresh) {
+        ++report.duplicates;
+        continue;
+      }
+      writer.AppendExperience(experiences[i], keys[i].first, now, plan[i].configuration,
+                              plan[i].digest);
+      ++report.stored;
     }
     report.evaluations = writer.Finish();
     return Status::Ok();
