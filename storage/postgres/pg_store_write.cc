@@ -240,18 +240,35 @@ Status PgStore::ApplyCaseBase(pg::Tx& tx, const CaseBaseContent& content, ApplyR
     keys.emplace_back(e.origin.empty() ? uuid_ : e.origin, e.experience_id);
   }
   writer.Prefetch(keys);
+  // As RecordExperiences: checks in index order, then contexts and evaluations together.
+  std::vector<std::pair<ConfigRef, std::string>> plan(content.experiences.size());
+  std::vector<bool> fresh(content.experiences.size(), false);
+  std::vector<pg::ContributionWriter::Key> touched;
   for (std::size_t i = 0; i < content.experiences.size(); ++i) {
     const Experience& e = content.experiences[i];
     std::string index = std::to_string(i);
     Status valid = e.Validate(info->schema, false);
     if (!valid.ok()) return valid.Prefixed(where + ": experience").With("index", index);
     BBLIB_ASSIGN_OR_RETURN(ConfigRef configuration, resolve(e.configuration, index));
-    const std::string& origin = e.origin.empty() ? uuid_ : e.origin;
-    std::int64_t committed = e.committed_at_ms != 0 ? e.committed_at_ms : now;
     std::string digest = e.ContentDigest(info->schema, configuration.hash);
-    BBLIB_ASSIGN_OR_RETURN(bool stored,
-                           writer.AddExperience(e, origin, committed, configuration, digest, i));
-    ++(stored ? report->experiences_added : report->duplicates);
+    BBLIB_ASSIGN_OR_RETURN(bool is_new,
+                           writer.CheckExperience(keys[i].first, e.experience_id, digest, i));
+    fresh[i] = is_new;
+    if (is_new) {
+      touched.push_back({configuration, Context::Discretize(info->schema, e.state), e.setup});
+    }
+    plan[i] = {std::move(configuration), std::move(digest)};
+  }
+  writer.Preload(touched);
+  for (std::size_t i = 0; i < content.experiences.size(); ++i) {
+    if (!fresh[i]) {
+      ++report->duplicates;
+      continue;
+    }
+    const Experience& e = content.experiences[i];
+    std::int64_t committed = e.committed_at_ms != 0 ? e.committed_at_ms : now;
+    writer.AppendExperience(e, keys[i].first, committed, plan[i].first, plan[i].second);
+    ++report->experiences_added;
   }
   for (std::size_t i = 0; i < content.aggregates.size(); ++i) {
     Aggregate a = content.aggregates[i];
@@ -263,10 +280,10 @@ Status PgStore::ApplyCaseBase(pg::Tx& tx, const CaseBaseContent& content, ApplyR
     BBLIB_ASSIGN_OR_RETURN(bool stored, writer.AddAggregate(a, configuration, i));
     ++(stored ? report->aggregates_added : report->duplicates);
   }
-  auto touched = writer.Finish();
+  auto records = writer.Finish();
   report->contexts_added += writer.contexts_added();
   report->evaluations_added += writer.evaluations_added();
-  for (auto& record : touched) report->evaluations.push_back(std::move(record));
+  for (auto& record : records) report->evaluations.push_back(std::move(record));
   return Status::Ok();
 }
 
