@@ -83,9 +83,9 @@ std::vector<ActionGap> ComputeGaps(const Schema& schema, const std::vector<Evalu
     int sign;
   };
   const Direction directions[] = {
-      {"forward", "velocity_x", +1},      {"backward", "velocity_x", -1},
+      {"forward", "velocity_x", +1},       {"backward", "velocity_x", -1},
       {"sideways_left", "velocity_y", +1}, {"sideways_right", "velocity_y", -1},
-      {"turn_left", "turn_rate", +1},     {"turn_right", "turn_rate", -1},
+      {"turn_left", "turn_rate", +1},      {"turn_right", "turn_rate", -1},
   };
   std::vector<ActionGap> out;
   for (const auto& d : directions) {
@@ -146,8 +146,8 @@ CaseBaseContent FilterContent(const CaseBaseContent& content, const MaturityFilt
 
 std::vector<EvaluationRecord> PoolEvaluations(const CaseBaseContent& content) {
   std::map<EvalKey, EvaluationRecord> pooled;
-  auto add = [&](const std::string& configuration, const Context& context,
-                 const std::string& setup, const EvaluationStats& stats) {
+  auto add = [&](const std::string& configuration, const Context& context, const std::string& setup,
+                 const EvaluationStats& stats) {
     auto [it, fresh] = pooled.try_emplace(EvalKey{configuration, context.bins, setup});
     EvaluationRecord& r = it->second;
     if (fresh) {
@@ -220,9 +220,8 @@ MaturitySummary ComputeSummary(const Schema& schema, const std::vector<Evaluatio
     ranked.push_back(v);
   }
   // Most contributions first; ties by the context's bins (deterministic).
-  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
-    return a.contributions > b.contributions;
-  });
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.contributions > b.contributions; });
   if (ranked.size() > options.top_contexts) ranked.resize(options.top_contexts);
   out.top_contexts = std::move(ranked);
   out.gaps = ComputeGaps(schema, evals, options.gap_fraction);
@@ -241,10 +240,10 @@ StatsReport BuildStatsReport(const Schema& schema, const Counts& counts,
   CaseBaseContent filtered;
   if (content != nullptr) filtered = FilterContent(*content, filter);
   r.evaluations = content != nullptr && !filter.source.empty() ? PoolEvaluations(filtered)
-                                                              : std::move(evaluations);
+                                                               : std::move(evaluations);
   r.maturity = ComputeMaturity(schema, r.evaluations);
-  r.summary = ComputeSummary(schema, r.evaluations, content != nullptr ? &filtered : nullptr,
-                             options);
+  r.summary =
+      ComputeSummary(schema, r.evaluations, content != nullptr ? &filtered : nullptr, options);
   if (content != nullptr) r.growth = ComputeGrowth(filtered, growth_points);
   // The selection's sizes.
   r.selection.behaviors = counts.behaviors;

@@ -53,13 +53,13 @@ struct FeatureConfidence {
 struct Confidence {
   std::int64_t min_n = 0;
   std::int64_t evaluations = 0;
-  std::int64_t low_n = 0;  // evaluations with n < min_n
+  std::int64_t low_n = 0;                   // evaluations with n < min_n
   std::vector<FeatureConfidence> features;  // action and meta features, schema order
 };
 
 struct SimShare {
-  std::int64_t contexts = 0;  // distinct contexts of the evaluations
-  std::int64_t sim_only = 0;  // with sim evaluations only (setup sim or sim:*)
+  std::int64_t contexts = 0;   // distinct contexts of the evaluations
+  std::int64_t sim_only = 0;   // with sim evaluations only (setup sim or sim:*)
   std::int64_t with_real = 0;  // with at least one real evaluation
   double share() const {
     return contexts > 0 ? static_cast<double>(sim_only) / static_cast<double>(contexts) : 0;
@@ -73,7 +73,7 @@ struct ActionGap {
   bool known = false;     // the schema has the feature
   bool in_range = false;  // the feature's range reaches that side of zero
   double threshold = 0;   // the mean must be >= (positive side) or <= (negative side) it
-  std::int64_t configurations = 0;  // configurations with an evaluation beyond the threshold
+  std::int64_t configurations = 0;    // configurations with an evaluation beyond the threshold
   std::vector<std::string> examples;  // up to three of them, by name
   bool has_extreme = false;
   double extreme = 0;  // the mean furthest on that side among all evaluations
@@ -117,9 +117,9 @@ MaturitySummary ComputeSummary(const Schema& schema, const std::vector<Evaluatio
 // Everything `GET .../stats` and `bblib stats` show for one case base and filter.
 struct StatsReport {
   Schema schema;
-  Counts counts;          // the whole case base
+  Counts counts;  // the whole case base
   MaturityFilter filter;
-  Counts selection;       // the filtered part (behaviors: of the whole case base)
+  Counts selection;  // the filtered part (behaviors: of the whole case base)
   std::vector<EvaluationRecord> evaluations;  // the filtered evaluations
   Maturity maturity;
   MaturitySummary summary;

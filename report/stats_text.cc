@@ -51,14 +51,19 @@ std::string HistogramText(const BinHistogram& h) {
 }
 
 std::vector<std::string> CountRow(const std::string& label, const Counts& c) {
-  return {label, Str(c.behaviors), Str(c.configurations), Str(c.contexts), Str(c.evaluations),
-          Str(c.experiences), Str(c.aggregates), Str(c.failures)};
+  return {label,
+          Str(c.behaviors),
+          Str(c.configurations),
+          Str(c.contexts),
+          Str(c.evaluations),
+          Str(c.experiences),
+          Str(c.aggregates),
+          Str(c.failures)};
 }
 
 std::string GroupsText(const std::string& what, const std::vector<GroupCounts>& groups) {
-  std::vector<std::vector<std::string>> rows = {{what, "experiences", "aggregates",
-                                                 "contributions", "failures", "evaluations",
-                                                 "contexts"}};
+  std::vector<std::vector<std::string>> rows = {
+      {what, "experiences", "aggregates", "contributions", "failures", "evaluations", "contexts"}};
   for (const auto& g : groups) {
     rows.push_back({g.name, Str(g.experiences), Str(g.aggregates), Str(g.contributions),
                     Str(g.failures), Str(g.evaluations), Str(g.contexts)});
@@ -133,10 +138,10 @@ std::string StatsReportText(const StatsReport& r, const std::string& title) {
   if (!r.filter.setup.empty()) out += ", setup " + r.filter.setup;
   if (!r.filter.source.empty()) out += ", source " + r.filter.source;
   out += "\n\n";
-  std::vector<std::vector<std::string>> counts = {{"", "behaviors", "configurations", "contexts",
-                                                   "evaluations", "experiences", "aggregates",
-                                                   "failures"},
-                                                  CountRow("case base", r.counts)};
+  std::vector<std::vector<std::string>> counts = {
+      {"", "behaviors", "configurations", "contexts", "evaluations", "experiences", "aggregates",
+       "failures"},
+      CountRow("case base", r.counts)};
   if (!r.filter.empty()) counts.push_back(CountRow("selection", r.selection));
   out += TextTable(counts);
   out += "\nPer setup:\n" + GroupsText("setup", s.setups);
@@ -150,13 +155,12 @@ std::string StatsReportText(const StatsReport& r, const std::string& title) {
   out += "\nCoverage of the context bins:\n";
   std::vector<std::vector<std::string>> cover = {{"feature", "visited", "bins", "share"}};
   for (const auto& c : r.maturity.coverage.features) {
-    cover.push_back({c.feature, Str(c.visited), Str(c.bins),
-                     Percent(c.visited, static_cast<double>(c.bins))});
+    cover.push_back(
+        {c.feature, Str(c.visited), Str(c.bins), Percent(c.visited, static_cast<double>(c.bins))});
   }
-  cover.push_back({"joint", Str(r.maturity.coverage.visited_contexts),
-                   Fixed(r.maturity.coverage.joint_bins, 0),
-                   Percent(r.maturity.coverage.visited_contexts, r.maturity.coverage.joint_bins,
-                           3)});
+  cover.push_back(
+      {"joint", Str(r.maturity.coverage.visited_contexts), Fixed(r.maturity.coverage.joint_bins, 0),
+       Percent(r.maturity.coverage.visited_contexts, r.maturity.coverage.joint_bins, 3)});
   out += TextTable(cover);
   out += "\nConfidence: " + Str(s.confidence.low_n) + " of " + Str(s.confidence.evaluations) +
          " evaluations have n < " + Str(s.confidence.min_n) +
@@ -164,18 +168,19 @@ std::string StatsReportText(const StatsReport& r, const std::string& title) {
   std::vector<std::vector<std::string>> se = {
       {"feature", "unit", "evaluations", "mean", "median", "max"}};
   for (const auto& f : s.confidence.features) {
-    se.push_back({f.feature, f.unit, Str(f.count), Short(f.mean_se), Short(f.median_se),
-                  Short(f.max_se)});
+    se.push_back(
+        {f.feature, f.unit, Str(f.count), Short(f.mean_se), Short(f.median_se), Short(f.max_se)});
   }
   out += TextTable(se);
   out += "\nContexts known only from simulation: " + Str(s.sim.sim_only) + " of " +
          Str(s.sim.contexts) + " (" + Percent(s.sim.sim_only, static_cast<double>(s.sim.contexts)) +
          "); with a real evaluation: " + Str(s.sim.with_real) + "\n";
-  out += "\nAction gaps (a configuration moves that way when an evaluation's mean lies beyond the "
-         "threshold):\n";
-  std::vector<std::vector<std::string>> gaps = {
-      {"direction", "feature", "threshold", "configurations", "furthest mean", "status",
-       "examples"}};
+  out +=
+      "\nAction gaps (a configuration moves that way when an evaluation's mean lies beyond the "
+      "threshold):\n";
+  std::vector<std::vector<std::string>> gaps = {{"direction", "feature", "threshold",
+                                                 "configurations", "furthest mean", "status",
+                                                 "examples"}};
   for (const auto& g : s.gaps) {
     std::string examples;
     for (const auto& e : g.examples) examples += (examples.empty() ? "" : ", ") + e;

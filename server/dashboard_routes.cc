@@ -46,9 +46,9 @@ Result<std::int64_t> IntParam(const ParamGetter& param, const std::string& key,
 
 // Reports shared by the requests of one dashboard refresh (the stats and eight plots): keyed by
 // library, case base, filters, options, the case base's counts and its schema's size, kept for
-// kReportTtl after it was built. A write that adds contributions changes the counts and so misses at once; one
-// that leaves every count as it was (a forget and an equal-sized import) shows after the TTL at
-// the latest. Concurrent requests for one key wait for one build. Thread-safe.
+// kReportTtl after it was built. A write that adds contributions changes the counts and so misses
+// at once; one that leaves every count as it was (a forget and an equal-sized import) shows after
+// the TTL at the latest. Concurrent requests for one key wait for one build. Thread-safe.
 class ReportCache {
  public:
   using Shared = std::shared_ptr<const Result<StatsReport>>;
@@ -108,12 +108,11 @@ Result<ReportCache::Shared> BuildReport(Service& service, const std::string& cas
   options.top_contexts = static_cast<std::size_t>(top);
   MaturityFilter filter{param("setup").value_or(""), param("source").value_or("")};
   BBLIB_ASSIGN_OR_RETURN(Counts counts, service.Count(casebase));
-  std::string key = service.uuid() + '\n' + casebase + '\n' + filter.setup + '\n' +
-                    filter.source + '\n';
+  std::string key =
+      service.uuid() + '\n' + casebase + '\n' + filter.setup + '\n' + filter.source + '\n';
   for (std::int64_t v : {options.min_n, top, counts.behaviors, counts.configurations,
-                         counts.contexts, counts.evaluations, counts.experiences,
-                         counts.aggregates, counts.failures,
-                         static_cast<std::int64_t>(schema.state.size()),
+                         counts.contexts, counts.evaluations, counts.experiences, counts.aggregates,
+                         counts.failures, static_cast<std::int64_t>(schema.state.size()),
                          static_cast<std::int64_t>(schema.performance.size())}) {
     key += std::to_string(v) + ',';
   }
@@ -123,8 +122,8 @@ Result<ReportCache::Shared> BuildReport(Service& service, const std::string& cas
     BBLIB_ASSIGN_OR_RETURN(auto evaluations, service.ListEvaluations(casebase, evaluation_filter));
     BBLIB_ASSIGN_OR_RETURN(LibraryContent content, service.Export(casebase));
     if (content.casebases.empty()) return NotFound("no case base '" + casebase + "'");
-    return BuildStatsReport(schema, counts, &content.casebases[0], std::move(evaluations),
-                            filter, options);
+    return BuildStatsReport(schema, counts, &content.casebases[0], std::move(evaluations), filter,
+                            options);
   });
 }
 
@@ -159,15 +158,14 @@ RouteReply PlotRoute(Service& service, const std::string& casebase, const std::s
       if (auto feature = param(key)) {
         *index = schema.FindState(*feature);
         if (*index < 0) {
-          return Error(Unprocessable("no state feature '" + *feature + "' in " + schema.name,
-                                     key));
+          return Error(Unprocessable("no state feature '" + *feature + "' in " + schema.name, key));
         }
       }
     }
-    return Reply(report::CoverageHeatmapSvg(schema, report->evaluations,
-                                            static_cast<std::size_t>(x),
-                                            static_cast<std::size_t>(y)),
-                 kSvg);
+    return Reply(
+        report::CoverageHeatmapSvg(schema, report->evaluations, static_cast<std::size_t>(x),
+                                   static_cast<std::size_t>(y)),
+        kSvg);
   }
   const std::string prefix = "histogram-", suffix = ".svg";
   if (name.size() > prefix.size() + suffix.size() && name.rfind(prefix, 0) == 0 &&

@@ -1,6 +1,6 @@
 // `bblib plot --db FILE [--casebase NAME] --out DIR [--heatmap X,Y] [--setup S] [--source S]`:
-// SVG plots of a case base's maturity: a histogram per state feature, box plots of the action and the meta
-// features, a coverage heatmap over two state features and the growth curve.
+// SVG plots of a case base's maturity: a histogram per state feature, box plots of the action and
+// the meta features, a coverage heatmap over two state features and the growth curve.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -56,13 +56,14 @@ int RunPlot(const PlotOptions& options) {
   std::filesystem::create_directories(options.out, error);
   if (error) return Fail(InvalidArgument("cannot create " + options.out + ": " + error.message()));
   // The same selection as `bblib stats --setup --source` (core/maturity_summary.h).
-  StatsReport stats = BuildStatsReport(*schema, *counts, &content->casebases[0],
-                                        std::move(*evaluations), {options.setup, options.source},
-                                        {}, 400);
+  StatsReport stats =
+      BuildStatsReport(*schema, *counts, &content->casebases[0], std::move(*evaluations),
+                       {options.setup, options.source}, {}, 400);
   const Maturity& maturity = stats.maturity;
   std::string base = options.out + "/" + options.casebase + "-";
   for (const auto& h : maturity.histograms) {
-    Status s = Write(base + "histogram-" + h.feature + ".svg", report::HistogramSvg(h, schema->name));
+    Status s =
+        Write(base + "histogram-" + h.feature + ".svg", report::HistogramSvg(h, schema->name));
     if (!s.ok()) return Fail(s);
   }
   for (auto kind : {PerformanceKind::kAction, PerformanceKind::kMeta}) {
@@ -70,9 +71,9 @@ int RunPlot(const PlotOptions& options) {
                      report::BoxPlotsSvg(*schema, maturity.boxplots, kind));
     if (!s.ok()) return Fail(s);
   }
-  Status s = Write(base + "coverage-" + schema->state[fx].name + "-" + schema->state[fy].name +
-                       ".svg",
-                   report::CoverageHeatmapSvg(*schema, stats.evaluations, fx, fy));
+  Status s =
+      Write(base + "coverage-" + schema->state[fx].name + "-" + schema->state[fy].name + ".svg",
+            report::CoverageHeatmapSvg(*schema, stats.evaluations, fx, fy));
   if (!s.ok()) return Fail(s);
   s = Write(base + "growth.svg", report::GrowthSvg(stats.growth, schema->name));
   if (!s.ok()) return Fail(s);

@@ -66,35 +66,34 @@ int RunStats(const StatsOptions& options) {
   auto left = BuildLocal(options.db.db, options.casebase, filter, options);
   if (!left.ok()) return Fail(left.status());
   if (options.compare.empty() && options.compare_source.empty()) {
-    Print(options.json ? EncodeStatsReportJson(left->report)
-                       : report::StatsReportText(left->report, "library " + left->uuid +
-                                                                   ", case base " +
-                                                                   options.casebase));
+    Print(options.json
+              ? EncodeStatsReportJson(left->report)
+              : report::StatsReportText(
+                    left->report, "library " + left->uuid + ", case base " + options.casebase));
     return 0;
   }
   bool libraries = !options.compare.empty();
-  std::string left_label = libraries ? options.db.db
-                                     : (options.source.empty() ? "all sources"
-                                                               : "source " + options.source);
+  std::string left_label =
+      libraries ? options.db.db
+                : (options.source.empty() ? "all sources" : "source " + options.source);
   std::string right_label = libraries ? options.compare : "source " + options.compare_source;
   auto right = libraries ? BuildLocal(options.compare, options.casebase, filter, options)
                          : BuildLocal(options.db.db, options.casebase,
                                       {options.setup, options.compare_source}, options);
   if (!right.ok()) return Fail(right.status());
-  Print(options.json ? EncodeStatsComparisonJson(left_label, left->report, right_label,
-                                                 right->report)
-                     : report::StatsComparisonText(left_label, left->report, right_label,
-                                                   right->report));
+  Print(options.json
+            ? EncodeStatsComparisonJson(left_label, left->report, right_label, right->report)
+            : report::StatsComparisonText(left_label, left->report, right_label, right->report));
   return 0;
 }
 
 void PrintStats(const std::string& uuid, const Schema& schema, const Counts& counts,
                 const std::vector<EvaluationRecord>& evaluations, const StatsOptions& options) {
-  StatsReport r = BuildStatsReport(schema, counts, nullptr, evaluations, {options.setup, ""},
-                                   Summary(options));
-  Print(options.json ? EncodeStatsReportJson(r)
-                     : report::StatsReportText(r, "library " + uuid + ", case base " +
-                                                      options.casebase));
+  StatsReport r =
+      BuildStatsReport(schema, counts, nullptr, evaluations, {options.setup, ""}, Summary(options));
+  Print(options.json
+            ? EncodeStatsReportJson(r)
+            : report::StatsReportText(r, "library " + uuid + ", case base " + options.casebase));
 }
 
 }  // namespace bblib::cli

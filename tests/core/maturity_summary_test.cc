@@ -92,10 +92,10 @@ TEST(MaturitySummaryTest, CountsPerSetupAndSource) {
   MaturitySummary s = ComputeSummary(c.schema, PoolEvaluations(c), &c, {});
   ASSERT_EQ(s.setups.size(), 3u);
   const auto& sim = Group(s.setups, "sim");
-  EXPECT_EQ(sim.experiences, 3);    // e1 e2 e4
+  EXPECT_EQ(sim.experiences, 3);  // e1 e2 e4
   EXPECT_EQ(sim.contributions, 3);
-  EXPECT_EQ(sim.failures, 1);       // e4
-  EXPECT_EQ(sim.evaluations, 2);    // walk/ctx0, turn/ctx1
+  EXPECT_EQ(sim.failures, 1);     // e4
+  EXPECT_EQ(sim.evaluations, 2);  // walk/ctx0, turn/ctx1
   EXPECT_EQ(sim.contexts, 2);
   const auto& ode = Group(s.setups, "sim:ode");
   EXPECT_EQ(ode.experiences, 0);
@@ -105,8 +105,8 @@ TEST(MaturitySummaryTest, CountsPerSetupAndSource) {
   EXPECT_EQ(Group(s.setups, "real").contributions, 1);
   ASSERT_EQ(s.sources.size(), 3u);
   const auto& op2 = Group(s.sources, "op2");
-  EXPECT_EQ(op2.experiences, 2);   // e3 e4
-  EXPECT_EQ(op2.evaluations, 2);   // walk/ctx0/real, turn/ctx1/sim
+  EXPECT_EQ(op2.experiences, 2);  // e3 e4
+  EXPECT_EQ(op2.evaluations, 2);  // walk/ctx0/real, turn/ctx1/sim
   EXPECT_EQ(op2.contexts, 2);
   EXPECT_EQ(op2.failures, 1);
   EXPECT_EQ(Group(s.sources, "op1").evaluations, 1);

@@ -58,7 +58,8 @@ TEST(StatsTextTest, ReportHasEverySection) {
   EXPECT_NE(text.find("Confidence: 3 of 3 evaluations have n < 5"), std::string::npos);
   // slope 0 has the real evaluation; slope 5 is sim only.
   EXPECT_NE(text.find("Contexts known only from simulation: 1 of 2 (50.0%)"), std::string::npos);
-  EXPECT_TRUE(std::regex_search(text, std::regex(R"(turn_right\s+turn_rate\s+-2\s+1\s+-4\s+ok\s+walk)")))
+  EXPECT_TRUE(
+      std::regex_search(text, std::regex(R"(turn_right\s+turn_rate\s+-2\s+1\s+-4\s+ok\s+walk)")))
       << text;
   EXPECT_TRUE(std::regex_search(text, std::regex(R"(turn_left\s+turn_rate\s+2\s+0\s+0\s+GAP)")))
       << text;

@@ -1,12 +1,11 @@
 #include "tests/server/chromium.h"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -30,8 +29,8 @@ std::string FindChromium() {
   return "";
 }
 
-int RunChromium(const std::string& binary, const std::string& profile_dir,
-                const std::string& args, const std::string& out_file) {
+int RunChromium(const std::string& binary, const std::string& profile_dir, const std::string& args,
+                const std::string& out_file) {
   std::string command = "timeout 90 " + binary +
                         " --headless --disable-gpu --no-sandbox --no-first-run "
                         "--disable-dev-shm-usage --user-data-dir=" +
@@ -63,8 +62,7 @@ std::unique_ptr<ChromiumSession> ChromiumSession::Start(const std::string& binar
     std::string profile = "--user-data-dir=" + profile_dir;
     ::execl(binary.c_str(), binary.c_str(), "--headless", "--disable-gpu", "--no-sandbox",
             "--no-first-run", "--disable-dev-shm-usage", "--remote-debugging-pipe",
-            "--window-size=1400,1000", profile.c_str(), "about:blank",
-            static_cast<char*>(nullptr));
+            "--window-size=1400,1000", profile.c_str(), "about:blank", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   ::close(to[0]);
@@ -75,8 +73,8 @@ std::unique_ptr<ChromiumSession> ChromiumSession::Start(const std::string& binar
   s->from_browser_ = from[0];
   nlohmann::json target = s->Call("Target.createTarget", {{"url", "about:blank"}}, false);
   if (!target.contains("targetId")) return nullptr;
-  nlohmann::json attached = s->Call(
-      "Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}}, false);
+  nlohmann::json attached = s->Call("Target.attachToTarget",
+                                    {{"targetId", target["targetId"]}, {"flatten", true}}, false);
   if (!attached.contains("sessionId")) return nullptr;
   s->session_ = attached["sessionId"].get<std::string>();
   return s;
@@ -149,9 +147,9 @@ nlohmann::json ChromiumSession::Call(const std::string& method, const nlohmann::
 }
 
 nlohmann::json ChromiumSession::Evaluate(const std::string& expression) {
-  nlohmann::json result = Call("Runtime.evaluate", {{"expression", expression},
-                                                    {"returnByValue", true},
-                                                    {"awaitPromise", true}});
+  nlohmann::json result =
+      Call("Runtime.evaluate",
+           {{"expression", expression}, {"returnByValue", true}, {"awaitPromise", true}});
   if (!result.is_object() || !result.contains("result")) return nullptr;
   return result["result"].value("value", nlohmann::json());
 }

@@ -5,8 +5,8 @@
 
 #include <sys/types.h>
 
-#include <nlohmann/json.hpp>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace bblib::testing {
@@ -16,8 +16,8 @@ std::string FindChromium();
 
 // Runs `chromium --headless --disable-gpu --no-sandbox <args>` with stdout to `out_file` (stderr
 // discarded) and a 90 s limit; returns the exit status.
-int RunChromium(const std::string& binary, const std::string& profile_dir,
-                const std::string& args, const std::string& out_file);
+int RunChromium(const std::string& binary, const std::string& profile_dir, const std::string& args,
+                const std::string& out_file);
 
 class ChromiumSession {
  public:

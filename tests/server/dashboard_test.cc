@@ -57,7 +57,8 @@ HttpOptions Tokens() {
 
 TEST(DashboardBrowserTest, ShowsCountsPlotsGapsAndTheAnsweredQuery) {
   std::string chromium = testing::FindChromium();
-  if (chromium.empty()) GTEST_SKIP() << "chromium is not installed (scripts/install-deps installs it)";
+  if (chromium.empty())
+    GTEST_SKIP() << "chromium is not installed (scripts/install-deps installs it)";
   TestServer server(Tokens());
   testing::SeedMaturityLibrary(server, kWrite);
   testing::TempDir dir;
@@ -71,7 +72,8 @@ TEST(DashboardBrowserTest, ShowsCountsPlotsGapsAndTheAnsweredQuery) {
   ASSERT_NE(dom.find("data-loaded=\"true\""), std::string::npos) << dom.substr(0, 3000);
   // Counts of the case base row.
   std::smatch row;
-  ASSERT_TRUE(std::regex_search(dom, row, std::regex("<tr data-casebase=\"hexapod\"[^>]*>(.*?)</tr>")));
+  ASSERT_TRUE(
+      std::regex_search(dom, row, std::regex("<tr data-casebase=\"hexapod\"[^>]*>(.*?)</tr>")));
   std::string cells = row[1];
   EXPECT_NE(cells.find("<td data-count=\"experiences\">4</td>"), std::string::npos) << cells;
   EXPECT_NE(cells.find("<td data-count=\"evaluations\">3</td>"), std::string::npos) << cells;
@@ -85,8 +87,10 @@ TEST(DashboardBrowserTest, ShowsCountsPlotsGapsAndTheAnsweredQuery) {
   EXPECT_EQ(Count(dom, "class=\"error\""), 0u);
   EXPECT_NE(dom.find("data-bin=\"8\" data-count=\"3\""), std::string::npos);  // slope_x 0 deg
   // Gaps and the sim-only share.
-  EXPECT_TRUE(std::regex_search(dom, std::regex("data-direction=\"backward\">walks backwards — GAP")));
-  EXPECT_TRUE(std::regex_search(dom, std::regex("data-direction=\"turn_left\">turns left — yes: 1")));
+  EXPECT_TRUE(
+      std::regex_search(dom, std::regex("data-direction=\"backward\">walks backwards — GAP")));
+  EXPECT_TRUE(
+      std::regex_search(dom, std::regex("data-direction=\"turn_left\">turns left — yes: 1")));
   EXPECT_NE(dom.find("Contexts known only from simulation: 1 of 2 (50%)"), std::string::npos);
   // The query form was sent: the answer and its candidates.
   EXPECT_NE(dom.find("id=\"answer\" data-state=\"done\""), std::string::npos);
@@ -109,7 +113,8 @@ TEST(DashboardBrowserTest, ShowsCountsPlotsGapsAndTheAnsweredQuery) {
   std::filesystem::remove(png);
   ASSERT_EQ(testing::RunChromium(chromium, dir.File("profile"),
                                  "--hide-scrollbars --window-size=1400,3100 "
-                                 "--virtual-time-budget=10000 --screenshot=" + png + " '" + url + "'",
+                                 "--virtual-time-budget=10000 --screenshot=" +
+                                     png + " '" + url + "'",
                                  dir.File("shot.txt")),
             0);
   std::string image = testing::ReadFile(png);
@@ -119,7 +124,8 @@ TEST(DashboardBrowserTest, ShowsCountsPlotsGapsAndTheAnsweredQuery) {
 
 TEST(DashboardBrowserTest, RefreshesAsExperiencesArriveAndAnswersTheTypedQuery) {
   std::string chromium = testing::FindChromium();
-  if (chromium.empty()) GTEST_SKIP() << "chromium is not installed (scripts/install-deps installs it)";
+  if (chromium.empty())
+    GTEST_SKIP() << "chromium is not installed (scripts/install-deps installs it)";
   TestServer server(Tokens());
   testing::SeedMaturityLibrary(server, kWrite);
   testing::TempDir dir;
@@ -136,9 +142,8 @@ TEST(DashboardBrowserTest, RefreshesAsExperiencesArriveAndAnswersTheTypedQuery) 
   client.set_bearer_token_auth(kWrite);
   auto posted = client.Post(
       "/v1/casebases/hexapod/experiences",
-      "{\"experiences\": [" +
-          testing::MaturityExperience("e5", "turn", "real", "op3", 5, 0, -5) + ", " +
-          testing::MaturityExperience("e6", "turn", "real", "op3", 5, 0, -5) + "]}",
+      "{\"experiences\": [" + testing::MaturityExperience("e5", "turn", "real", "op3", 5, 0, -5) +
+          ", " + testing::MaturityExperience("e6", "turn", "real", "op3", 5, 0, -5) + "]}",
       "application/json");
   ASSERT_EQ(posted->status, 201) << posted->body;
   EXPECT_TRUE(browser->WaitFor(experiences + ".textContent === '6'", 10))
@@ -150,16 +155,19 @@ TEST(DashboardBrowserTest, RefreshesAsExperiencesArriveAndAnswersTheTypedQuery) 
   EXPECT_EQ(browser->Evaluate("document.getElementById('sim-only').textContent"),
             "Contexts known only from simulation: 0 of 2 (0%)");
   // The heatmap over two other state features, chosen in the page.
-  ASSERT_EQ(browser->Evaluate(
-                "const x = document.getElementById('heatmap-x'), y = document.getElementById('heatmap-y');"
-                "x.value = 'slope_x'; y.value = 'roughness'; y.dispatchEvent(new Event('change')); true"),
-            true);
+  ASSERT_EQ(
+      browser->Evaluate(
+          "const x = document.getElementById('heatmap-x'), y = "
+          "document.getElementById('heatmap-y');"
+          "x.value = 'slope_x'; y.value = 'roughness'; y.dispatchEvent(new Event('change')); true"),
+      true);
   EXPECT_TRUE(browser->WaitFor(
       "document.querySelector('[data-plot=\"coverage.svg\"] svg title').textContent"
       ".endsWith('coverage of slope_x x roughness')",
       10))
-      << browser->Evaluate("document.querySelector('[data-plot=\"coverage.svg\"]').innerHTML"
-                           ".slice(0, 200)");
+      << browser->Evaluate(
+             "document.querySelector('[data-plot=\"coverage.svg\"]').innerHTML"
+             ".slice(0, 200)");
   // A query typed into the form and sent with the button: turning right in ctx1, which turn's
   // real evaluation (preferred over its sim one) matches exactly.
   std::string query = kQuery;
@@ -169,7 +177,8 @@ TEST(DashboardBrowserTest, RefreshesAsExperiencesArriveAndAnswersTheTypedQuery) 
       "document.getElementById('query-body').value = " + nlohmann::json(query).dump() +
       "; document.getElementById('query-submit').click(); true");
   ASSERT_EQ(typed, true);
-  ASSERT_TRUE(browser->WaitFor("document.getElementById('answer').getAttribute('data-state') === 'done'", 10));
+  ASSERT_TRUE(browser->WaitFor(
+      "document.getElementById('answer').getAttribute('data-state') === 'done'", 10));
   EXPECT_EQ(browser->Evaluate("document.getElementById('answer-choice').textContent"),
             "choice: turn, similarity 1");
   EXPECT_EQ(browser->Evaluate("document.querySelectorAll('#candidates tr.candidate').length"), 2);

@@ -5,15 +5,15 @@
 namespace bblib::testing {
 
 std::string MaturityExperience(const std::string& id, const std::string& configuration,
-                               const std::string& setup, const std::string& source,
-                               double slope_x, double velocity_x, double turn_rate) {
+                               const std::string& setup, const std::string& source, double slope_x,
+                               double velocity_x, double turn_rate) {
   return "{\"experience_id\": \"" + id + "\", \"configuration\": \"" + configuration +
          "\", \"setup\": \"" + setup + "\", \"source\": \"" + source +
          "\", \"outcome\": \"ok\", \"state\": {\"step_hazard\": 0, \"slope_x\": " +
          std::to_string(slope_x) +
          ", \"slope_y\": 0, \"roughness\": 0.1}, \"performance\": {\"velocity_x\": " +
-         std::to_string(velocity_x) + ", \"velocity_y\": 0, \"turn_rate\": " +
-         std::to_string(turn_rate) +
+         std::to_string(velocity_x) +
+         ", \"velocity_y\": 0, \"turn_rate\": " + std::to_string(turn_rate) +
          ", \"body_height\": 250, \"body_width\": 890, \"ssm\": 140, \"dsa\": 20, \"epd\": 0.73, "
          "\"power\": 119, \"body_vibration\": 4}}";
 }

@@ -16,8 +16,8 @@ namespace bblib::testing {
 
 // One experience body (a JSON object).
 std::string MaturityExperience(const std::string& id, const std::string& configuration,
-                               const std::string& setup, const std::string& source,
-                               double slope_x, double velocity_x, double turn_rate);
+                               const std::string& setup, const std::string& source, double slope_x,
+                               double velocity_x, double turn_rate);
 
 // Posts the behavior, the two configurations and e1..e4; `token` is the write token or empty.
 void SeedMaturityLibrary(TestServer& server, const std::string& token = "");

@@ -124,12 +124,13 @@ TEST(StatsRouteTest, FollowsEveryWriteAtOnce) {
   TestServer server;
   testing::SeedMaturityLibrary(server);
   EXPECT_EQ(Get(server, kCb + "/stats")["counts"]["experiences"], 4);
-  EXPECT_NE(server.Client().Get(kCb + "/plots/histogram-slope_x.svg")->body.find(
-                "data-bin=\"9\" data-count=\"1\""),
+  EXPECT_NE(server.Client()
+                .Get(kCb + "/plots/histogram-slope_x.svg")
+                ->body.find("data-bin=\"9\" data-count=\"1\""),
             std::string::npos);
-  auto r = server.Client().Post(
-      kCb + "/experiences", testing::MaturityExperience("e5", "turn", "sim", "op3", 5, -50, 0),
-      "application/json");
+  auto r = server.Client().Post(kCb + "/experiences",
+                                testing::MaturityExperience("e5", "turn", "sim", "op3", 5, -50, 0),
+                                "application/json");
   ASSERT_EQ(r->status, 201) << r->body;
   json s = Get(server, kCb + "/stats");
   EXPECT_EQ(s["counts"]["experiences"], 5);
@@ -143,8 +144,8 @@ TEST(PlotRouteTest, ServesEachPlotAsSvgWithTheLibrarysNumbers) {
   TestServer server;
   testing::SeedMaturityLibrary(server);
   auto client = server.Client();
-  for (const char* name : {"growth.svg", "boxplot-action.svg", "boxplot-meta.svg",
-                           "coverage.svg", "histogram-step_hazard.svg", "histogram-slope_x.svg",
+  for (const char* name : {"growth.svg", "boxplot-action.svg", "boxplot-meta.svg", "coverage.svg",
+                           "histogram-step_hazard.svg", "histogram-slope_x.svg",
                            "histogram-slope_y.svg", "histogram-roughness.svg"}) {
     auto r = client.Get(kCb + "/plots/" + name);
     ASSERT_TRUE(r);
@@ -222,8 +223,8 @@ struct CliRun {
 
 CliRun Bblib(const testing::TempDir& dir, const std::string& args) {
   std::string out = dir.File("out.txt"), err = dir.File("err.txt");
-  int raw = std::system((std::string(BBLIB_BIN_DIR) + "/bblib " + args + " >" + out + " 2>" + err)
-                            .c_str());
+  int raw = std::system(
+      (std::string(BBLIB_BIN_DIR) + "/bblib " + args + " >" + out + " 2>" + err).c_str());
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, testing::ReadFile(out), testing::ReadFile(err)};
 }
 
@@ -246,9 +247,11 @@ TEST(StatsCliTest, TextJsonFiltersAndComparisons) {
                               "Most visited contexts:", "Growth: after 4 contributions"}) {
     EXPECT_NE(text.out.find(section), std::string::npos) << section << "\n" << text.out;
   }
-  EXPECT_TRUE(std::regex_search(text.out, std::regex(R"(backward\s+velocity_x\s+-20\s+0\s+0\s+GAP)")))
+  EXPECT_TRUE(
+      std::regex_search(text.out, std::regex(R"(backward\s+velocity_x\s+-20\s+0\s+0\s+GAP)")))
       << text.out;
-  EXPECT_TRUE(std::regex_search(text.out, std::regex(R"(turn_left\s+turn_rate\s+2\s+1\s+5\s+ok\s+turn)")))
+  EXPECT_TRUE(
+      std::regex_search(text.out, std::regex(R"(turn_left\s+turn_rate\s+2\s+1\s+5\s+ok\s+turn)")))
       << text.out;
 
   CliRun op1 = Bblib(dir, "stats --json --db " + db + " --source op1 --min-n 2 --top 1");
@@ -292,12 +295,12 @@ TEST(PlotCliTest, WritesEveryPlotForTheSelection) {
     server.Shutdown();
   }
   std::string out = dir.File("plots");
-  CliRun plot = Bblib(dir, "plot --db " + db + " --out " + out +
-                               " --source op1 --heatmap slope_x,roughness");
+  CliRun plot =
+      Bblib(dir, "plot --db " + db + " --out " + out + " --source op1 --heatmap slope_x,roughness");
   ASSERT_EQ(plot.code, 0) << plot.err;
-  for (const char* name : {"histogram-step_hazard", "histogram-slope_x", "histogram-slope_y",
-                           "histogram-roughness", "boxplot-action", "boxplot-meta",
-                           "coverage-slope_x-roughness", "growth"}) {
+  for (const char* name :
+       {"histogram-step_hazard", "histogram-slope_x", "histogram-slope_y", "histogram-roughness",
+        "boxplot-action", "boxplot-meta", "coverage-slope_x-roughness", "growth"}) {
     std::string file = out + "/hexapod-" + name + ".svg";
     ASSERT_TRUE(std::filesystem::exists(file)) << file << "\n" << plot.out;
     EXPECT_EQ(testing::ReadFile(file).rfind("<svg", 0), 0u) << file;
