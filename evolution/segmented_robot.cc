@@ -226,7 +226,10 @@ double SegmentedWorld::DistanceToTarget(const dReal* point) const {
 
 SensorReading SegmentedWorld::Sense() const {
   SensorReading r;
-  auto reading = [](double d) { return std::max(0.0, 1 - d / kSensorRange); };
+  // D = 1 - sqrt(d / 5 m), 0 beyond 5 m (docs/evolution.md): with the linear 1 - d/5, eq. 3's
+  // D > 0.89 would hold 0.55 m from the target, so feet standing near it counted as a grasp; with
+  // the square root it holds within 6 cm, and a foot touching the target reads 0.91.
+  auto reading = [](double d) { return d >= kSensorRange ? 0.0 : 1 - std::sqrt(d / kSensorRange); };
   for (int l = 0; l < kLegs; ++l) {
     r.touch[l] = touch_[l];
     r.distance[l] = reading(DistanceToTarget(dGeomGetPosition(feet_[l])));

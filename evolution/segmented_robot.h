@@ -8,8 +8,8 @@
 // (about the longitudinal axis), both +-45 deg; 0/0 keeps the leg perpendicular to its segment;
 // a positive coronal angle abducts the leg (mirrored left/right). Each leg ends in a spherical
 // foot. 14 motors: position servos (ODE velocity motors, dParamVel = kp (target - angle)).
-// Sensors: touch in every foot, distance D = max(0, 1 - d / 5 m) of a point to the target's
-// surface (0 beyond 5 m, 0.99 touching) in every foot and on the back (top of the middle
+// Sensors: touch in every foot, distance D = 1 - sqrt(d / 5 m) of a point to the target's
+// surface (0 beyond 5 m, 0.91 for a foot touching) in every foot and on the back (top of the middle
 // segment), joint angles normalized to [-1, 1] (legs) or [0, 1] (body joints).
 // Ownership: owns its ODE world, space, geoms. Thread-compatible: one per thread, with an
 // OdeThreadScope alive (sim_runner/ode_handles.h); Step serializes the quickstep with the other

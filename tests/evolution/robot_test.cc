@@ -42,7 +42,7 @@ TEST(SegmentedRobotTest, DistanceSensorsFollowTheFiveMetreRamp) {
   // x = 1.5 L - leg_radius = 0.575, y = 0.185 (0.085 outside the target's half width),
   // z = foot_radius - 0.001 = 0.039 (within the target's height).
   const double dx = 2.6 - 0.575, dy = 0.185 - 0.1;
-  const double expected = 1 - std::sqrt(dx * dx + dy * dy) / 5;
+  const double expected = 1 - std::sqrt(std::sqrt(dx * dx + dy * dy) / 5);
   SensorReading r = world.Sense();
   EXPECT_NEAR(r.distance[0], expected, 1e-9);
   EXPECT_NEAR(r.distance[1], expected, 1e-9);
@@ -67,11 +67,12 @@ TEST(SegmentedRobotTest, FootOnTheTargetTouchesAndReadsNearOne) {
   EXPECT_TRUE(r.touch[0]);
   EXPECT_FALSE(r.touch[1]);
   EXPECT_TRUE(r.body_touches_target);
-  EXPECT_GT(r.distance[0], 0.99);
-  EXPECT_LT(r.distance[0], 1.0);
+  // The foot centre is 0.038 m above the top face: D = 1 - sqrt(0.038 / 5) = 0.9128.
+  EXPECT_NEAR(r.distance[0], 1 - std::sqrt(0.038 / 5), 1e-9);
   EXPECT_GT(r.distance[0], kGraspDistance);
   // 0.5 m beside the target's side face at y = -0.1 and 0.3 m above its top: d = sqrt(0.25+0.09).
-  EXPECT_NEAR(r.distance[1], 1 - std::sqrt(0.5 * 0.5 + 0.3 * 0.3) / 5, 1e-9);
+  EXPECT_NEAR(r.distance[1], 1 - std::sqrt(std::sqrt(0.5 * 0.5 + 0.3 * 0.3) / 5), 1e-9);
+  EXPECT_LT(r.distance[1], kGraspDistance);
 }
 
 TEST(SegmentedRobotTest, RegimeOneStartsWithTheFrontSegmentFoldedUp) {
