@@ -65,8 +65,10 @@ if(BBLIB_POSTGRES)
   target_sources(bblib_storage PRIVATE
     postgres/pg_casebase.cc
     postgres/pg_content.cc
+    postgres/pg_contribution_preload.cc
     postgres/pg_contribution_writer.cc
     postgres/pg_evaluations.cc
+    postgres/pg_failure.cc
     postgres/pg_migrator.cc
     postgres/pg_store.cc
     postgres/pg_store_read.cc

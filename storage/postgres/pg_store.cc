@@ -10,6 +10,7 @@
 
 #include "storage/postgres/pg_casebase.h"
 #include "storage/postgres/pg_content.h"
+#include "storage/postgres/pg_failure.h"
 #include "storage/postgres/pg_migrator.h"
 #include "storage/sqlite_connection.h"
 #include "storage/sqlite_store.h"
@@ -20,59 +21,6 @@ namespace bblib {
 namespace {
 
 constexpr int kMaxAttempts = 10;
-
-// What to do about an exception thrown by libpqxx (or by code under a transaction).
-struct Failure {
-  Status status;
-  bool retry = false;      // a transient conflict: run the transaction again
-  bool reconnect = false;  // the connection is gone: reopen it (and retry once)
-};
-
-bool IsConnectionState(const std::string& state) {
-  // Class 08 (connection exception), 57P01..57P03 (shutdown, crash, cannot connect now).
-  return state.rfind("08", 0) == 0 || state == "57P01" || state == "57P02" || state == "57P03";
-}
-
-// The one place where libpqxx exceptions become Status values.
-Failure Classify(std::exception_ptr error, const std::string& display) {
-  try {
-    std::rethrow_exception(error);
-  } catch (const pqxx::broken_connection& e) {
-    return {Status(StatusCode::kUnavailable, display + " is unreachable: " + e.what()), true,
-            true};
-  } catch (const pqxx::in_doubt_error& e) {
-    return {Status(StatusCode::kUnavailable,
-                   display + ": the connection broke during a commit, whose outcome is "
-                             "unknown; sending the same experiences again is safe (" +
-                       e.what() + ")"),
-            false, true};
-  } catch (const pqxx::serialization_failure& e) {
-    return {Status(StatusCode::kUnavailable, display + ": serialization failure: " + e.what()),
-            true, false};
-  } catch (const pqxx::deadlock_detected& e) {
-    return {Status(StatusCode::kUnavailable, display + ": deadlock: " + e.what()), true, false};
-  } catch (const pqxx::statement_completion_unknown& e) {
-    return {Status(StatusCode::kUnavailable, display + ": " + e.what()), false, true};
-  } catch (const pqxx::sql_error& e) {
-    const std::string& state = e.sqlstate();
-    if (state == "40001" || state == "40P01") {
-      return {Status(StatusCode::kUnavailable, display + ": " + e.what()), true, false};
-    }
-    if (IsConnectionState(state)) {
-      return {Status(StatusCode::kUnavailable, display + " is unreachable: " + e.what()), true,
-              true};
-    }
-    if (state == "55P03" || state == "57014") {  // lock_timeout, statement_timeout
-      return {Status(StatusCode::kUnavailable, display + " is busy: " + e.what()), false, false};
-    }
-    return {Internal(display + ": " + e.what()).With("sqlstate", state), false, false};
-  } catch (const pqxx::failure& e) {
-    return {Status(StatusCode::kUnavailable, display + ": " + e.what()), false, true};
-  } catch (const std::exception& e) {
-    return {Internal(display + ": " + e.what()), false, false};
-  }
-  return {Internal(display + ": unknown exception"), false, false};
-}
 
 // A session-level advisory lock on the connection's schema, released on destruction (or by
 // the server when the connection breaks).
@@ -193,7 +141,7 @@ Status PgStore::Transact(Mode mode, const std::function<Status(pg::Tx&)>& body) 
     return status;
   } catch (...) {
     batch_ = outer;
-    Failure failure = Classify(std::current_exception(), display_);
+    pg::Failure failure = pg::Classify(std::current_exception(), display_);
     DropCaches();
     if (failure.retry || failure.reconnect) {
       batch_failure_ = failure.status;
@@ -206,7 +154,7 @@ Status PgStore::Transact(Mode mode, const std::function<Status(pg::Tx&)>& body) 
 Status PgStore::RunTopLevel(Mode mode, const std::function<Status(pg::Tx&)>& body) {
   std::mt19937 jitter(std::random_device{}());
   for (int attempt = 1;; ++attempt) {
-    Failure failure;
+    pg::Failure failure;
     try {
       Connect();
       // Setup (migrations, the UUID) holds a session advisory lock on the schema around its
@@ -233,7 +181,7 @@ Status PgStore::RunTopLevel(Mode mode, const std::function<Status(pg::Tx&)>& bod
       tx->commit();
       return Status::Ok();
     } catch (...) {
-      failure = Classify(std::current_exception(), display_);
+      failure = pg::Classify(std::current_exception(), display_);
     }
     DropCaches();
     if (failure.reconnect) connection_.reset();
