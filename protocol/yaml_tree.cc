@@ -1,13 +1,15 @@
 #include "protocol/yaml_tree.h"
 
 #include <algorithm>
-
-#include "core/canonical.h"
-
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <sstream>
+
+#include <yaml-cpp/eventhandler.h>
+
+#include "core/canonical.h"
 
 namespace bblib::protocol {
 namespace {
@@ -140,6 +142,47 @@ Json YamlScalarToJson(const std::string& s, bool quoted) {
   return s;
 }
 
+namespace {
+
+// Walks the documents of a YAML stream without building nodes and says whether the parser
+// keeps making progress. yaml-cpp 0.7's LoadAll loops forever (allocating) when its parser
+// reports a document on a token it cannot consume: each "document" is a null at the same
+// position (jbeder/yaml-cpp#1319; found here by fuzz_library_document, kept in its
+// regressions/). A document that starts where the previous one started is that case.
+class ProgressCheck : public YAML::EventHandler {
+ public:
+  // Returns the position at which the parser stopped advancing, or -1 when the stream ends.
+  static int Run(const std::string& text) {
+    std::istringstream input(text);
+    YAML::Parser parser(input);
+    ProgressCheck check;
+    int previous = -1;
+    while (parser.HandleNextDocument(check)) {
+      if (check.start_ == previous) return check.start_;
+      previous = check.start_;
+    }
+    return -1;
+  }
+
+  void OnDocumentStart(const YAML::Mark& mark) override { start_ = mark.pos; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+
+ private:
+  int start_ = -1;
+};
+
+}  // namespace
+
 Result<std::vector<YAML::Node>> LoadYamlDocuments(std::string_view text, const std::string& label) {
   // yaml-cpp 0.7's LoadAll can loop forever on malformed UTF-8 (found by fuzzing:
   // tests/fuzz/regressions/fuzz_library_document/yaml_loadall_hang.yml); YAML text is UTF-8.
@@ -152,7 +195,17 @@ Result<std::vector<YAML::Node>> LoadYamlDocuments(std::string_view text, const s
         .With("line", std::to_string(line));
   }
   try {
-    return YAML::LoadAll(std::string(text));
+    const std::string copy(text);
+    const int stuck = ProgressCheck::Run(copy);
+    if (stuck >= 0) {
+      std::size_t line = 1 + static_cast<std::size_t>(std::count(
+                                 copy.begin(), copy.begin() + std::min<long>(stuck, static_cast<long>(copy.size())), '\n'));
+      return InvalidArgument("malformed YAML: the parser cannot continue at byte " +
+                             std::to_string(stuck))
+          .With("file", label)
+          .With("line", std::to_string(line));
+    }
+    return YAML::LoadAll(copy);
   } catch (const YAML::Exception& error) {
     return YamlError(error.msg, error.mark, label);
   } catch (const std::exception& error) {

@@ -22,6 +22,18 @@ TEST(FuzzRegressionTest, MalformedUtf8YamlIsRefusedInsteadOfHanging) {
   EXPECT_EQ(decoded.status().details().at("line"), "1");
 }
 
+TEST(FuzzRegressionTest, YamlOnWhichTheParserStopsAdvancingIsRefusedInsteadOfHanging) {
+  // Valid UTF-8 on which yaml-cpp 0.7's LoadAll reported null documents at one position
+  // forever (jbeder/yaml-cpp#1319).
+  auto decoded = DecodeLibraryDocument(
+      Regression("fuzz_library_document/yaml_parser_no_progress.yml"), "body");
+  ASSERT_FALSE(decoded.ok());
+  EXPECT_EQ(decoded.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(decoded.status().message().find("cannot continue"), std::string::npos)
+      << decoded.status().ToString();
+  EXPECT_EQ(decoded.status().details().at("line"), "2");
+}
+
 TEST(FuzzRegressionTest, NonUtf8NodeNamesAreRefused) {
   auto graph = ParseBagelGraph(Regression("fuzz_bagel_yaml/emit_roundtrip_differs.yml"), "g.yml");
   ASSERT_FALSE(graph.ok());
