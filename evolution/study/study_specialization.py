@@ -65,9 +65,8 @@ def report(args):
     out.append("Written by `evolution/study/study_specialization.py` from the JSON lines of "
                "`bblib-sim evolve` (docs/evolution.md has the method and every choice). "
                "The paper ran 100 runs of up to 30 CPU-hours per regime; here each run had "
-               f"**{args.budget:g} CPU minutes** and each regime **{args.runs} runs** "
-               f"(seeds {args.seed}..{args.seed + args.runs - 1}), {args.threads} at a time on "
-               "this 2-core machine shared with other builds.\n")
+               f"**{args.budget:g} CPU minutes**, seeds from {args.seed}, on this 2-core machine "
+               "shared with other engineers' builds (the runs per regime are in the tables).\n")
     total_cpu = sum(x["cpu_seconds"] for x in rows)
     out.append(f"Runs in the file: {len(rows)}; CPU time {total_cpu / 60:.1f} min in all.\n")
     out.append("## Adaptation rate (target distance at the end of training; figs. 5 and 7)\n")
