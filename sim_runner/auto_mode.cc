@@ -22,6 +22,10 @@ int AutoMode(const AutoFlags& flags) {
   ServerChooserOptions options;
   options.casebase = flags.casebase;
   options.setups = flags.setups;
+  if (flags.task_speed == "path")
+    options.speed_target = SpeedTarget::kPath;
+  else if (flags.task_speed != "command")
+    return Fail(InvalidArgument("--task-speed must be 'command' or 'path'", "/task_speed"));
   if (!flags.weights.empty()) {
     Result<QueryWeights> weights = LoadQueryWeights(flags.weights);
     if (!weights.ok()) return Fail(weights.status());

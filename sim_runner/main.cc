@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   auto_cmd->add_option("--fallback", autonomous.fallback, "configuration until it answers");
   auto_cmd->add_option("--out", autonomous.out, "also write each cycle's experience body here");
   auto_cmd->add_option("--source", autonomous.source, "source tag (default auto_<course>)");
+  auto_cmd->add_option("--task-speed", autonomous.task_speed,
+                       "velocity x target: command (capped at the pattern's SpeedX) or path");
   auto_cmd->add_flag("--no-record", autonomous.no_record,
                      "do not post the experiences to the server");
 

@@ -51,6 +51,7 @@ struct AutoFlags {
   std::string out;                       // also write the experiences here
   std::string source;                    // default auto_<course>
   bool no_record = false;                // do not post the experiences to the server
+  std::string task_speed = "command";  // velocity x target: "command" or "path"
 };
 
 struct OptimizeFlags {

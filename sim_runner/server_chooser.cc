@@ -1,8 +1,13 @@
 #include "sim_runner/server_chooser.h"
 
+#include <algorithm>
+
 #include "clients/cpp/client.h"
 
 namespace bblib::sim {
+namespace {
+constexpr double kTopSpeed = 150;  // mm/s, the follower's top speed
+}  // namespace
 
 Result<std::unique_ptr<ServerChooser>> ServerChooser::Open(const std::string& url,
                                                            const std::string& token,
@@ -34,6 +39,13 @@ ServerChooser::ServerChooser(std::unique_ptr<client::Client> client, Schema sche
 
 ServerChooser::~ServerChooser() = default;
 
+double ServerChooser::SpeedTargetOf(const CycleContext& c) const {
+  if (options_.speed_target == SpeedTarget::kCommand) return c.command.vx_mm_s;
+  // The follower commands min(150, SpeedX) cos(heading error): undo the pattern's cap.
+  const double cap = std::min(kTopSpeed, current_.params.speed_x_mm_s);
+  return cap > 1e-6 ? c.command.vx_mm_s * kTopSpeed / cap : kTopSpeed;
+}
+
 Decision ServerChooser::Choose(const CycleContext& c) {
   QueryRequest q;
   const double state[] = {c.ahead.step_hazard, c.ahead.slope_x, c.ahead.slope_y, c.ahead.roughness};
@@ -53,7 +65,7 @@ Decision ServerChooser::Choose(const CycleContext& c) {
     if (f < 0 || weight <= 0) continue;
     std::optional<double> value;
     if (name == "velocity_x")
-      value = c.cycle == 0 ? 150.0 : c.command.vx_mm_s;
+      value = c.cycle == 0 ? kTopSpeed : SpeedTargetOf(c);
     else if (name == "velocity_y")
       value = c.command.vy_mm_s;
     else if (name == "turn_rate")

@@ -24,8 +24,14 @@ class Client;
 
 namespace bblib::sim {
 
+// Where the task's velocity x target comes from: the follower's command (capped at the running
+// pattern's SpeedX, the default), or the path (the same command scaled to the follower's top
+// speed of 150 mm/s, so it does not depend on the running pattern).
+enum class SpeedTarget { kCommand, kPath };
+
 struct ServerChooserOptions {
   std::string casebase = "hexapod";
+  SpeedTarget speed_target = SpeedTarget::kCommand;
   std::vector<std::string> setups = {"sim", "real"};
   QueryWeights weights;
 };
@@ -47,6 +53,8 @@ class ServerChooser : public ConfigurationChooser {
  private:
   ServerChooser(std::unique_ptr<client::Client> client, Schema schema, ServerChooserOptions options,
                 Decision fallback);
+
+  double SpeedTargetOf(const CycleContext& c) const;
 
   std::unique_ptr<client::Client> client_;
   Schema schema_;

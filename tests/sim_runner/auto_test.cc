@@ -113,8 +113,9 @@ TEST(AutoTest, TraversesAShortCourseWithTheServersChoicesAndRecordsEveryCycle) {
   // --no-record with overridden weights: the same traversal, nothing recorded.
   const std::string weights = dir.File("weights.yml");
   bblib::testing::WriteFile(weights, "task: {velocity_x: 1.0, epd: 0.5}\n");
-  const Output quiet = RunSim("auto --course " + course + " --server " + server.url() +
-                              " --json --max-time 90 --seed 3 --no-record --weights " + weights);
+  const Output quiet =
+      RunSim("auto --course " + course + " --server " + server.url() +
+             " --json --max-time 90 --seed 3 --no-record --task-speed path --weights " + weights);
   ASSERT_EQ(quiet.code, 0);
   ASSERT_FALSE(quiet.lines.empty());
   ExpectScores(quiet.lines.back()["summary"]);
@@ -149,6 +150,14 @@ TEST(AutoTest, AWeightsFileNamingAnUnknownFeatureIsRefusedBeforeTheRun) {
   EXPECT_NE(text.find("nope"), std::string::npos) << text;
   EXPECT_NE(text.find("/task/nope"), std::string::npos) << text;
   EXPECT_EQ(test_server::ServerExperiences(server.url()), 0);
+  const std::string bad_speed = BinaryPath("bblib-sim") + " auto --course flat --server " +
+                                server.url() + " --task-speed fast 2>&1";
+  p = popen(bad_speed.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  text.clear();
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, p)) > 0;) text.append(buffer, n);
+  EXPECT_EQ(WEXITSTATUS(pclose(p)), 2) << text;
+  EXPECT_NE(text.find("--task-speed"), std::string::npos) << text;
 }
 
 TEST(QueryWeightsTest, TheFileOverridesThePapersWeightsAndBadWeightsNameTheirField) {
