@@ -28,6 +28,11 @@ if(BBLIB_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
 endif()
+if(BBLIB_SANITIZE OR BBLIB_TSAN)
+  # The scan's ifunc clones (query/scan.cc) resolve before the sanitizer runtime starts and
+  # crash it: sanitized builds use the baseline kernels.
+  add_compile_definitions(BBLIB_NO_CLONES)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
