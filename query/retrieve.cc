@@ -111,7 +111,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   if (!options.block_pruning) {
     for (std::uint32_t b = 0; b < count; ++b) {
       if (b + kPrefetchDistance < count) {
-        PrefetchBlock(refs[b + kPrefetchDistance], *blocks[b + kPrefetchDistance], query);
+        PrefetchBlock(refs[b + kPrefetchDistance], *blocks[b + kPrefetchDistance], query, false);
       }
       scan(b);
     }
@@ -158,7 +158,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       }
       for (; cursor < count && ahead < kLookahead; ++cursor) {
         if (!reachable(cursor)) continue;
-        PrefetchBlock(refs[cursor], *blocks[cursor], query);
+        PrefetchBlock(refs[cursor], *blocks[cursor], query, true);
         ++ahead;
       }
       scan(b);

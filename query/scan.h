@@ -31,7 +31,10 @@ void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, floa
 float TaskScan(const Block& block, const PreparedQuery& query, const float* sims,
                float* bounds);
 
-// Hints the hardware to fetch the block's state and task columns that the query reads.
-void PrefetchBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query);
+// Hints the hardware to fetch the block's state columns that the query reads, and with `task`
+// its task columns (worth it only where the block will likely pass the state bound: the full
+// scan would read about twice the bytes).
+void PrefetchBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query,
+                   bool task);
 
 }  // namespace bblib::query
