@@ -7,7 +7,7 @@
 //   - the engine's full scan (block pruning off): median ms per query, effective GB/s, ratio to
 //     the floor and to naive; and the engine with block pruning, on random queries and on
 //     queries near stored contexts, checking that the top-k equals the full scan's.
-// Usage: query_bench [--large] [--queries N] [--sizes 10000,100000]
+// Usage: query_bench [--large] [--queries N] [--sizes 10000,100000] [--features 4|8]
 // Environment: BENCH_DEBUG=1 prints per-query counts and any top-k mismatch to stderr;
 // BENCH_PROFILE=1 runs only the full-scan queries (for perf record) and prints nothing;
 // BENCH_PROFILE=near only the pruned queries near stored contexts.
@@ -243,6 +243,33 @@ double MedianMs(const std::vector<QueryRequest>& queries, std::size_t evaluation
   return Median(times);
 }
 
+// Full and pruned on the same query, alternated five times so that both see the same load of
+// this shared machine: the medians of each and the median over queries of their ratio.
+struct PairTimes {
+  double a_ms = 0, b_ms = 0, ratio = 0;
+};
+template <typename A, typename B>
+PairTimes MedianPair(const std::vector<QueryRequest>& queries, std::size_t evaluations, A&& a,
+                     B&& b) {
+  int reps = static_cast<int>(std::max<std::size_t>(1, 200000 / std::max<std::size_t>(1, evaluations)));
+  std::vector<double> ta, tb, ratios;
+  for (const auto& q : queries) {
+    std::vector<double> ra, rb;
+    for (int round = 0; round < 5; ++round) {
+      auto start = Clock::now();
+      for (int r = 0; r < reps; ++r) a(q);
+      auto mid = Clock::now();
+      for (int r = 0; r < reps; ++r) b(q);
+      ra.push_back(Seconds(start, mid) * 1e3 / reps);
+      rb.push_back(Seconds(mid, Clock::now()) * 1e3 / reps);
+    }
+    ta.push_back(Median(ra));
+    tb.push_back(Median(rb));
+    ratios.push_back(ta.back() / tb.back());
+  }
+  return {Median(ta), Median(tb), Median(ratios)};
+}
+
 bool SameTopK(const Answer& a, const Answer& b) {
   if (a.candidates.size() != b.candidates.size()) return false;
   for (std::size_t i = 0; i < a.candidates.size(); ++i) {
@@ -294,8 +321,9 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   }
   double full_ms = MedianMs(random_queries, evaluations, engine(full));
   double pruned_ms = MedianMs(random_queries, evaluations, engine(pruned));
-  double near_full_ms = MedianMs(near_queries, evaluations, engine(full));
-  double near_pruned_ms = MedianMs(near_queries, evaluations, engine(pruned));
+  const PairTimes near = MedianPair(near_queries, evaluations, engine(full), engine(pruned));
+  double near_full_ms = near.a_ms;
+  double near_pruned_ms = near.b_ms;
   std::vector<QueryRequest> naive_queries(random_queries.begin(),
                                           random_queries.begin() + std::min(query_count, 7));
   double naive_ms = MedianMs(naive_queries, evaluations, [&](const QueryRequest& q) {
@@ -315,8 +343,12 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
       if (std::getenv("BENCH_DEBUG")) {
         query::RetrieveStats fs;
         (void)query::Retrieve(*snapshot, q, full, &fs);
-        std::fprintf(stderr, "evaluated full %zu pruned %zu of %zu configs; kth sim %.4f best %.4f\n",
+        std::fprintf(stderr, "%s: evaluated full %zu pruned %zu of %zu configs; blocks %zu of %zu, "
+                     "lanes %zu of %zu; kth sim %.4f best %.4f\n",
+                     set == &near_queries ? "near" : "random",
                      fs.configurations_evaluated, stats.configurations_evaluated, lib.configurations.size(),
+                     stats.blocks_scanned, stats.blocks_scanned + stats.blocks_skipped,
+                     stats.lanes_scanned, stats.lanes_scanned + stats.lanes_skipped,
                      a->candidates.empty() ? 0.0 : a->candidates.back().similarity,
                      a->candidates.empty() ? 0.0 : a->candidates.front().similarity);
       }
@@ -348,7 +380,7 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   std::printf("| %zu | %d | %.1f | %.2f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% |\n",
               evaluations, state_features, build_s, bandwidth, floor_ms, full_ms, floor_bytes / (full_ms * 1e6),
               full_ms / floor_ms, naive_ms, naive_ms / full_ms, pruned_ms, near_full_ms,
-              near_pruned_ms, near_full_ms / near_pruned_ms, same_pruned, 2 * query_count,
+              near_pruned_ms, near.ratio, same_pruned, 2 * query_count,
               same_naive, naive_queries.size(), blocks ? 100.0 * static_cast<double>(skipped) / static_cast<double>(blocks) : 0.0);
   std::fflush(stdout);
 }
@@ -358,6 +390,7 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
 
 int main(int argc, char** argv) {
   bool large = false;
+  std::vector<int> features;
   int queries = 21;
   std::vector<std::size_t> sizes = {10000, 100000, 1000000};
   for (int i = 1; i < argc; ++i) {
@@ -365,22 +398,26 @@ int main(int argc, char** argv) {
       large = true;
     } else if (std::strcmp(argv[i], "--queries") == 0 && i + 1 < argc) {
       queries = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--features") == 0 && i + 1 < argc) {
+      features = {std::atoi(argv[++i])};
     } else if (std::strcmp(argv[i], "--sizes") == 0 && i + 1 < argc) {
       sizes.clear();
       for (char* token = std::strtok(argv[++i], ","); token; token = std::strtok(nullptr, ",")) {
         sizes.push_back(std::strtoull(token, nullptr, 10));
       }
     } else {
-      std::fprintf(stderr, "usage: %s [--large] [--queries N] [--sizes A,B,...]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--large] [--queries N] [--sizes A,B,...] [--features 4|8]\n",
+                   argv[0]);
       return 2;
     }
   }
   if (large) sizes.push_back(4000000);
+  if (features.empty() || features[0] < 1 || features[0] > 16) features = {4, 8};
   std::printf("read bandwidth: a sum over 512 MiB, median of 7, measured before each library\n\n");
   std::printf("| evaluations | state features | build s | read GB/s | floor ms | engine ms | engine GB/s | engine/floor | naive ms | naive/engine | pruned ms | near: full ms | near: pruned ms | near speedup | pruned top-k = full | naive top-k = engine | near: blocks skipped |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t n : sizes) {
-    for (int s : {4, 8}) bblib::RunSize(n, s, queries);
+    for (int s : features) bblib::RunSize(n, s, queries);
   }
   return 0;
 }

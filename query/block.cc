@@ -1,6 +1,7 @@
 #include "query/block.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/check.h"
 
@@ -58,6 +59,30 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
   for (std::size_t p = 0; size > 0 && p < performance.size(); ++p) {
     float* column = block->task.data() + p * block->capacity;
     std::fill(column + size, column + block->capacity, column[size - 1]);
+  }
+
+  // Lane boxes over the used slots of each lane (padding repeats the last slot), quantized
+  // outward with a margin larger than the fp32 rounding of the scan's dequantization.
+  block->lane_boxes.assign(std::size_t{block->lane_groups()} * features, LaneBoxLine{});
+  for (std::uint32_t lane = 0; lane < block->lane_groups() * kLane; ++lane) {
+    for (std::size_t f = 0; f < features; ++f) {
+      double lo = 2.0, hi = -1.0;
+      bool missing = false;
+      for (std::uint32_t j = lane * kLane; j < std::min(size, (lane + 1) * kLane); ++j) {
+        const float value = block->state[f * block->capacity + j];
+        if (value == kMissingValue) {
+          missing = true;
+        } else {
+          lo = std::min(lo, static_cast<double>(value));
+          hi = std::max(hi, static_cast<double>(value));
+        }
+      }
+      LaneBoxLine& line = block->lane_boxes[lane / kLane * features + f];
+      const std::uint32_t at = lane % kLane;
+      line.lo[at] = lo > hi ? 255 : static_cast<std::uint8_t>(std::clamp(std::floor(lo * 255.0 - 1e-3), 0.0, 255.0));
+      line.hi[at] = lo > hi ? 0 : static_cast<std::uint8_t>(std::clamp(std::ceil(hi * 255.0 + 1e-3), 0.0, 255.0));
+      line.missing[at] = missing ? 1 : 0;
+    }
   }
 
   // Configuration runs: slots of one configuration are adjacent.

@@ -29,6 +29,9 @@ struct BlockRef {
   std::uint32_t capacity = 0;
   std::uint32_t runs = 0;  // configurations in the block
   std::uint64_t setup_bits = 0;
+  const float* task = nullptr;        // Block::task (the pruned scan reads these two without
+  const struct LaneBoxLine* lane_boxes = nullptr;  // touching the Block: one miss less)
+  std::uint32_t lane_groups = 0;
 };
 
 // One evaluation as the snapshot holds it (the builder's and the updater's unit of work).
@@ -40,6 +43,18 @@ struct Slot {
   std::int64_t failures = 0;
   std::vector<FeatureStats> stats;  // schema performance order (size = performance features)
 };
+
+// The boxes of one state feature over kLane lanes, quantized to 1/255 outward (lo rounded
+// down, hi up: the box still contains every value) so that a group of lanes costs one cache line
+// a feature. No value present: lo 255 > hi 0. `missing` is 1 where some slot of the lane lacks
+// the feature.
+struct alignas(64) LaneBoxLine {
+  std::uint8_t lo[kLane];
+  std::uint8_t hi[kLane];
+  std::uint8_t missing[kLane];
+  std::uint8_t unused[kLane];
+};
+static_assert(sizeof(LaneBoxLine) == 64);
 
 struct Block {
   std::uint32_t capacity = 0;  // slots including padding, a multiple of kLane
@@ -54,6 +69,12 @@ struct Block {
   std::vector<float> task;     // performance features * capacity: normalized means, likewise
   std::vector<float> lo, hi;   // per feature, over present values (lo > hi: none present)
   std::vector<std::uint8_t> has_missing;  // per feature: some slot lacks it
+  // Bounding boxes of each kLane slots (a lane: one cache line of a feature column), for the
+  // pruned scan to skip lanes of a block that passed its block bound: one LaneBoxLine per group
+  // of kLane lanes and state feature, at lane_boxes[group * state_features + feature].
+  std::vector<LaneBoxLine> lane_boxes;
+  std::uint32_t lanes() const { return capacity / kLane; }
+  std::uint32_t lane_groups() const { return (lanes() + kLane - 1) / kLane; }
   std::vector<std::uint16_t> setup;       // per slot (capacity entries, padding 0)
   std::uint64_t setup_bits = 0;           // bit min(id, 63) for each setup present
   std::vector<std::uint32_t> configs;     // configuration ids, in block order

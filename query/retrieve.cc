@@ -72,14 +72,43 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   Pool pool(request.k, request.min_relative_similarity);
   std::vector<float> sims, products;
 
+  // The lane bounds of one block, for the pruned scan (computed one block ahead of its scan).
+  struct LaneSet {
+    std::vector<float> bounds;
+    float max = 0;
+  };
+  const std::size_t features = snapshot.schema().state.size();
+  auto lanes_of = [&](std::uint32_t b, LaneSet& set) {
+    set.bounds.resize(std::size_t{refs[b].lane_groups} * kLane);
+    set.max = LaneUpperBounds(refs[b], query, features, set.bounds.data());
+  };
+  // The cut on lane bounds leaves kStateTie below the ranking cut: a skipped slot's Sim_e is
+  // below every kept configuration's Sim^State - kStateTie, so it could not be its e_max.
+  auto lane_cut = [&] {
+    return static_cast<float>(pool.threshold() - kRankTie - kStateTie - 1e-7);
+  };
+
   // Scans one block: fp32 Sim_e of every slot (Sim <= Sim^State prunes the block), then the
   // product bound per slot, then per configuration the exact phase when its bound can reach
-  // the threshold.
-  auto scan = [&](std::uint32_t b) {
+  // the threshold. With `lanes` (pruning), lanes whose bound is below the cut are not read.
+  auto scan = [&](std::uint32_t b, const LaneSet* lanes) {
     const BlockRef& ref = refs[b];
     if (!query.all_admitted && !(ref.setup_bits & query.admitted_bits)) {
       ++counters.blocks_skipped;
       return;
+    }
+    const float* lane_bounds = nullptr;
+    float cut = 0.0f;
+    if (lanes != nullptr) {
+      cut = lane_cut();
+      if (lanes->max < cut) {
+        ++counters.blocks_skipped;
+        return;
+      }
+      lane_bounds = lanes->bounds.data();
+      for (std::uint32_t l = 0; l < ref.capacity / kLane; ++l) {
+        ++(lane_bounds[l] < cut ? counters.lanes_skipped : counters.lanes_scanned);
+      }
     }
     ++counters.blocks_scanned;
     if (sims.size() < ref.capacity) {
@@ -88,11 +117,12 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
     // Most blocks hold no configuration that can reach the threshold: the block's maximum,
     // computed by the scan, decides.
-    const float block_bound = ScanBlock(ref, *blocks[b], query, sims.data());
+    const float block_bound = ScanBlock(ref, *blocks[b], query, sims.data(), lane_bounds, cut);
     if (block_bound + kScanSlack < pool.threshold() - kRankTie) return;
     // Then the product bound per slot (Sim <= (Sim_e + slack) * (Sim^Task_e + slack) of some
     // slot), first for the block, then per configuration.
-    if (TaskScan(*blocks[b], query, sims.data(), products.data()) < pool.threshold() - kRankTie) {
+    if (TaskScan(ref, query, sims.data(), products.data(), lane_bounds, cut) <
+        pool.threshold() - kRankTie) {
       return;
     }
     const std::uint32_t* offsets = ref.offsets;
@@ -113,7 +143,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       if (b + kPrefetchDistance < count) {
         PrefetchBlock(refs[b + kPrefetchDistance], *blocks[b + kPrefetchDistance], query, false);
       }
-      scan(b);
+      scan(b, nullptr);
     }
   } else {
     // Bounds of every block; the most promising few first, so the threshold rises early, then
@@ -132,7 +162,11 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       for (std::size_t i = seed_count - 1; i > at; --i) seeds[i] = seeds[i - 1];
       seeds[at] = b;
     }
-    for (std::size_t i = 0; i < seed_count; ++i) scan(seeds[i]);
+    LaneSet ring[2];
+    for (std::size_t i = 0; i < seed_count; ++i) {
+      lanes_of(seeds[i], ring[0]);
+      scan(seeds[i], &ring[0]);
+    }
     // A scanned seed is not visited again: its bound is lowered below any threshold.
     for (std::size_t i = 0; i < seed_count; ++i) {
       bounds[seeds[i]] = -std::numeric_limits<float>::infinity();
@@ -140,28 +174,35 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     auto reachable = [&](std::uint32_t b) {
       return bounds[b] >= pool.threshold() - kRankTie;
     };
-    // Reachable blocks are scattered: the next kLookahead of them are prefetched (their
-    // state columns and the task columns the query reads) while the current one is scanned.
-    constexpr int kLookahead = 3;
-    std::uint32_t cursor = 0;  // the next block the prefetcher looks at
-    int ahead = 0;             // reachable blocks prefetched beyond the one being scanned
+    // The blocks reachable at the seeds' threshold, in order (the threshold only rises, so
+    // each is checked again before its scan). They are scattered, so the scan runs a two-stage
+    // prefetch: the lane boxes kBoxAhead blocks ahead, then the next block's lane bounds and
+    // the state and task lines of its lanes that pass, while the current one is scanned.
+    std::vector<std::uint32_t> list;
     for (std::uint32_t b = 0; b < count; ++b) {
-      if (!reachable(b)) {
-        if (bounds[b] != -std::numeric_limits<float>::infinity()) ++counters.blocks_skipped;
-        continue;
+      if (reachable(b)) {
+        list.push_back(b);
+      } else if (bounds[b] != -std::numeric_limits<float>::infinity()) {
+        ++counters.blocks_skipped;
       }
-      if (cursor <= b) {
-        cursor = b + 1;
-        ahead = 0;
+    }
+    constexpr std::size_t kBoxAhead = 4;
+    for (std::size_t i = 0; i < std::min(list.size(), kBoxAhead); ++i) {
+      PrefetchLaneBoxes(refs[list[i]], query, features);
+    }
+    if (!list.empty()) lanes_of(list[0], ring[0]);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      if (i + kBoxAhead < list.size()) PrefetchLaneBoxes(refs[list[i + kBoxAhead]], query, features);
+      if (i + 1 < list.size() && reachable(list[i + 1])) {
+        LaneSet& next = ring[(i + 1) % 2];
+        lanes_of(list[i + 1], next);
+        PrefetchLanes(refs[list[i + 1]], query, next.bounds.data(), lane_cut());
+      }
+      if (reachable(list[i])) {
+        scan(list[i], &ring[i % 2]);
       } else {
-        --ahead;
+        ++counters.blocks_skipped;
       }
-      for (; cursor < count && ahead < kLookahead; ++cursor) {
-        if (!reachable(cursor)) continue;
-        PrefetchBlock(refs[cursor], *blocks[cursor], query, true);
-        ++ahead;
-      }
-      scan(b);
     }
   }
 

@@ -29,6 +29,8 @@ struct RetrieveOptions {
 struct RetrieveStats {
   std::size_t blocks_scanned = 0;
   std::size_t blocks_skipped = 0;
+  std::size_t lanes_scanned = 0;  // with pruning: lanes of kLane slots read in scanned blocks
+  std::size_t lanes_skipped = 0;  // and those their lane box excluded
   std::size_t configurations_evaluated = 0;  // exactly, in double
 };
 

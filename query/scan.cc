@@ -24,7 +24,7 @@ static_assert(sizeof(V16) == kLane * sizeof(float));
 
 BBLIB_SCAN_CLONES
 float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query,
-                float* __restrict out) {
+                float* __restrict out, const float* lane_bounds, float cut) {
   const std::size_t capacity = block.capacity;  // a multiple of kLane
   const std::size_t active = query.state_features.size();
   const float missing = static_cast<float>(query.missing_error);
@@ -37,6 +37,11 @@ float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& q
   const V16 zero = {}, one = zero + 1.0f, four = zero + 4.0f, missing_v = zero + missing;
   V16 best_v = zero - 1.0f;
   for (std::size_t j = 0; j < capacity; j += kLane) {
+    if (lane_bounds != nullptr && lane_bounds[j / kLane] < cut) {
+      const V16 skipped = zero - 1.0f;
+      std::memcpy(out + j, &skipped, sizeof(skipped));
+      continue;
+    }
     V16 acc = zero;
     for (std::size_t a = 0; a < active; ++a) {
       V16 x;
@@ -66,6 +71,13 @@ float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& q
 
 namespace {
 
+// Sixteen bytes as floats (a loop the vectorizer turns into one widening conversion; GCC 12's
+// __builtin_convertvector from bytes does it element by element).
+// Writes to `out` (a vector return would change the ABI between clones).
+inline __attribute__((always_inline)) void Widen(const std::uint8_t* bytes, float* out) {
+  for (std::uint32_t l = 0; l < kLane; ++l) out[l] = static_cast<float>(bytes[l]);
+}
+
 // 1 - sum_a w_a min_j e_a(j) over the boxes of one group of kBoxGroup blocks: each term is
 // bounded separately, so this bounds max_j of 1 - sum_a w_a e_a(j). A feature no slot has
 // (lo > hi) can only cost the missing error; 2 stands for "no value present" before that.
@@ -88,7 +100,10 @@ inline __attribute__((always_inline)) void GroupBound(const float* group, std::s
     V16 d = lo - q > q - hi ? lo - q : q - hi;
     d = d > zero ? d : zero;
     V16 lower = lo <= hi ? d * d : two;
-    lower = has_missing != zero && missing_v < lower ? missing_v : lower;
+    // Where some slot lacks the feature (has_missing 1) the error can be the missing one: a
+    // min with missing + 4 (> any box error) where none does, arithmetic rather than a mask.
+    const V16 alternative = missing_v + ((zero + 1.0f) - has_missing) * (zero + 4.0f);
+    lower = lower < alternative ? lower : alternative;
     sum += (zero + weights[a]) * lower;
   }
   const V16 bound = (zero + 1.0f) - sum;
@@ -118,8 +133,48 @@ void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, floa
 }
 
 BBLIB_SCAN_CLONES
-float TaskScan(const Block& block, const PreparedQuery& query, const float* __restrict sims,
-               float* __restrict bounds) {
+float LaneUpperBounds(const BlockRef& block, const PreparedQuery& query, std::size_t features,
+                      float* out) {
+  // The same bound as GroupBound's, on the quantized lane boxes of one block: each box is
+  // widened outward by more than the fp32 rounding of value / 255, so it bounds every slot.
+  const float missing = static_cast<float>(query.missing_error);
+  const V16 zero = {}, two = zero + 2.0f, missing_v = zero + missing;
+  const V16 scale = zero + 1.0f / 255.0f;
+  const V16 slack = zero + static_cast<float>(kScanSlack);
+  V16 best_v = zero - 2.0f;
+  for (std::size_t g = 0; g < block.lane_groups; ++g) {
+    const LaneBoxLine* lines = block.lane_boxes + g * features;
+    V16 sum = zero;
+    for (std::size_t a = 0; a < query.state_features.size(); ++a) {
+      const LaneBoxLine& line = lines[query.state_features[a]];
+      V16 lo, hi, has_missing;
+      Widen(line.lo, reinterpret_cast<float*>(&lo));
+      Widen(line.hi, reinterpret_cast<float*>(&hi));
+      Widen(line.missing, reinterpret_cast<float*>(&has_missing));
+      lo *= scale;
+      hi *= scale;
+      const V16 q = zero + query.scan_targets[a];
+      V16 d = lo - q > q - hi ? lo - q : q - hi;
+      d = d > zero ? d : zero;
+      V16 lower = lo <= hi ? d * d : two;
+      // Where some slot lacks the feature (has_missing 1) the error can be the missing one: a
+      // min with missing + 4 (> any box error) where none does, arithmetic rather than a mask.
+      const V16 alternative = missing_v + ((zero + 1.0f) - has_missing) * (zero + 4.0f);
+      lower = lower < alternative ? lower : alternative;
+      sum += (zero + query.scan_weights[a]) * lower;
+    }
+    const V16 bound = (zero + 1.0f) - sum + slack;
+    std::memcpy(out + g * kLane, &bound, sizeof(bound));
+    best_v = best_v > bound ? best_v : bound;
+  }
+  float best = -2.0f;
+  for (std::uint32_t l = 0; l < kLane; ++l) best = std::max(best, best_v[l]);
+  return best;
+}
+
+BBLIB_SCAN_CLONES
+float TaskScan(const BlockRef& block, const PreparedQuery& query, const float* __restrict sims,
+               float* __restrict bounds, const float* lane_bounds, float cut) {
   // Sim^Task_e = 1 - sum_a w_a (p_a - p_a^e)^2 (SPEC section 4 eq. 4) in fp32, then the
   // product bound (max(Sim_e, 0) + slack) * (max(Sim^Task_e, 0) + slack) per slot: a
   // configuration's Sim is Sim_e * Sim^Task_e of one of its slots (e_max), so the maximum of
@@ -128,11 +183,16 @@ float TaskScan(const Block& block, const PreparedQuery& query, const float* __re
   const std::size_t active = query.task_features.size();
   const float missing = static_cast<float>(query.missing_error);
   const float slack = static_cast<float>(kScanSlack);
-  const float* __restrict task = block.task.data();
+  const float* __restrict task = block.task;
   const V16 zero = {}, one = zero + 1.0f, four = zero + 4.0f, missing_v = zero + missing;
   const V16 slack_v = zero + slack, rejected = zero - 0.5f;
   V16 best_v = zero - 1.0f;
   for (std::size_t j = 0; j < capacity; j += kLane) {
+    if (lane_bounds != nullptr && lane_bounds[j / kLane] < cut) {
+      const V16 skipped = zero - 1.0f;
+      std::memcpy(bounds + j, &skipped, sizeof(skipped));
+      continue;
+    }
     V16 acc = zero;
     for (std::size_t a = 0; a < active; ++a) {
       V16 x;
@@ -167,6 +227,22 @@ void PrefetchBlock(const BlockRef& block, const Block& meta, const PreparedQuery
     for (std::uint32_t j = 0; j < meta.capacity; j += 16) __builtin_prefetch(column + j);
   }
   __builtin_prefetch(block.offsets);
+}
+
+void PrefetchLaneBoxes(const BlockRef& block, const PreparedQuery& query, std::size_t features) {
+  for (std::size_t g = 0; g < block.lane_groups; ++g) {
+    for (std::size_t f : query.state_features) __builtin_prefetch(block.lane_boxes + g * features + f);
+  }
+  __builtin_prefetch(block.offsets);
+}
+
+void PrefetchLanes(const BlockRef& block, const PreparedQuery& query, const float* lane_bounds,
+                   float cut) {
+  for (std::uint32_t j = 0; j < block.capacity; j += kLane) {
+    if (lane_bounds[j / kLane] < cut) continue;
+    for (std::size_t f : query.state_features) __builtin_prefetch(block.state + f * block.capacity + j);
+    for (std::size_t f : query.task_features) __builtin_prefetch(block.task + f * block.capacity + j);
+  }
 }
 
 }  // namespace bblib::query

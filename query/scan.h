@@ -16,7 +16,16 @@ inline constexpr double kScanSlack = 1e-5;
 // e_a(j) = (q_a - x_a(j))^2, or the missing error where the slot lacks the feature. Slots whose
 // setup is not admitted get -1. Returns max_j out[j] (padding included): an upper bound of the
 // block's Sim_e.
-float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query, float* out);
+// With `lane_bounds` (LaneUpperBounds of the block), lanes whose bound is below `cut` are not
+// read: their slots get -1, as if the setup filter had rejected them.
+float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query, float* out,
+                const float* lane_bounds = nullptr, float cut = 0.0f);
+
+// Upper bounds of Sim_e over each lane of the block (kLane slots), from its lane boxes, like
+// BlockUpperBounds (+ kScanSlack). `out` has room for block.lane_groups * kLane floats;
+// `features` is the schema's state feature count. Returns the maximum over the lanes.
+float LaneUpperBounds(const BlockRef& block, const PreparedQuery& query, std::size_t features,
+                      float* out);
 
 // Upper bounds of the Sim of every configuration of each block, from the blocks' state boxes
 // (Snapshot::boxes()): S + kScanSlack with S = 1 - sum_a w_a times the squared distance from
@@ -28,13 +37,21 @@ void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, floa
 // an upper bound of the Sim its configuration can have when that slot is e_max: (max(Sim_e, 0) + kScanSlack) *
 // (max(Sim^Task_e, 0) + kScanSlack), -1 for slots the setup filter rejected. A configuration's
 // Sim is at most the maximum over its slots. Returns the block's maximum.
-float TaskScan(const Block& block, const PreparedQuery& query, const float* sims,
-               float* bounds);
+// With `lane_bounds` and `cut` as given to ScanBlock, skipped lanes are not read (bound -1).
+float TaskScan(const BlockRef& block, const PreparedQuery& query, const float* sims,
+               float* bounds, const float* lane_bounds = nullptr, float cut = 0.0f);
 
 // Hints the hardware to fetch the block's state columns that the query reads, and with `task`
 // its task columns (worth it only where the block will likely pass the state bound: the full
 // scan would read about twice the bytes).
 void PrefetchBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query,
                    bool task);
+
+// The pruned scan's prefetches: the lane boxes of the features the query reads (ahead of the
+// scan), then the state and task columns of the lanes that pass `cut` (of the block about to
+// be scanned).
+void PrefetchLaneBoxes(const BlockRef& block, const PreparedQuery& query, std::size_t features);
+void PrefetchLanes(const BlockRef& block, const PreparedQuery& query, const float* lane_bounds,
+                   float cut);
 
 }  // namespace bblib::query

@@ -218,8 +218,10 @@ void Snapshot::Updater::PackFresh() {
       next_->boxes_[BoxAt(index, 1, f, features)] = block->hi[f];
       next_->boxes_[BoxAt(index, 2, f, features)] = block->has_missing[f] ? 1.0f : 0.0f;
     }
-    next_->refs_[index] = {block->hot_state, block->hot_offsets, block->capacity,
-                           static_cast<std::uint32_t>(block->configs.size()), block->setup_bits};
+    next_->refs_[index] = {block->hot_state,        block->hot_offsets,
+                           block->capacity,         static_cast<std::uint32_t>(block->configs.size()),
+                           block->setup_bits,       block->task.data(),
+                           block->lane_boxes.data(), block->lane_groups()};
     next_->blocks_[index] = std::move(block);
   }
   fresh_.clear();

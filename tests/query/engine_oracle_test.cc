@@ -69,6 +69,46 @@ TEST(EngineOracleTest, LargeConfigurationsAndHighFailureRates) {
   RunVariant({"large", options}, 2, 40);
 }
 
+// Queries at stored contexts asking for their means: the threshold is high, so the pruned scan
+// skips lanes inside the blocks it reads (query/scan.h LaneUpperBounds); answers stay the
+// oracle's, and the test fails if no lane was ever skipped.
+TEST(EngineOracleTest, LanePruningOnQueriesNearStoredContexts) {
+  for (double missing_rate : {0.0, 0.15}) {
+    RandomLibraryOptions options;
+    options.configurations = 1500;
+    options.missing_rate = missing_rate;
+    RandomLibrary lib = MakeRandomLibrary(77, options);
+    auto snapshot =
+        query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+    ASSERT_TRUE(snapshot.ok()) << snapshot.status().ToString();
+    std::size_t lanes_skipped = 0, lanes_scanned = 0;
+    for (int i = 0; i < 40; ++i) {
+      QueryRequest request = MakeRandomQuery(500 + static_cast<std::uint64_t>(i), lib.schema);
+      const EvaluationRecord& e = lib.evaluations[static_cast<std::size_t>(i) * 7919 %
+                                                  lib.evaluations.size()];
+      for (auto& term : request.state) {
+        if (e.context.bins[term.feature] != Context::kMissing) {
+          term.value = e.context.Value(lib.schema, term.feature);
+        }
+      }
+      for (auto& term : request.task) {
+        const FeatureStats& stats = e.stats.features[term.feature];
+        if (term.value && !stats.empty()) term.value = stats.mean;
+      }
+      OracleResult oracle =
+          OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, lib.evaluations, request);
+      query::RetrieveStats stats;
+      auto answer = query::Retrieve(**snapshot, request, {}, &stats);
+      ASSERT_TRUE(answer.ok()) << answer.status().ToString();
+      if (!ExpectSameAnswer(*answer, oracle, "near query " + std::to_string(i))) return;
+      lanes_skipped += stats.lanes_skipped;
+      lanes_scanned += stats.lanes_scanned;
+    }
+    EXPECT_GT(lanes_skipped, 0u) << "missing rate " << missing_rate;
+    EXPECT_GT(lanes_scanned, 0u) << "missing rate " << missing_rate;
+  }
+}
+
 TEST(EngineOracleTest, EveryBallparkWithTheSameSeedIsRepeatable) {
   RandomLibrary lib = MakeRandomLibrary(7, {});
   auto snapshot =
