@@ -44,12 +44,20 @@ Result<std::int64_t> IntParam(const ParamGetter& param, const std::string& key,
 
 RouteReply HealthRoute(Service& service) {
   auto health = service.GetHealth();
+  if (!health.ok() && health.status().code() == StatusCode::kUnavailable) {
+    // The counts come from the database: while it cannot answer, say so (503, Retry-After).
+    return Error(Status(StatusCode::kUnavailable,
+                        "the library's database is unavailable: " + health.status().message(),
+                        health.status().details())
+                     .With("database", "unavailable"));
+  }
   if (!health.ok()) return Error(health.status());
   std::vector<std::pair<std::string, std::string>> casebases;
   for (const auto& [name, counts] : health->casebases) {
     casebases.emplace_back(name, EncodeCountsJson(counts));
   }
   return Json(ComposeJsonObject({{"status", "\"ok\""},
+                                 {"database", "\"ok\""},
                                  {"library", JsonQuote(health->uuid)},
                                  {"schema_version", std::to_string(health->schema_version)},
                                  {"casebases", ComposeJsonObject(casebases)}}));

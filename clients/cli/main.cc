@@ -191,10 +191,16 @@ int main(int argc, char** argv) {
                       "send CORS headers for this origin (none by default)");
   c_serve->add_option("--port-file", serve.port_file, "write the bound port to this file");
   c_serve->add_flag("!--no-log", serve.http.log_requests, "no per-request log lines");
+  int serve_read_connections = 0;
+  c_serve->add_option("--read-connections", serve_read_connections,
+                      "read-only connections to the library (0: max(2, threads / 2))")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
   c_serve->callback([&] {
     serve.service.sync = serve_sync == "normal" ? bblib::SyncMode::kNormal : bblib::SyncMode::kFull;
     serve.http.threads = static_cast<std::size_t>(serve_threads);
-    serve.service.read_connections = static_cast<std::size_t>(std::max(2, serve_threads / 2));
+    serve.service.read_connections = static_cast<std::size_t>(
+        serve_read_connections > 0 ? serve_read_connections : std::max(2, serve_threads / 2));
     code = bblib::RunServe(serve);
   });
 

@@ -1,5 +1,6 @@
 // The one place where libpqxx exceptions become Status values, with what PgStore should do
-// about them (docs/postgresql.md has the table). Pure functions; thread-safe.
+// about them, and the timeouts every connection gets (docs/postgresql.md, "Faults, timeouts and
+// connections", has the table and the defaults). Pure functions; thread-safe.
 #pragma once
 
 #include <exception>
@@ -16,7 +17,22 @@ struct Failure {
   bool reconnect = false;  // the connection is gone: reopen it (and retry once)
 };
 
-// Classifies `error`; messages name `display` (the location without its password).
+// Classifies `error`; messages name `display` (the location without its password) and are one
+// line (libpq's multi-line texts are joined).
 Failure Classify(std::exception_ptr error, const std::string& display);
+
+// Defaults for what the URL does not set (libpq parameters): connect_timeout (seconds, given),
+// and TCP keepalives (idle 30 s, then 3 probes 10 s apart) with tcp_user_timeout 60 s, so that
+// a database host that vanishes from the network fails the call within about a minute
+// instead of TCP's retransmission time (about 15 minutes).
+std::string WithConnectionDefaults(const std::string& url, int connect_timeout_s);
+
+// The server-side statement timeout a connection gets when nothing set one (the URL's
+// options=-c statement_timeout=..., PGOPTIONS, ALTER ROLE/DATABASE ... SET): 60 s. A
+// statement running longer is cancelled by the server and the call is kUnavailable "busy".
+inline constexpr int kDefaultStatementTimeoutMs = 60000;
+// SQL to run on every new connection: sets statement_timeout to `ms` unless it is already
+// non-zero (that is, unless the URL or the server's settings chose one).
+std::string DefaultStatementTimeoutSql(int ms = kDefaultStatementTimeoutMs);
 
 }  // namespace bblib::pg

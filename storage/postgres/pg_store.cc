@@ -46,13 +46,6 @@ class SessionLock {
   pqxx::connection& connection_;
 };
 
-// `url` with a connect timeout unless it names one.
-std::string WithConnectTimeout(const std::string& url, int seconds) {
-  if (url.find("connect_timeout=") != std::string::npos) return url;
-  return url + (url.find('?') == std::string::npos ? "?" : "&") +
-         "connect_timeout=" + std::to_string(seconds);
-}
-
 }  // namespace
 
 Result<std::unique_ptr<Store>> PgStore::Open(const std::string& url, const OpenOptions& options) {
@@ -65,7 +58,7 @@ Status PgStore::Initialize(const std::string& url, const OpenOptions& options) {
   display_ = pg::RedactLocation(url);
   read_only_ = options.read_only;
   lock_timeout_ms_ = options.busy_timeout_ms;
-  conninfo_ = WithConnectTimeout(url, std::max(2, options.busy_timeout_ms / 1000));
+  conninfo_ = pg::WithConnectionDefaults(url, std::max(2, options.busy_timeout_ms / 1000));
   return Transact(Mode::kSetup, [&](pg::Tx& tx) -> Status {
     BBLIB_ASSIGN_OR_RETURN(int version, pg::ReadSchemaVersion(tx, display_));
     int latest = pg::LatestSchemaVersion();
@@ -107,6 +100,7 @@ void PgStore::Connect() {
   if (conninfo_.find("application_name=") == std::string::npos) {
     settings += "; SET application_name = 'bblib'";
   }
+  settings += "; " + pg::DefaultStatementTimeoutSql();  // unless the URL or server set one
   setup.exec(settings);
   setup.commit();
   connection_ = std::move(connection);

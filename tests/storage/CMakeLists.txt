@@ -22,3 +22,25 @@ if(BBLIB_POSTGRES AND TARGET bblib)
                  LIBS bblib_storage)
   add_dependencies(storage_pg_cli_test bblib)
 endif()
+
+# Faults over HTTP (engineer H2): `bblib serve` on PostgreSQL while the cluster restarts
+# (slow, RUN_SERIAL: it cuts every connection), with broken pool connections and a busy
+# database (pool), and an unreachable database at start (needs no server).
+if(BBLIB_POSTGRES AND TARGET bblib AND TARGET bblib_http)
+  pkg_check_modules(HTTPLIB_PG_FAULT_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
+  foreach(pg_http_test pg_http_fault_test pg_http_pool_test pg_unreachable_test)
+    add_executable(storage_${pg_http_test} store_fixtures.cc pg_serve_process.cc
+                   ${pg_http_test}.cc)
+    target_link_libraries(storage_${pg_http_test} PRIVATE bblib_storage bblib_protocol
+                          bblib_testing PkgConfig::HTTPLIB_PG_FAULT_TEST
+                          nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main
+                          bblib_warnings)
+    target_compile_definitions(storage_${pg_http_test} PRIVATE
+                               BBLIB_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+    add_dependencies(storage_${pg_http_test} bblib)
+  endforeach()
+  gtest_discover_tests(storage_pg_http_fault_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS slow RUN_SERIAL TRUE)
+  gtest_discover_tests(storage_pg_http_pool_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  gtest_discover_tests(storage_pg_unreachable_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endif()
