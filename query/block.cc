@@ -98,6 +98,17 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
     block->same_context[j] =
         slots[j].config == slots[j - 1].config && slots[j].bins == slots[j - 1].bins;
   }
+  block->context_setups.assign(size, 0);
+  for (std::uint32_t run = 0; run < size;) {
+    std::uint32_t run_end = run + 1;
+    while (run_end < size && block->same_context[run_end]) ++run_end;
+    std::uint64_t bits = 0;
+    for (std::uint32_t t = run; t < run_end; ++t) {
+      bits |= std::uint64_t{1} << std::min<std::uint16_t>(slots[t].setup, 63);
+    }
+    std::fill(block->context_setups.begin() + run, block->context_setups.begin() + run_end, bits);
+    run = run_end;
+  }
   block->slots = std::move(slots);
   block->hot_state = block->state.data();
   block->hot_offsets = block->offsets.data();

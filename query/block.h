@@ -82,6 +82,9 @@ struct Block {
   // Per slot: 1 where it has the bins of the slot before it (same configuration), so that the
   // runs of one context (prefer_real's twins) are found without comparing bins per query.
   std::vector<std::uint8_t> same_context;
+  // Per slot: bit min(setup, 63) of every slot of its context run (its configuration's slots
+  // with the same bins), so that prefer_real finds a real twin without walking the run.
+  std::vector<std::uint64_t> context_setups;
   std::vector<Slot> slots;                // cold data, `size` entries
 
   // Builds a block from slots grouped by configuration (each configuration's slots adjacent).

@@ -54,27 +54,41 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
   const bool prefer_real = query.request->prefer_real;
 
   // Step 1: admitted evaluations; with prefer_real a sim one yields to a real one of the
-  // same context. Slots of a configuration are sorted by bins, so twins are adjacent runs
-  // (Block::same_context): one pass over the runs decides every slot.
-  // Reads only the block's contiguous per-slot arrays (setup ids, context runs), and keeps the
-  // best admitted scan value on the way.
+  // same context. Slots of a configuration are sorted by bins, so twins are adjacent runs,
+  // and each slot carries the setups of its run (Block::context_setups): one branch-free pass
+  // decides every slot. (With more than 63 setups the run is walked instead.)
+  // Reads only the block's contiguous per-slot arrays, and keeps the best admitted scan value
+  // on the way.
   thread_local std::vector<std::uint8_t> admitted_mask;
   admitted_mask.resize(end - begin);
   const std::uint16_t* setup = block.setup.data();
+  const std::uint8_t* admitted_setup = query.admitted.data();
+  const std::uint8_t* is_sim = query.is_sim.data();
   float scan_best = -2.0f;
-  for (std::uint32_t run = begin; run < end;) {
-    std::uint32_t run_end = run + 1;
-    while (run_end < end && block.same_context[run_end]) ++run_end;
-    bool has_real = false;
-    for (std::uint32_t t = run; prefer_real && t < run_end; ++t) {
-      has_real = has_real || (query.admitted[setup[t]] && query.is_real[setup[t]]);
-    }
-    for (std::uint32_t t = run; t < run_end; ++t) {
-      const bool admitted = query.admitted[setup[t]] && !(has_real && query.is_sim[setup[t]]);
+  if (!prefer_real || query.real_bits_exact) {
+    const std::uint64_t real_bits = prefer_real ? query.admitted_real_bits : 0;
+    const std::uint64_t* run_setups = block.context_setups.data();
+    for (std::uint32_t t = begin; t < end; ++t) {
+      const bool yields = is_sim[setup[t]] && (run_setups[t] & real_bits) != 0;
+      const bool admitted = admitted_setup[setup[t]] && !yields;
       admitted_mask[t - begin] = admitted;
       if (admitted && scan != nullptr) scan_best = std::max(scan_best, scan[t]);
     }
-    run = run_end;
+  } else {
+    for (std::uint32_t run = begin; run < end;) {
+      std::uint32_t run_end = run + 1;
+      while (run_end < end && block.same_context[run_end]) ++run_end;
+      bool has_real = false;
+      for (std::uint32_t t = run; t < run_end; ++t) {
+        has_real = has_real || (admitted_setup[setup[t]] && query.is_real[setup[t]]);
+      }
+      for (std::uint32_t t = run; t < run_end; ++t) {
+        const bool admitted = admitted_setup[setup[t]] && !(has_real && is_sim[setup[t]]);
+        admitted_mask[t - begin] = admitted;
+        if (admitted && scan != nullptr) scan_best = std::max(scan_best, scan[t]);
+      }
+      run = run_end;
+    }
   }
 
   // The candidates for e_max: only slots whose scan Sim_e is within 2 kScanSlack + kStateTie

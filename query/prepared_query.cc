@@ -109,6 +109,8 @@ Result<PreparedQuery> PrepareQuery(const QueryRequest& request, const Schema& sc
     q.is_real.push_back(SetupMatches("real", setups[id]) ? 1 : 0);
     q.is_sim.push_back(SetupMatches("sim", setups[id]) ? 1 : 0);
     if (admitted) q.admitted_bits |= std::uint64_t{1} << std::min<std::size_t>(id, 63);
+    if (admitted && q.is_real.back() && id < 63) q.admitted_real_bits |= std::uint64_t{1} << id;
+    if (id >= 63) q.real_bits_exact = false;
     q.all_admitted = q.all_admitted && admitted;
   }
   return q;

@@ -40,6 +40,10 @@ struct PreparedQuery {
   std::vector<std::uint8_t> admitted, is_real, is_sim;
   bool all_admitted = true;
   std::uint64_t admitted_bits = 0;  // bit min(id, 63) of each admitted setup
+  // Bit id of each admitted real setup, exact only while the snapshot has at most 63 setups
+  // (then `real_bits_exact`); prefer_real's twin test reads it against Block::context_setups.
+  std::uint64_t admitted_real_bits = 0;
+  bool real_bits_exact = true;
 };
 
 // Checks the request (feature indices in range, finite values, weights >= 0, an action task
