@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -120,6 +121,18 @@ bool PostUntilAcknowledged(httplib::Client& client, const std::vector<Experience
   }
   seen.Problem("a batch was not acknowledged within " + std::to_string(kGiveUp.count()) + " s");
   return false;
+}
+
+// Two contexts as JSON objects of bin centers (printed from different computations: compared
+// to 1e-9).
+bool SameContext(const json& a, const json& b) {
+  if (a.size() != b.size()) return false;
+  for (const auto& [name, value] : a.items()) {
+    if (!b.contains(name) || std::fabs(value.get<double>() - b[name].get<double>()) > 1e-9) {
+      return false;
+    }
+  }
+  return true;
 }
 
 // A query on the reference schema answered from the snapshot.
@@ -246,6 +259,32 @@ TEST(PgHttpFaultTest, ServeSurvivesPostgresRestartsUnderLoad) {
   }
   done = true;
   for (auto& t : threads) t.join();
+
+  // After the outages the snapshot agrees with the database: each candidate's n is its
+  // evaluation's n as stored.
+  {
+    auto client = Client(server.port());
+    auto answer = client->Post("/v1/casebases/hexapod/query", QueryBody(), "application/json");
+    ASSERT_TRUE(answer && answer->status == 200);
+    json candidates = json::parse(answer->body)["candidates"];
+    EXPECT_FALSE(candidates.empty());
+    for (const auto& candidate : candidates) {
+      const json& evaluation = candidate["evaluation"];
+      std::string path = "/v1/casebases/hexapod/evaluations?limit=10000&configuration=" +
+                         candidate["configuration"].get<std::string>() +
+                         "&setup=" + evaluation["setup"].get<std::string>();
+      auto stored = client->Get(path.c_str());
+      ASSERT_TRUE(stored && stored->status == 200);
+      int found = 0;
+      json records = json::parse(stored->body)["evaluations"];
+      for (const auto& record : records) {
+        if (!SameContext(record["context"], evaluation["context"])) continue;
+        ++found;
+        EXPECT_EQ(record["n"], evaluation["n"]) << "the snapshot is behind: " << candidate;
+      }
+      EXPECT_EQ(found, 1) << candidate;
+    }
+  }
   EXPECT_EQ(server.Stop(), 0) << ReadFile(log);
   std::string server_log = ReadFile(log);
   EXPECT_EQ(server_log.find("internal error"), std::string::npos) << server_log;
