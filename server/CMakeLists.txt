@@ -12,6 +12,7 @@ add_library(bblib_service
   read_pool.cc
   service.cc
   snapshot_registry.cc
+  store_follower.cc
   write_queue.cc
 )
 target_include_directories(bblib_service PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,10 +1,13 @@
 #include "server/service.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <utility>
 
 #include "server/metrics.h"
 #include "server/snapshot_registry.h"
+#include "server/store_follower.h"
 
 namespace bblib {
 
@@ -31,6 +34,7 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
     // Another server on the same database may have created it meanwhile.
     if (!created.ok() && !(is_url && created.code() == StatusCode::kConflict)) return created;
   }
+  bool shared = store->shared();
   service->uuid_ = store->uuid();
   service->schema_version_ = store->schema_version();
   BBLIB_RETURN_IF_ERROR(service->RefreshSchemas(*store));
@@ -43,16 +47,26 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   BBLIB_ASSIGN_OR_RETURN(service->readers_,
                          ReadPool::Open(options.db, std::max<std::size_t>(1, options.read_connections)));
   Service* self = service.get();
+  if (shared && options.follow_interval.count() > 0) {
+    // store->synced_changes(): the snapshots were built after it.
+    BBLIB_ASSIGN_OR_RETURN(service->follower_,
+                           StoreFollower::Open(options.db, options.follow_interval,
+                                               store->synced_changes()));
+  }
   service->writer_ = std::make_unique<WriteQueue>(
       std::move(store), options.queue,
       [self](Store& s, bool committed, std::size_t size) { self->OnCommit(s, committed, size); },
       [](Store& s) { (void)s.Checkpoint(); });
+  if (service->follower_) {
+    service->follower_->Start([self](std::int64_t c) { return self->CatchUp(c); });
+  }
   return service;
 }
 
 Service::~Service() { Stop(); }
 
 void Service::Stop() {
+  if (follower_) follower_->Stop();  // first: its catch-ups go through the writer
   if (writer_) writer_->Stop();
 }
 
@@ -86,9 +100,38 @@ Status Service::Write(const std::function<Status(Store&, SnapshotDeltas*)>& op) 
   });
 }
 
+Status Service::CatchUp(std::int64_t changes) {
+  return writer_->Submit([this, changes](Store&) {
+    catch_up_to_ = std::max(catch_up_to_, changes);  // OnCommit looks at it (reads nothing here)
+    return Status::Ok();
+  });
+}
+
+void Service::RebuildAll(Store& store) {
+  // The counter first: everything read after it includes every commit it counts.
+  Result<std::int64_t> counter = store.ChangeCounter();
+  Status status = counter.status();
+  if (status.ok()) status = RefreshSchemas(store);
+  std::vector<Schema> schemas;
+  {
+    std::shared_lock lock(schemas_mutex_);
+    schemas = schemas_;
+  }
+  for (const auto& schema : schemas) {
+    if (status.ok()) status = snapshots_->Build(store, schema);
+  }
+  if (status.ok()) {
+    store.MarkSynced(*counter);
+  } else {
+    std::fprintf(stderr, "bblib serve: catching up with %s failed (will retry): %s\n",
+                 store.location().c_str(), status.ToString().c_str());
+  }
+}
+
 void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
   SnapshotDeltas deltas;
   deltas.swap(*batch_deltas_);
+  std::int64_t catch_up = std::exchange(catch_up_to_, 0);
   if (!committed) return;
   if (metrics_ != nullptr) metrics_->ObserveBatch(batch_size);
   bool schemas_changed = false;
@@ -110,6 +153,9 @@ void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
     }
   }
   snapshots_->Apply(store, incremental);
+  // Other servers committed since the snapshots were last complete: re-read everything.
+  if (catch_up > store.synced_changes()) RebuildAll(store);
+  if (follower_) follower_->Observe(store.synced_changes());
 }
 
 Result<Health> Service::GetHealth() {

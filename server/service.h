@@ -7,6 +7,8 @@
 // with the codes the HTTP adapter maps (core/status.h).
 #pragma once
 
+#include <chrono>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -24,6 +26,7 @@ namespace bblib {
 
 class Metrics;
 class SnapshotRegistry;
+class StoreFollower;
 struct SnapshotDelta;
 using SnapshotDeltas = std::map<std::string, SnapshotDelta>;
 
@@ -33,6 +36,9 @@ struct ServiceOptions {
   bool read_only = false;           // refuse every write with kFailedPrecondition
   std::size_t read_connections = 4;
   WriteQueueOptions queue;
+  // Shared libraries (PostgreSQL): how often to look for other servers' commits, which the
+  // query snapshots then catch up with (server/store_follower.h). 0: never.
+  std::chrono::milliseconds follow_interval{250};
 };
 
 // An experience as posted: the experience plus an optional inline configuration.
@@ -96,6 +102,10 @@ class Service {
   // (kept only when the op succeeds).
   Status Write(const std::function<Status(Store&, SnapshotDeltas*)>& op);
   void OnCommit(Store& store, bool committed, std::size_t batch_size);
+  // Follower: has the writer catch up with `changes` (other servers' commits).
+  Status CatchUp(std::int64_t changes);
+  // Writer thread: rebuilds every snapshot and the schema cache after reading the counter.
+  void RebuildAll(Store& store);
 
   ServiceOptions options_;
   Metrics* metrics_ = nullptr;
@@ -110,6 +120,8 @@ class Service {
 
   // Writer-thread only: what the successful ops of the batch being committed changed.
   std::unique_ptr<SnapshotDeltas> batch_deltas_;
+  std::int64_t catch_up_to_ = 0;  // writer thread: a count the snapshots must reach
+  std::unique_ptr<StoreFollower> follower_;  // shared libraries only
 };
 
 }  // namespace bblib

@@ -150,6 +150,20 @@ class Store {
   // Moves committed WAL content into the main file (the server calls it when idle). Engines
   // without a WAL to manage keep the default.
   virtual Status Checkpoint() { return Status::Ok(); }
+
+  // Change tracking, for libraries that several processes write at once (PostgreSQL): the
+  // library counts its write transactions, and the store remembers up to which count its owner
+  // has seen every commit, so a server can tell that others changed the library under its
+  // query snapshot (server/store_follower.h). Engines with one writer per library (SQLite:
+  // the writer lock) keep the defaults: not shared, counter 0, always in sync.
+  virtual bool shared() const { return false; }
+  // The number of write transactions committed to the library so far (any process).
+  virtual Result<std::int64_t> ChangeCounter() { return std::int64_t{0}; }
+  // The count up to which this store has seen every commit. Each of its own commits moves it
+  // on when no other process committed since the count it had; MarkSynced sets it after its
+  // owner re-read the library (to the counter read before that re-reading began).
+  virtual std::int64_t synced_changes() const { return 0; }
+  virtual void MarkSynced(std::int64_t changes) { (void)changes; }
 };
 
 // Opens a library by path (SQLite; PostgreSQL URLs come later). Checks the file

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <string>
 
@@ -196,9 +197,15 @@ int main(int argc, char** argv) {
                       "read-only connections to the library (0: max(2, threads / 2))")
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
+  int serve_follow_ms = 250;
+  c_serve->add_option("--follow-ms", serve_follow_ms,
+                      "PostgreSQL: how often (ms) to look for other servers' writes (0: never)")
+      ->check(CLI::Range(0, 600000))
+      ->capture_default_str();
   c_serve->callback([&] {
     serve.service.sync = serve_sync == "normal" ? bblib::SyncMode::kNormal : bblib::SyncMode::kFull;
     serve.http.threads = static_cast<std::size_t>(serve_threads);
+    serve.service.follow_interval = std::chrono::milliseconds(serve_follow_ms);
     serve.service.read_connections = static_cast<std::size_t>(
         serve_read_connections > 0 ? serve_read_connections : std::max(2, serve_threads / 2));
     code = bblib::RunServe(serve);

@@ -85,6 +85,8 @@ Status PgStore::Initialize(const std::string& url, const OpenOptions& options) {
     pqxx::result r = tx.exec("SELECT value FROM meta WHERE key = 'uuid'");
     if (r.empty()) return DataLoss(display_ + " has no library UUID");
     uuid_ = pg::Text(r[0][0]);
+    // Whatever the owner reads from now on includes every commit counted so far.
+    synced_ = pg::Int(tx.exec1("SELECT changes FROM writer WHERE id = 1")[0]);
     return Status::Ok();
   });
 }
@@ -106,6 +108,24 @@ void PgStore::Connect() {
   connection_ = std::move(connection);
 }
 
+void PgStore::TakeWriterRow(pg::Tx& tx) {
+  writer_changes_ =
+      pg::Int(tx.exec1("UPDATE writer SET changes = changes + 1 WHERE id = 1 RETURNING changes")[0]);
+  writer_taken_ = true;
+  writer_depth_ = depth_;
+}
+
+void PgStore::LeaveScope(bool kept) {
+  if (writer_taken_ && writer_depth_ >= depth_) {
+    if (kept) {
+      writer_depth_ = depth_ - 1;  // released into the enclosing scope
+    } else {
+      writer_taken_ = false;  // ROLLBACK TO SAVEPOINT undid the update and released the row
+    }
+  }
+  --depth_;
+}
+
 void PgStore::DropCaches() {
   casebases_.clear();
   configurations_.clear();
@@ -121,20 +141,28 @@ Status PgStore::Transact(Mode mode, const std::function<Status(pg::Tx&)>& body) 
   // WriteBatch (batch_failure_), which aborts and possibly retries the whole batch.
   pg::Tx* outer = batch_;
   Status status;
+  bool entered = false;
   try {
     pqxx::subtransaction savepoint(*outer, "bblib");
     batch_ = &savepoint;
+    ++depth_;
+    entered = true;
+    // The batch's first write takes the writer row (kept when this savepoint is released).
+    if (mode == Mode::kWrite && !writer_taken_) TakeWriterRow(savepoint);
     status = body(savepoint);
     batch_ = outer;
     if (status.ok()) {
       savepoint.commit();
+      LeaveScope(true);
     } else {
       savepoint.abort();
+      LeaveScope(false);
       DropCaches();
     }
     return status;
   } catch (...) {
     batch_ = outer;
+    if (entered) LeaveScope(false);
     pg::Failure failure = pg::Classify(std::current_exception(), display_);
     DropCaches();
     if (failure.retry || failure.reconnect) {
@@ -157,6 +185,8 @@ Status PgStore::RunTopLevel(Mode mode, const std::function<Status(pg::Tx&)>& bod
       // it starts, not when an advisory lock it waited for is granted.
       std::optional<SessionLock> setup_lock;
       if (mode == Mode::kSetup) setup_lock.emplace(*connection_);
+      writer_taken_ = false;
+      depth_ = 0;
       std::unique_ptr<pg::Tx> tx;
       if (mode == Mode::kRead) {
         tx = std::make_unique<pqxx::transaction<pqxx::repeatable_read, pqxx::read_only>>(
@@ -165,7 +195,7 @@ Status PgStore::RunTopLevel(Mode mode, const std::function<Status(pg::Tx&)>& bod
         tx = std::make_unique<pqxx::transaction<pqxx::read_committed>>(*connection_);
       }
       // The writer row: serializes writers and counts commits (see the class comment).
-      if (mode == Mode::kWrite) tx->exec("UPDATE writer SET changes = changes + 1 WHERE id = 1");
+      if (mode == Mode::kWrite) TakeWriterRow(*tx);
       Status status = body(*tx);
       if (!status.ok()) {
         tx->abort();
@@ -173,6 +203,8 @@ Status PgStore::RunTopLevel(Mode mode, const std::function<Status(pg::Tx&)>& bod
         return status;
       }
       tx->commit();
+      // An own commit counted writer_changes_: in sync still when nobody committed in between.
+      if (writer_taken_ && writer_changes_ - 1 == synced_) synced_ = writer_changes_;
       return Status::Ok();
     } catch (...) {
       failure = pg::Classify(std::current_exception(), display_);
@@ -222,7 +254,7 @@ Result<std::vector<Status>> PgStore::WriteBatch(
   if (read_only_) return FailedPrecondition(display_ + " is open read-only");
   if (batch_ != nullptr) return FailedPrecondition("WriteBatch inside a write batch");
   std::vector<Status> results;
-  Status status = RunTopLevel(Mode::kWrite, [&](pg::Tx& tx) -> Status {
+  Status status = RunTopLevel(Mode::kBatch, [&](pg::Tx& tx) -> Status {
     results.clear();
     batch_failure_.reset();
     batch_retry_ = false;
@@ -230,6 +262,7 @@ Result<std::vector<Status>> PgStore::WriteBatch(
       // The op's savepoint, in SQL: a pqxx::subtransaction issues its SAVEPOINT only when a
       // command runs through it, and the op's commands run through nested savepoints.
       tx.exec("SAVEPOINT bblib_op");
+      depth_ = 1;
       batch_ = &tx;
       Status result;
       try {
@@ -249,6 +282,7 @@ Result<std::vector<Status>> PgStore::WriteBatch(
         tx.exec("ROLLBACK TO SAVEPOINT bblib_op");
         DropCaches();
       }
+      LeaveScope(result.ok());
       results.push_back(std::move(result));
     }
     return Status::Ok();

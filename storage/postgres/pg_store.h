@@ -3,11 +3,13 @@
 // schema (the connection's current schema: `public`, or the first of the search_path, which a
 // URL can set with options=-csearch_path%3Dname).
 //
-// Transactions: every write runs in a READ COMMITTED transaction whose first statement updates
-// the single row of table `writer` (changes = changes + 1). That row lock serializes writers
-// across every process on the library, as SQLite's single writer does, so contribution ids
-// (one sequence) follow commit order and Forget's recomputation folds in the order the
-// incremental updates did; the counter tells followers that something was committed. Reads run
+// Transactions: every write runs in a READ COMMITTED transaction that, before its first write,
+// updates the single row of table `writer` (changes = changes + 1). That row lock serializes
+// writers across every process on the library, as SQLite's single writer does, so contribution
+// ids (one sequence) follow commit order and Forget's recomputation folds in the order the
+// incremental updates did; the counter tells followers that something was committed. A
+// WriteBatch takes the row at its first write method (a batch whose ops only read takes no
+// lock and counts nothing, so servers catching up do not wake each other). Reads run
 // in REPEATABLE READ READ ONLY transactions (one snapshot, never blocked by writers). Inside
 // WriteBatch the methods run in savepoints of the one batch transaction. Serialization failures
 // and deadlocks (40001, 40P01) are retried with backoff, up to 10 attempts; a broken connection
@@ -82,12 +84,19 @@ class PgStore final : public Store {
   // may differ from this library's when contributions were recorded in another order).
   Status Backup(const std::string& out_path) override;
 
+  // The library is shared: other processes may write it (store.h, change tracking).
+  bool shared() const override { return true; }
   // The number of write transactions committed to the library so far (table writer): a
   // follower polls it to learn that its snapshot is stale.
-  Result<std::int64_t> ChangeCounter();
+  Result<std::int64_t> ChangeCounter() override;
+  // Starts at the counter read when the store was opened; each own commit that counted n moves
+  // it to n when it was n - 1 (no foreign commit in between).
+  std::int64_t synced_changes() const override { return synced_; }
+  void MarkSynced(std::int64_t changes) override { synced_ = changes; }
 
  private:
-  enum class Mode { kRead, kWrite, kSetup };
+  // kBatch: a write transaction that takes the writer row at its first write (WriteBatch).
+  enum class Mode { kRead, kWrite, kSetup, kBatch };
   PgStore() = default;
   Status Initialize(const std::string& url, const OpenOptions& options);
 
@@ -98,6 +107,11 @@ class PgStore final : public Store {
   Status RunTopLevel(Mode mode, const std::function<Status(pg::Tx&)>& body);
   void Connect();
   void DropCaches();
+  // Updates the writer row in `tx` (the current scope of depth depth_) and notes the count.
+  void TakeWriterRow(pg::Tx& tx);
+  // Leaves scope depth_ of a batch, kept (released) or rolled back: a writer row taken inside
+  // a rolled-back scope is no longer held.
+  void LeaveScope(bool kept);
 
   // The case base (cached while its id and revision hold), or kNotFound naming it.
   Result<const CaseBaseInfo*> CaseBase(pg::Tx& tx, const std::string& name);
@@ -121,6 +135,15 @@ class PgStore final : public Store {
   // Set when a savepoint met a failure that dooms the whole batch transaction.
   std::optional<Status> batch_failure_;
   bool batch_retry_ = false;
+
+  // Change tracking (store.h): the count up to which every commit is known to the owner, and
+  // the writer row of the open transaction (taken, the count it gave, the scope that holds it;
+  // scopes: 0 the transaction, 1 a batch op's savepoint, 2... nested savepoints).
+  std::int64_t synced_ = 0;
+  bool writer_taken_ = false;
+  std::int64_t writer_changes_ = 0;
+  int writer_depth_ = 0;
+  int depth_ = 0;
 
   std::map<std::string, CaseBaseInfo> casebases_;
   std::map<std::int64_t, std::map<std::string, ConfigRef, std::less<>>> configurations_;

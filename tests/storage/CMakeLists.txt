@@ -44,3 +44,19 @@ if(BBLIB_POSTGRES AND TARGET bblib AND TARGET bblib_http)
   gtest_discover_tests(storage_pg_http_pool_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
   gtest_discover_tests(storage_pg_unreachable_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endif()
+
+# Change tracking of a shared PostgreSQL library (what a server's follower relies on).
+if(BBLIB_POSTGRES)
+  bblib_add_test(NAME storage_pg_change_test SOURCES store_fixtures.cc pg_change_test.cc
+                 LIBS bblib_storage)
+endif()
+
+# Three `bblib serve` on one PostgreSQL library, clients posting overlapping experiences to all.
+if(BBLIB_POSTGRES AND TARGET bblib AND TARGET bblib_protocol)
+  pkg_check_modules(HTTPLIB_PG_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
+  bblib_add_test(NAME storage_pg_multi_server_test SOURCES store_fixtures.cc
+                 pg_multi_server_test.cc
+                 LIBS bblib_storage bblib_protocol PkgConfig::HTTPLIB_PG_TEST
+                 nlohmann_json::nlohmann_json LABELS slow)
+  add_dependencies(storage_pg_multi_server_test bblib)
+endif()
