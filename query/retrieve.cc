@@ -186,13 +186,42 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         ++counters.blocks_skipped;
       }
     }
+    // Best first, in kOrderBuckets bands of the bound between the seeds' threshold and the
+    // highest bound, in index order within a band (the blocks of one band are near each other
+    // on the Morton curve): the threshold reaches its final value early, and once a band's
+    // highest bound cannot reach it, neither can any block after it.
+    constexpr int kOrderBuckets = 16;
+    float top = -std::numeric_limits<float>::infinity();
+    for (std::uint32_t b : list) top = std::max(top, bounds[b]);
+    const float floor_bound = static_cast<float>(std::max(pool.threshold() - kRankTie, -1.0));
+    const float width = (top - floor_bound) / kOrderBuckets;
+    auto band = [&](std::uint32_t b) {
+      if (!(width > 0)) return 0;
+      return std::clamp(static_cast<int>((top - bounds[b]) / width), 0, kOrderBuckets - 1);
+    };
+    {  // a counting sort by band, stable
+      std::size_t starts[kOrderBuckets + 1] = {};
+      for (std::uint32_t b : list) ++starts[band(b) + 1];
+      for (int i = 0; i < kOrderBuckets; ++i) starts[i + 1] += starts[i];
+      std::vector<std::uint32_t> ordered(list.size());
+      for (std::uint32_t b : list) ordered[starts[band(b)]++] = b;
+      list.swap(ordered);
+    }
     constexpr std::size_t kBoxAhead = 4;
     for (std::size_t i = 0; i < std::min(list.size(), kBoxAhead); ++i) {
       PrefetchLaneBoxes(refs[list[i]], query, features);
     }
     if (!list.empty()) lanes_of(list[0], ring[0]);
     for (std::size_t i = 0; i < list.size(); ++i) {
-      if (i + kBoxAhead < list.size()) PrefetchLaneBoxes(refs[list[i + kBoxAhead]], query, features);
+      // A band whose highest bound cannot reach the threshold ends the scan.
+      if (!reachable(list[i]) && top - static_cast<float>(band(list[i])) * width <
+                                     pool.threshold() - kRankTie) {
+        counters.blocks_skipped += list.size() - i;
+        break;
+      }
+      if (i + kBoxAhead < list.size() && reachable(list[i + kBoxAhead])) {
+        PrefetchLaneBoxes(refs[list[i + kBoxAhead]], query, features);
+      }
       if (i + 1 < list.size() && reachable(list[i + 1])) {
         LaneSet& next = ring[(i + 1) % 2];
         lanes_of(list[i + 1], next);
