@@ -22,3 +22,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/http_bench.cc AND TARGET bblib_http)
   target_link_libraries(http_bench PRIVATE bblib_http bblib_service PkgConfig::HTTPLIB_BENCH
                         bblib_warnings)
 endif()
+
+# One, two and three servers on one PostgreSQL library against one on SQLite (issue 9).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/multi_server_bench.cc AND TARGET bblib_http
+   AND BBLIB_POSTGRES)
+  pkg_check_modules(HTTPLIB_MULTI_BENCH REQUIRED IMPORTED_TARGET cpp-httplib)
+  add_executable(multi_server_bench multi_server_bench.cc http_bench_library.cc http_load.cc)
+  target_include_directories(multi_server_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(multi_server_bench PRIVATE bblib_http bblib_service bblib_storage
+                        PkgConfig::HTTPLIB_MULTI_BENCH bblib_warnings)
+endif()
