@@ -3,9 +3,10 @@
 // after a 503, as a robot would), while PostgreSQL is stopped and started twice. Checks: every
 // failure is a clean 503 (Retry-After, the error body, no internal text; no transport error, no
 // 500); queries are answered from the snapshot throughout; /v1/health says the database is
-// unavailable during the outage and ok after it; writes succeed again on their own within
-// kRecoveryBound of the restart; every acknowledged experience is stored exactly once and the
-// evaluations equal a two-pass reference over the acknowledged set. Runs alone (RUN_SERIAL).
+// unavailable during the outage and ok after it, and reads from the database are clean 503s;
+// writes succeed again on their own within kRecoveryBound of the restart; every acknowledged
+// experience is stored exactly once and the evaluations equal a two-pass reference over the
+// acknowledged set. Runs alone (RUN_SERIAL).
 #include <gtest/gtest.h>
 #include <httplib.h>
 
@@ -52,6 +53,7 @@ struct Observations {
   int duplicates = 0;  // acknowledged experiences the server already had (a resend)
   int queries_ok = 0, queries_during_outage = 0;
   int health_unavailable = 0, health_ok_after = 0;
+  int reads_unavailable = 0;                              // GET evaluations answered 503
   std::vector<std::pair<Clock::time_point, bool>> probe;  // (when, write acknowledged)
 
   void Problem(const std::string& what) {
@@ -226,6 +228,17 @@ TEST(PgHttpFaultTest, ServeSurvivesPostgresRestartsUnderLoad) {
           ++seen.health_unavailable;
         }
       }
+      // A read from the database: 200, or a clean 503 during the outage.
+      auto read = client->Get("/v1/casebases/hexapod/evaluations?limit=5");
+      if (!read) {
+        seen.Problem("evaluations: " + httplib::to_string(read.error()));
+      } else if (read->status != 200) {
+        std::string unclean =
+            UncleanUnavailable(read->status, read->get_header_value("Retry-After"), read->body);
+        if (!unclean.empty()) seen.Problem("evaluations: " + unclean);
+        std::lock_guard lock(seen.mutex);
+        ++seen.reads_unavailable;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   });
@@ -300,9 +313,10 @@ TEST(PgHttpFaultTest, ServeSurvivesPostgresRestartsUnderLoad) {
   std::printf(
       "%d writes acknowledged (%zu experiences, %d of them duplicates of a resend), "
       "%d clean 503s; %d queries answered (%d during the outages); health: %d "
-      "unavailable, %d ok after a restart\n",
+      "unavailable, %d ok after a restart; %d reads of evaluations answered 503\n",
       seen.writes_ok, seen.acknowledged.size(), seen.duplicates, seen.unavailable, seen.queries_ok,
-      seen.queries_during_outage, seen.health_unavailable, seen.health_ok_after);
+      seen.queries_during_outage, seen.health_unavailable, seen.health_ok_after,
+      seen.reads_unavailable);
   for (const auto& [reason, count] : seen.reasons)
     std::printf("  %4d x %s\n", count, reason.c_str());
   for (const auto& problem : seen.problems) ADD_FAILURE() << problem;
@@ -310,6 +324,7 @@ TEST(PgHttpFaultTest, ServeSurvivesPostgresRestartsUnderLoad) {
   EXPECT_GT(seen.queries_during_outage, 0);
   EXPECT_GT(seen.health_unavailable, 0) << "health never reported the outage";
   EXPECT_GT(seen.health_ok_after, 0);
+  EXPECT_GT(seen.reads_unavailable, 0);
 
   // Stored: every acknowledged experience exactly once, nothing that was not sent, and
   // (every batch being resent until acknowledged) nothing that was not acknowledged.
