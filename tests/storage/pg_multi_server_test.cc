@@ -3,7 +3,8 @@
 // retried through another server) to every server at once. Every experience is stored once,
 // every evaluation equals a single-threaded reference exactly, and within the catch-up bound
 // (docs/deploy.md) a query on each server sees every write, also those made through the
-// others. Skipped, saying why, without a PostgreSQL server (PostgresTestUrl()).
+// others, and so do the queries of a read-only server on the same library. Skipped, saying
+// why, without a PostgreSQL server (PostgresTestUrl()).
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <signal.h>
@@ -42,7 +43,8 @@ constexpr int kQueueAndRebuildMs = 750;
 // `bblib serve --db URL` of this build as a child process; SIGTERM when destroyed.
 class Server {
  public:
-  Server(const std::string& url, const std::string& port_file, int follow_ms) {
+  Server(const std::string& url, const std::string& port_file, int follow_ms,
+         bool read_only = false) {
     std::filesystem::remove(port_file);
     std::string binary = std::string(BBLIB_BIN_DIR) + "/bblib";
     std::vector<std::string> args = {binary,
@@ -56,6 +58,7 @@ class Server {
                                      "--no-log",
                                      "--follow-ms",
                                      std::to_string(follow_ms)};
+    if (read_only) args.push_back("--read-only");
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -175,6 +178,9 @@ TEST_F(PgMultiServerTest, OverlappingPostsToThreeServersMatchASingleThreadedRefe
         std::make_unique<Server>(url, place_.File("port" + std::to_string(s)), kPollMs));
     ASSERT_GT(servers.back()->port(), 0) << "server " << s << " did not start";
   }
+  // A read-only server takes no writes but follows the others all the same.
+  servers.push_back(std::make_unique<Server>(url, place_.File("port_ro"), kPollMs, true));
+  ASSERT_GT(servers.back()->port(), 0) << "the read-only server did not start";
   auto experiences = CrowdedExperiences(kExperiences);
 
   // Client k posts a window of 300 experiences (each experience is in three windows), in its
@@ -243,7 +249,7 @@ TEST_F(PgMultiServerTest, OverlappingPostsToThreeServersMatchASingleThreadedRefe
   auto truth = store->ListEvaluations("hexapod", {});
   ASSERT_TRUE(truth.ok()) << truth.status().ToString();
   ASSERT_EQ(truth->size(), 16u);
-  for (int s = 0; s < kServers; ++s) {
+  for (int s = 0; s <= kServers; ++s) {  // the writing servers and the read-only one
     int stale = 0;
     double waited_ms = 0;
     do {
