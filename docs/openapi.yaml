@@ -200,11 +200,21 @@ security:
 paths:
   /v1/health:
     get:
-      summary: liveness, the library's UUID, schema version and counts
+      summary: liveness, the library's UUID, schema version and counts; "database" is "ok"
       responses:
         "200": {description: ok}
         "401": {$ref: "#/components/responses/Error"}
         "403": {$ref: "#/components/responses/Error"}
+        "503":
+          description: >-
+            the library's database (PostgreSQL) is unreachable: the error body with
+            details.database "unavailable" and a Retry-After header; queries are still
+            answered from the in-memory snapshot
+          headers:
+            Retry-After: {schema: {type: integer}}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Error"}
   /metrics:
     get:
       summary: Prometheus metrics (text format 0.0.4)
