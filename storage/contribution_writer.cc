@@ -1,26 +1,35 @@
 #include "storage/contribution_writer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
 #include "core/canonical.h"
 #include "core/sha256.h"
+#include "storage/multi_row_sql.h"
 
 namespace bblib {
 
 namespace {
 
+// Entries of an EvaluationCache (each some hundred bytes).
+constexpr std::size_t kMaxCachedEvaluations = 4096;
+
+constexpr const char* kLastContributionId =
+    "SELECT max(coalesce((SELECT max(id) FROM experiences), 0), "
+    "coalesce((SELECT max(id) FROM aggregates), 0))";
 constexpr const char* kFindExperience =
     "SELECT digest FROM experiences WHERE casebase_id = ? AND origin = ? AND experience_id = ?";
 constexpr const char* kInsertExperience =
     "INSERT INTO experiences (id, casebase_id, origin, experience_id, digest, configuration_id, "
     "setup, source, outcome, committed_at_ms, evaluation_id) "
     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
-constexpr const char* kInsertState =
-    "INSERT INTO experience_state (experience_id, feature_id, value) VALUES (?, ?, ?)";
-constexpr const char* kInsertPerformance =
-    "INSERT INTO experience_performance (experience_id, feature_id, mean, std) "
-    "VALUES (?, ?, ?, ?)";
+const MultiRowSql kStateRows("INSERT INTO experience_state (experience_id, feature_id, value) "
+                             "VALUES",
+                             "(?, ?, ?)", 3, "");
+const MultiRowSql kPerformanceRows(
+    "INSERT INTO experience_performance (experience_id, feature_id, mean, std) VALUES",
+    "(?, ?, ?, ?)", 4, "");
 
 }  // namespace
 
@@ -42,15 +51,13 @@ std::string AggregateContentDigest(const Schema& schema, const Aggregate& aggreg
 
 Status ContributionWriter::Start() {
   // Experiences and aggregates share one id sequence: the fold order of their evaluations.
-  BBLIB_ASSIGN_OR_RETURN(
-      std::int64_t last,
-      connection_->QueryInt("SELECT max(coalesce((SELECT max(id) FROM experiences), 0), "
-                            "coalesce((SELECT max(id) FROM aggregates), 0))"));
-  next_id_ = last + 1;
+  {
+    BBLIB_ASSIGN_OR_RETURN(Statement last, connection_->Prepare(kLastContributionId));
+    BBLIB_ASSIGN_OR_RETURN(bool row, last.Step());
+    next_id_ = (row ? last.Int(0) : 0) + 1;
+  }
   BBLIB_ASSIGN_OR_RETURN(find_experience_, connection_->Handle(kFindExperience));
   BBLIB_ASSIGN_OR_RETURN(insert_experience_, connection_->Handle(kInsertExperience));
-  BBLIB_ASSIGN_OR_RETURN(insert_state_, connection_->Handle(kInsertState));
-  BBLIB_ASSIGN_OR_RETURN(insert_performance_, connection_->Handle(kInsertPerformance));
   return Status::Ok();
 }
 
@@ -72,19 +79,28 @@ Result<ContributionWriter::Touched*> ContributionWriter::Evaluation(
   auto found = index_.find(key);
   if (found != index_.end()) return &touched_[found->second];
   Touched touched;
+  touched.key = key;
   touched.configuration = configuration;
   touched.context = context;
   touched.setup = setup;
-  BBLIB_ASSIGN_OR_RETURN(auto existing, LoadEvaluation(connection_, *casebase_, key));
-  if (existing) {
-    touched.id = existing->first;
-    touched.stats = std::move(existing->second);
+  auto cached = evaluation_cache_ != nullptr ? evaluation_cache_->find(key)
+                                             : EvaluationCache::iterator();
+  if (evaluation_cache_ != nullptr && cached != evaluation_cache_->end()) {
+    touched.id = cached->second.first;
+    touched.stats = cached->second.second;
   } else {
-    BBLIB_ASSIGN_OR_RETURN(touched.id, InsertEvaluation(connection_, key));
-    touched.stats.features.resize(casebase_->schema.performance.size());
-    ++evaluations_added_;
+    BBLIB_ASSIGN_OR_RETURN(auto existing, LoadEvaluation(connection_, *casebase_, key));
+    if (existing) {
+      touched.id = existing->first;
+      touched.stats = std::move(existing->second);
+    } else {
+      BBLIB_ASSIGN_OR_RETURN(touched.id, InsertEvaluation(connection_, key));
+      touched.stats.features.resize(casebase_->schema.performance.size());
+      ++evaluations_added_;
+    }
   }
-  index_.emplace(key, touched_.size());
+  touched.stored = touched.stats;
+  index_.emplace(std::move(key), touched_.size());
   touched_.push_back(std::move(touched));
   return &touched_.back();
 }
@@ -118,25 +134,38 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
     stmt.Bind(11, touched->id);
     BBLIB_RETURN_IF_ERROR(stmt.Run());
   }
+  // The given state and performance values, each kind in one statement (multi_row_sql.h).
+  std::vector<std::size_t> given;
+  given.reserve(std::max(e.state.size(), e.performance.size()));
   for (std::size_t i = 0; i < e.state.size(); ++i) {
-    if (std::isnan(e.state[i])) continue;
-    Statement stmt(connection_, insert_state_);
-    stmt.Bind(1, id).Bind(2, casebase_->state_ids[i]).Bind(3, e.state[i]);
-    BBLIB_RETURN_IF_ERROR(stmt.Run());
+    if (!std::isnan(e.state[i])) given.push_back(i);
   }
+  BBLIB_RETURN_IF_ERROR(WriteRows(
+      connection_, kStateRows, given.size(), [&](Statement& stmt, std::size_t r, std::size_t k) {
+        std::size_t i = given[k];
+        stmt.Bind(kStateRows.Parameter(r, 0), id)
+            .Bind(kStateRows.Parameter(r, 1), casebase_->state_ids[i])
+            .Bind(kStateRows.Parameter(r, 2), e.state[i]);
+      }));
   std::vector<std::pair<double, double>> values(e.performance.size());
+  given.clear();
   for (std::size_t i = 0; i < e.performance.size(); ++i) {
     values[i] = {e.performance[i].mean, e.performance[i].std};
-    if (std::isnan(e.performance[i].mean)) continue;
-    Statement stmt(connection_, insert_performance_);
-    stmt.Bind(1, id).Bind(2, casebase_->performance_ids[i]).Bind(3, e.performance[i].mean);
-    if (std::isnan(e.performance[i].std)) {
-      stmt.BindNull(4);
-    } else {
-      stmt.Bind(4, e.performance[i].std);
-    }
-    BBLIB_RETURN_IF_ERROR(stmt.Run());
+    if (!std::isnan(e.performance[i].mean)) given.push_back(i);
   }
+  BBLIB_RETURN_IF_ERROR(WriteRows(
+      connection_, kPerformanceRows, given.size(),
+      [&](Statement& stmt, std::size_t r, std::size_t k) {
+        std::size_t i = given[k];
+        stmt.Bind(kPerformanceRows.Parameter(r, 0), id)
+            .Bind(kPerformanceRows.Parameter(r, 1), casebase_->performance_ids[i])
+            .Bind(kPerformanceRows.Parameter(r, 2), e.performance[i].mean);
+        if (std::isnan(e.performance[i].std)) {
+          stmt.BindNull(kPerformanceRows.Parameter(r, 3));
+        } else {
+          stmt.Bind(kPerformanceRows.Parameter(r, 3), e.performance[i].std);
+        }
+      }));
   AddExperienceValues(e.outcome == Outcome::kFailure, values, &touched->stats);
   return true;
 }
@@ -198,8 +227,18 @@ Result<std::vector<EvaluationRecord>> ContributionWriter::Finish() {
   std::vector<EvaluationRecord> out;
   out.reserve(touched_.size());
   for (const Touched& t : touched_) {
-    BBLIB_RETURN_IF_ERROR(SaveEvaluation(connection_, *casebase_, t.id, t.stats));
+    BBLIB_RETURN_IF_ERROR(SaveEvaluation(connection_, *casebase_, t.id, t.stats, &t.stored));
     out.push_back({t.configuration.name, t.configuration.hash, t.context, t.setup, t.stats});
+  }
+  if (evaluation_cache_ != nullptr) {
+    // Bounded: a writer touching many evaluations starts over rather than growing without end.
+    if (evaluation_cache_->size() + touched_.size() > kMaxCachedEvaluations) {
+      evaluation_cache_->clear();
+    }
+    for (const Touched& t : touched_) {
+      if (touched_.size() > kMaxCachedEvaluations) break;
+      (*evaluation_cache_)[t.key] = {t.id, t.stats};
+    }
   }
   return out;
 }

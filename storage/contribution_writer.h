@@ -4,8 +4,8 @@
 // not per-experience, work for the statistics. Contribution ids come from one sequence shared by
 // experiences and aggregates, which fixes the fold order of evaluation_table.h.
 //
-// Ownership: borrows the connection, the case base and the context cache (bins -> row id),
-// all of which must outlive the writer. Thread-compatible. A failing call leaves the
+// Ownership: borrows the connection, the case base and the caches (context bins -> row id,
+// evaluation key -> row), all of which must outlive the writer. Thread-compatible. A failing call leaves the
 // transaction to be rolled back by the caller.
 #pragma once
 
@@ -25,12 +25,20 @@ namespace bblib {
 
 // Context row ids of one case base by their bins (schema order, kMissing where absent).
 using ContextCache = std::map<std::vector<int>, std::int64_t>;
+// Evaluation rows of one case base as the writer last saved them (row id, stats), so a group
+// commit's operations do not read back what the previous ones wrote. Like the context cache it
+// is only valid while no transaction rolled back (the store drops it then).
+using EvaluationCache = std::map<EvaluationKey, std::pair<std::int64_t, EvaluationStats>>;
 
 class ContributionWriter {
  public:
+  // `evaluation_cache` may be null (every touched evaluation is then read from the table).
   ContributionWriter(Connection* connection, const CaseBaseInfo* casebase,
-                     ContextCache* context_cache)
-      : connection_(connection), casebase_(casebase), context_cache_(context_cache) {}
+                     ContextCache* context_cache, EvaluationCache* evaluation_cache = nullptr)
+      : connection_(connection),
+        casebase_(casebase),
+        context_cache_(context_cache),
+        evaluation_cache_(evaluation_cache) {}
 
   // Reads the next contribution id; call once before adding.
   Status Start();
@@ -47,7 +55,8 @@ class ContributionWriter {
   Result<bool> AddAggregate(const Aggregate& aggregate, const ConfigRef& configuration,
                             std::size_t index);
 
-  // Writes every touched evaluation and returns them, in the order first touched.
+  // Writes every touched evaluation (and into the evaluation cache) and returns them, in the
+  // order first touched.
   Result<std::vector<EvaluationRecord>> Finish();
 
   std::int64_t contexts_added() const { return contexts_added_; }
@@ -55,11 +64,13 @@ class ContributionWriter {
 
  private:
   struct Touched {
+    EvaluationKey key;
     std::int64_t id = 0;
     ConfigRef configuration;
     Context context;
     std::string setup;
     EvaluationStats stats;
+    EvaluationStats stored;  // what its rows hold (Finish writes only the difference)
   };
   Result<std::int64_t> ContextId(const Context& context);
   Result<Touched*> Evaluation(const ConfigRef& configuration, const Context& context,
@@ -68,12 +79,11 @@ class ContributionWriter {
   Connection* connection_;
   const CaseBaseInfo* casebase_;
   ContextCache* context_cache_;
+  EvaluationCache* evaluation_cache_;
   std::int64_t next_id_ = 0;
   // Hot statements of AddExperience, fetched once per batch.
   sqlite3_stmt* find_experience_ = nullptr;
   sqlite3_stmt* insert_experience_ = nullptr;
-  sqlite3_stmt* insert_state_ = nullptr;
-  sqlite3_stmt* insert_performance_ = nullptr;
   std::map<EvaluationKey, std::size_t> index_;
   std::vector<Touched> touched_;
   std::int64_t contexts_added_ = 0;

@@ -148,6 +148,7 @@ Status SqliteStore::RefreshCaches() {
     casebases_.clear();
     configurations_.clear();
     contexts_.clear();
+    evaluations_.clear();
   }
   return Status::Ok();
 }

@@ -3,8 +3,9 @@
 // runs the migrations and creates the library's UUID. Writes run in BEGIN IMMEDIATE
 // transactions, or in savepoints inside WriteBatch; reads in one snapshot each.
 //
-// Caches: case base schemas, configuration names and context keys are cached per store and
-// dropped when a transaction rolls back or another connection committed (PRAGMA data_version).
+// Caches: case base schemas, configuration names, context keys and the evaluation rows the
+// store last wrote are cached per store and dropped when a transaction rolls back or another
+// connection committed (PRAGMA data_version).
 // Thread-compatible: one thread at a time, as store.h says. Failures are Status values.
 #pragma once
 
@@ -95,6 +96,7 @@ class SqliteStore final : public Store {
   std::map<std::string, CaseBaseInfo> casebases_;
   std::map<std::int64_t, std::map<std::string, ConfigRef, std::less<>>> configurations_;
   std::map<std::int64_t, ContextCache> contexts_;  // per case base
+  std::map<std::int64_t, EvaluationCache> evaluations_;  // per case base
 };
 
 // Milliseconds since the epoch (the commit time of experiences).

@@ -54,6 +54,7 @@ Status SqliteStore::AddFeature(const std::string& casebase, const StateFeature* 
   BBLIB_RETURN_IF_ERROR(grown.Validate());
   std::int64_t id = info->id;
   casebases_.erase(casebase);  // the cached schema is about to change
+  evaluations_.erase(id);      // and with it the width of cached statistics
   BBLIB_RETURN_IF_ERROR(
       AppendFeature(connection_.get(), id, position, state, performance, nullptr));
   return scope.Commit();

@@ -17,7 +17,8 @@ Result<RecordReport> SqliteStore::RecordExperiences(const std::string& casebase,
   BBLIB_RETURN_IF_ERROR(RefreshCaches());
   BBLIB_ASSIGN_OR_RETURN(const CaseBaseInfo* info, CaseBase(casebase));
   std::int64_t now = NowMs();  // the commit time of the whole batch
-  ContributionWriter writer(connection_.get(), info, &contexts_[info->id]);
+  ContributionWriter writer(connection_.get(), info, &contexts_[info->id],
+                            &evaluations_[info->id]);
   BBLIB_RETURN_IF_ERROR(writer.Start());
   RecordReport report;
   for (std::size_t i = 0; i < experiences.size(); ++i) {
@@ -130,7 +131,8 @@ Result<ApplyReport> SqliteStore::ApplyCaseBase(const CaseBaseContent& content,
 
   // Contributions, copied by their keys.
   std::int64_t now = NowMs();
-  ContributionWriter writer(connection_.get(), info, &contexts_[info->id]);
+  ContributionWriter writer(connection_.get(), info, &contexts_[info->id],
+                            &evaluations_[info->id]);
   BBLIB_RETURN_IF_ERROR(writer.Start());
   for (std::size_t i = 0; i < content.experiences.size(); ++i) {
     const Experience& e = content.experiences[i];
@@ -168,6 +170,7 @@ Result<ForgetReport> SqliteStore::Forget(const std::string& casebase, const std:
   BBLIB_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(connection_.get()));
   BBLIB_RETURN_IF_ERROR(RefreshCaches());
   BBLIB_ASSIGN_OR_RETURN(const CaseBaseInfo* info, CaseBase(casebase));
+  evaluations_.erase(info->id);  // rows below are recomputed or deleted
   ForgetReport report;
   std::set<std::int64_t> touched;
   for (const char* sql :

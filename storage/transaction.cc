@@ -4,22 +4,57 @@
 
 namespace bblib {
 
+namespace {
+
+// Transaction control runs once or twice per operation of a group commit, so its statements
+// are prepared once (Connection's cache, keyed by these literals) instead of parsed by
+// sqlite3_exec on every call. Savepoints deeper than the tables fall back to Exec.
+constexpr int kCachedDepths = 8;
+constexpr const char* kSavepoint[kCachedDepths] = {
+    "SAVEPOINT bblib_sp1", "SAVEPOINT bblib_sp2", "SAVEPOINT bblib_sp3", "SAVEPOINT bblib_sp4",
+    "SAVEPOINT bblib_sp5", "SAVEPOINT bblib_sp6", "SAVEPOINT bblib_sp7", "SAVEPOINT bblib_sp8"};
+constexpr const char* kRelease[kCachedDepths] = {
+    "RELEASE bblib_sp1", "RELEASE bblib_sp2", "RELEASE bblib_sp3", "RELEASE bblib_sp4",
+    "RELEASE bblib_sp5", "RELEASE bblib_sp6", "RELEASE bblib_sp7", "RELEASE bblib_sp8"};
+constexpr const char* kRollbackTo[kCachedDepths] = {
+    "ROLLBACK TO bblib_sp1", "ROLLBACK TO bblib_sp2", "ROLLBACK TO bblib_sp3",
+    "ROLLBACK TO bblib_sp4", "ROLLBACK TO bblib_sp5", "ROLLBACK TO bblib_sp6",
+    "ROLLBACK TO bblib_sp7", "ROLLBACK TO bblib_sp8"};
+
+Status RunCached(Connection* connection, const char* sql) {
+  BBLIB_ASSIGN_OR_RETURN(Statement stmt, connection->Prepare(sql));
+  return stmt.Run();
+}
+
+// `table[depth - 1]` when cached, else `verb` + the savepoint's name through Exec.
+Status RunAtDepth(Connection* connection, const char* const* table, int depth,
+                  const std::string& verb, const std::string& name) {
+  if (depth >= 1 && depth <= kCachedDepths) return RunCached(connection, table[depth - 1]);
+  return connection->Exec(verb + name);
+}
+
+}  // namespace
+
 Result<WriteScope> WriteScope::Begin(Connection* connection) {
   if (!connection->InTransaction()) {
-    BBLIB_RETURN_IF_ERROR(connection->Exec("BEGIN IMMEDIATE"));
-    return WriteScope(connection, "");
+    BBLIB_RETURN_IF_ERROR(RunCached(connection, "BEGIN IMMEDIATE"));
+    return WriteScope(connection, "", 0);
   }
-  std::string name = "bblib_sp" + std::to_string(++connection->savepoint_depth);
-  Status status = connection->Exec("SAVEPOINT " + name);
+  int depth = ++connection->savepoint_depth;
+  std::string name = "bblib_sp" + std::to_string(depth);
+  Status status = RunAtDepth(connection, kSavepoint, depth, "SAVEPOINT ", name);
   if (!status.ok()) {
     --connection->savepoint_depth;
     return status;
   }
-  return WriteScope(connection, name);
+  return WriteScope(connection, std::move(name), depth);
 }
 
 WriteScope::WriteScope(WriteScope&& other) noexcept
-    : connection_(other.connection_), savepoint_(std::move(other.savepoint_)), done_(other.done_) {
+    : connection_(other.connection_),
+      savepoint_(std::move(other.savepoint_)),
+      depth_(other.depth_),
+      done_(other.done_) {
   other.done_ = true;
 }
 
@@ -29,7 +64,8 @@ WriteScope::~WriteScope() {
 
 Status WriteScope::Commit() {
   if (done_) return Internal("transaction already finished");
-  Status status = connection_->Exec(nested() ? "RELEASE " + savepoint_ : "COMMIT");
+  Status status = nested() ? RunAtDepth(connection_, kRelease, depth_, "RELEASE ", savepoint_)
+                           : RunCached(connection_, "COMMIT");
   if (!status.ok()) {
     Rollback();
     return status;
@@ -44,11 +80,11 @@ void WriteScope::Rollback() {
   ++connection_->rollbacks;
   if (nested()) {
     // ROLLBACK TO keeps the savepoint open; RELEASE then removes it.
-    (void)connection_->Exec("ROLLBACK TO " + savepoint_);
-    (void)connection_->Exec("RELEASE " + savepoint_);
+    (void)RunAtDepth(connection_, kRollbackTo, depth_, "ROLLBACK TO ", savepoint_);
+    (void)RunAtDepth(connection_, kRelease, depth_, "RELEASE ", savepoint_);
     --connection_->savepoint_depth;
   } else if (connection_->InTransaction()) {
-    (void)connection_->Exec("ROLLBACK");
+    (void)RunCached(connection_, "ROLLBACK");
   }
 }
 

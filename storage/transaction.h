@@ -1,7 +1,8 @@
 // Scoped transactions. A WriteScope opens `BEGIN IMMEDIATE` on a connection without an open
 // transaction, or a SAVEPOINT inside one (so store methods called from WriteBatch nest), and
-// rolls back unless committed. A ReadScope gives a consistent snapshot for multi-statement
-// reads (BEGIN DEFERRED, or nothing inside an open transaction).
+// rolls back unless committed (its statements are prepared once per connection). A ReadScope
+// gives a consistent snapshot for multi-statement reads (BEGIN DEFERRED, or nothing inside an
+// open transaction).
 //
 // Ownership: borrows the connection, which must outlive the scope. Thread-compatible. Every
 // rollback increments Connection::rollbacks, so caches can notice that rows they hold are gone.
@@ -27,12 +28,13 @@ class WriteScope {
   bool nested() const { return !savepoint_.empty(); }
 
  private:
-  WriteScope(Connection* connection, std::string savepoint)
-      : connection_(connection), savepoint_(std::move(savepoint)) {}
+  WriteScope(Connection* connection, std::string savepoint, int depth)
+      : connection_(connection), savepoint_(std::move(savepoint)), depth_(depth) {}
   void Rollback();
 
   Connection* connection_;
   std::string savepoint_;  // empty: the outermost BEGIN IMMEDIATE
+  int depth_ = 0;          // the savepoint's depth (its name's number); 0 for the outermost
   bool done_ = false;
 };
 

@@ -3,6 +3,8 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <thread>
 
 #include "tests/storage/store_fixtures.h"
@@ -56,6 +58,68 @@ TEST_P(WriteBatchTest, AFailingOpInTheMiddleIsRolledBackAlone) {
   store = MustOpen(path, read_only);
   auto refused = store->WriteBatch({[](Store&) { return Status::Ok(); }});
   EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+}
+
+// Group-commit operations touching the same evaluations, one of them rolled back after it
+// pooled an experience into them: the stored statistics equal a library that never saw the
+// failing op (a store caching evaluation rows across the batch must drop them on rollback),
+// both within the same batch and in the batch after it.
+TEST_P(WriteBatchTest, ARolledBackOpLeavesTheEvaluationsOfTheOthersExact) {
+  auto first = RandomExperiences(91, 12, "a", "op1");
+  auto second = RandomExperiences(92, 12, "b", "op1");
+  auto third = RandomExperiences(93, 12, "c", "op1");
+  Experience conflicting = first[3];
+  conflicting.performance[0].mean += 1;
+  auto reference = MustOpen(Location("reference.db"));
+  Populate(*reference);
+  for (const auto* experiences : {&first, &second, &third}) {
+    for (const Experience& e : *experiences) {
+      ASSERT_TRUE(reference->RecordExperiences("hexapod", {e}).ok());
+    }
+  }
+  std::string path = Location("lib.db");
+  {
+    auto store = MustOpen(path);
+    Populate(*store);
+    std::vector<std::function<Status(Store&)>> ops;
+    for (const auto* experiences : {&first, &second}) {
+      for (std::size_t i = 0; i < experiences->size(); ++i) {
+        const Experience& e = (*experiences)[i];
+        ops.push_back([&e](Store& s) { return s.RecordExperiences("hexapod", {e}).status(); });
+        if (experiences == &second && i == 5) {
+          // Pools third[0] into its evaluation, then conflicts: all of it rolls back.
+          ops.push_back([&](Store& s) {
+            return s.RecordExperiences("hexapod", {third[0], conflicting}).status();
+          });
+        }
+      }
+    }
+    auto results = store->WriteBatch(ops);
+    ASSERT_TRUE(results.ok()) << results.status().ToString();
+    for (std::size_t i = 0; i < results->size(); ++i) {
+      EXPECT_EQ((*results)[i].code(), i == 18 ? StatusCode::kConflict : StatusCode::kOk) << i;
+    }
+    std::vector<std::function<Status(Store&)>> next;
+    for (const Experience& e : third) {
+      next.push_back([&e](Store& s) { return s.RecordExperiences("hexapod", {e}).status(); });
+    }
+    auto later = store->WriteBatch(next);
+    ASSERT_TRUE(later.ok()) << later.status().ToString();
+    for (const Status& status : *later) EXPECT_TRUE(status.ok()) << status.ToString();
+  }
+  auto store = MustOpen(path);
+  auto got = store->ListEvaluations("hexapod", {});
+  auto want = reference->ListEvaluations("hexapod", {});
+  ASSERT_TRUE(got.ok() && want.ok());
+  ASSERT_EQ(got->size(), want->size());
+  std::map<std::string, EvaluationStats> by_key;
+  for (const auto& r : *want) by_key[r.configuration + "|" + r.setup + "|" + r.context.Key(
+                                         ReferenceHexapodSchema())] = r.stats;
+  for (const auto& r : *got) {
+    std::string key = r.configuration + "|" + r.setup + "|" + r.context.Key(ReferenceHexapodSchema());
+    ASSERT_TRUE(by_key.count(key)) << key;
+    EXPECT_TRUE(by_key[key] == r.stats) << key;  // exactly: the same fold order
+  }
 }
 
 TEST_P(BackupTest, ACopyMadeWhileAnotherConnectionWritesIsConsistent) {
