@@ -2,9 +2,11 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "core/canonical.h"
 #include "protocol/codec_tree.h"
+#include "protocol/json_writer.h"
 
 namespace bblib {
 namespace protocol {
@@ -70,13 +72,69 @@ std::string EncodeCountsJson(const Counts& counts) {
   return protocol::DumpJson(protocol::EncodeCounts(counts));
 }
 
+namespace protocol {
+namespace {
+
+// Feature indexes in the byte order of their names (the tree encoder's sorted keys).
+std::vector<std::size_t> ByName(const std::vector<std::string>& names) {
+  std::vector<std::size_t> order(names.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return names[a] < names[b]; });
+  return order;
+}
+
+// EncodeEvaluation's output written by the streaming writer (keys in sorted order).
+void WriteEvaluation(JsonWriter& out, const EvaluationRecord& record, const Schema& schema,
+                     const std::vector<std::size_t>& state_order,
+                     const std::vector<std::size_t>& performance_order) {
+  out.BeginObject();
+  out.Key("configuration").String(record.configuration);
+  out.Key("configuration_hash").String(record.configuration_hash);
+  out.Key("context").BeginObject();
+  for (std::size_t i : state_order) {
+    if (record.context.Has(i)) out.Key(schema.state[i].name).Value(record.context.Value(schema, i));
+  }
+  out.EndObject();
+  out.Key("failures").Int(record.stats.failures);
+  out.Key("n").Int(record.stats.n);
+  out.Key("performance").BeginObject();
+  for (std::size_t i : performance_order) {
+    if (i >= record.stats.features.size()) continue;
+    const FeatureStats& f = record.stats.features[i];
+    if (f.empty()) continue;
+    out.Key(schema.performance[i].name).BeginObject();
+    if (f.cycle_count > 0) out.Key("cycle_std").Value(f.cycle_mean);
+    // The std over evaluations is sqrt(m2 / n) (SPEC section 2).
+    out.Key("mean").Value(f.mean).Key("n").Int(f.count).Key("std").Value(f.Std());
+    out.Key("unit").String(schema.performance[i].unit);
+    out.EndObject();
+  }
+  out.EndObject();
+  out.Key("setup").String(record.setup);
+  out.EndObject();
+}
+
+}  // namespace
+}  // namespace protocol
+
+// On every ingest request's answer: the streaming writer (json_writer.h) writes what the tree
+// encoder would, without building a tree.
 std::string EncodeRecordReportJson(std::int64_t stored, std::int64_t duplicates,
                                    const std::vector<EvaluationRecord>& evaluations,
                                    const Schema& schema) {
-  protocol::Json out = {{"stored", stored},
-                        {"duplicates", duplicates},
-                        {"evaluations", protocol::EncodeEvaluationList(evaluations, schema)}};
-  return protocol::DumpJson(out);
+  std::vector<std::string> state_names, performance_names;
+  for (const auto& f : schema.state) state_names.push_back(f.name);
+  for (const auto& f : schema.performance) performance_names.push_back(f.name);
+  const auto state_order = protocol::ByName(state_names);
+  const auto performance_order = protocol::ByName(performance_names);
+  protocol::JsonWriter out(512 + 768 * evaluations.size());
+  out.BeginObject().Key("duplicates").Int(duplicates).Key("evaluations").BeginArray();
+  for (const auto& record : evaluations) {
+    protocol::WriteEvaluation(out, record, schema, state_order, performance_order);
+  }
+  out.EndArray().Key("stored").Int(stored).EndObject();
+  return out.Take();
 }
 
 std::string EncodeApplyReportJson(const ApplyReportFields& fields,

@@ -2,6 +2,7 @@
 // library document, as JSON trees and text.
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "protocol/codec_tree.h"
 
@@ -9,13 +10,26 @@ namespace bblib {
 namespace protocol {
 namespace {
 
+// The feature named exactly `key` (its canonical name), else Schema's lookup by normalized name
+// and alias. Normalized names and aliases are unique within a schema (Schema::Validate), so an
+// exact canonical match is the feature the full lookup would find; it skips normalizing every
+// feature name per key, which dominated decoding a complete experience.
+template <typename Feature, typename Find>
+int FindFeature(const std::vector<Feature>& features, const std::string& key, Find find) {
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    if (features[i].name == key) return static_cast<int>(i);
+  }
+  return find(key);
+}
+
 Status DecodeState(const Json& body, const std::string& field, const Schema& schema,
                    ExperienceForm form, std::vector<double>* out) {
   BBLIB_RETURN_IF_ERROR(ExpectObject(body, field));
   out->assign(schema.state.size(), kAbsent);
   for (auto it = body.begin(); it != body.end(); ++it) {
     std::string at = Pointer(field, it.key());
-    int index = schema.FindState(it.key());
+    int index = FindFeature(schema.state, it.key(),
+                            [&](const std::string& k) { return schema.FindState(k); });
     if (index < 0) return Unprocessable("unknown state feature '" + it.key() + "'", at);
     auto i = static_cast<std::size_t>(index);
     if (!std::isnan((*out)[i])) {
@@ -39,7 +53,8 @@ Status DecodePerformance(const Json& body, const std::string& field, const Schem
   std::vector<bool> seen(schema.performance.size(), false);
   for (auto it = body.begin(); it != body.end(); ++it) {
     std::string at = Pointer(field, it.key());
-    int index = schema.FindPerformance(it.key());
+    int index = FindFeature(schema.performance, it.key(),
+                            [&](const std::string& k) { return schema.FindPerformance(k); });
     if (index < 0) return Unprocessable("unknown performance feature '" + it.key() + "'", at);
     auto i = static_cast<std::size_t>(index);
     if (seen[i]) {
