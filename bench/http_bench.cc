@@ -8,7 +8,13 @@
 // by time (--seconds) and count. Figures are medians over --repeats.
 //
 //   build-bench/bin/http_bench [--seconds 1.5] [--repeats 3] [--connections 32] [--dir DIR]
+//                              [--only ingest|group|echo|writer]
+// --only ingest runs (a), (b) and (c) with the experience body (no query library); --only group
+// runs (a) alone and --only echo (c) alone, for a profiler; --only writer posts pre-decoded
+// experiences to the Service from --connections threads, without HTTP, with synchronous FULL
+// and NORMAL (NORMAL has no fsync per commit: the writer thread's CPU bounds it).
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +23,7 @@
 #include <vector>
 
 #include "bench/http_bench_library.h"
+#include "protocol/json_codec.h"
 #include "bench/http_load.h"
 #include "protocol/query_json.h"
 
@@ -28,6 +35,7 @@ struct Args {
   int repeats = 3;
   int connections = 32;
   std::string dir;
+  std::string only;  // "", "ingest", "group", "echo" or "writer"
 };
 
 Args ParseArgs(int argc, char** argv) {
@@ -39,9 +47,11 @@ Args ParseArgs(int argc, char** argv) {
     else if (flag == "--repeats") args.repeats = std::max(1, std::atoi(value.c_str()));
     else if (flag == "--connections") args.connections = std::max(1, std::atoi(value.c_str()));
     else if (flag == "--dir") args.dir = value;
+    else if (flag == "--only" && (value == "ingest" || value == "group" || value == "echo" ||
+                                      value == "writer")) args.only = value;
     else {
       std::fprintf(stderr, "usage: http_bench [--seconds S] [--repeats N] [--connections C] "
-                           "[--dir DIR]\n");
+                           "[--dir DIR] [--only ingest|group|echo|writer]\n");
       std::exit(2);
     }
   }
@@ -105,6 +115,115 @@ void PrintQueryPhases(Service& service, const std::string& body) {
               "(%zu bytes)\n", Median(decode), Median(answer), Median(encode), bytes);
 }
 
+// --only writer: `threads` threads each record pre-decoded single experiences through the
+// Service for `duration`; prints operations/s and the mean group-commit batch.
+void RunWriterOnly(const Args& args, const std::string& dir, SyncMode sync, const char* name) {
+  const std::string db = dir + "/writer-" + name + ".db";
+  for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::filesystem::remove(db + suffix);
+  BenchServer server(db, sync, 256, 4);
+  if (!server.ok() || !AddWalkConfiguration(server)) return;
+  auto schema = server.service().GetCaseBase("hexapod");
+  if (!schema.ok()) return;
+  const int n = args.connections;
+  const auto duration = std::chrono::milliseconds(static_cast<long>(args.seconds * 1000));
+  // Enough for 30 000 operations/s; a thread that runs out stops early (its count shows it).
+  const auto per_thread = static_cast<std::size_t>(30000 * args.seconds / n) + 100;
+  for (int r = 0; r < args.repeats; ++r) {
+    std::vector<std::vector<Experience>> pools(static_cast<std::size_t>(n));
+    for (int c = 0; c < n; ++c) {
+      auto& pool = pools[static_cast<std::size_t>(c)];
+      pool.reserve(per_thread);
+      for (std::size_t seq = 0; seq < per_thread; ++seq) {
+        auto batch = DecodeExperiencesJson(
+            ExperienceBody("w" + std::to_string(r) + "-c" + std::to_string(c) + "-" +
+                               std::to_string(seq),
+                           c, seq),
+            *schema);
+        if (!batch.ok()) return;
+        pool.push_back(std::move(batch->items[0].experience));
+      }
+    }
+    std::atomic<std::uint64_t> done{0}, failed{0};
+    auto start = std::chrono::steady_clock::now();
+    std::vector<std::thread> threads;
+    for (int c = 0; c < n; ++c) {
+      threads.emplace_back([&, c] {
+        auto& pool = pools[static_cast<std::size_t>(c)];
+        for (std::size_t i = 0; i < pool.size(); ++i) {
+          if (std::chrono::steady_clock::now() - start > duration) break;
+          std::vector<ExperienceWrite> writes(1);
+          writes[0].experience = std::move(pool[i]);
+          auto report = server.service().RecordExperiences("hexapod", std::move(writes));
+          (report.ok() && report->stored == 1 ? done : failed).fetch_add(1);
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                         .count();
+    std::printf("  writer, %-6s %9.0f ops/s  (%llu ops, %llu failed)\n", name,
+                static_cast<double>(done.load()) / seconds,
+                static_cast<unsigned long long>(done.load()),
+                static_cast<unsigned long long>(failed.load()));
+  }
+  std::printf("  writer, %-6s mean group-commit batch %.1f\n", name, server.MeanBatch());
+  server.Stop();
+}
+
+// --only ingest|group|echo: the ingest scenarios alone (see the header).
+int RunIngestOnly(const Args& args, const std::string& dir, bool own_dir, BenchServer& ingest,
+                  BenchServer& naive, EchoServer& echo) {
+  const auto duration = std::chrono::milliseconds(static_cast<long>(args.seconds * 1000));
+  const int n = args.connections;
+  const bool group_only = args.only == "group";
+  const bool echo_only = args.only == "echo";
+  const std::string experiences = "/v1/casebases/hexapod/experiences";
+  Series s_ingest, s_naive, s_echo;
+  for (int r = 0; r < args.repeats; ++r) {
+    std::printf("repeat %d\n", r + 1);
+    auto ingest_body = [r](int c, std::uint64_t seq) {
+      return ExperienceBody("r" + std::to_string(r) + "-c" + std::to_string(c) + "-" +
+                                std::to_string(seq),
+                            c, seq);
+    };
+    if (echo_only) {
+      PrintRow("(c) echo, experience body",
+               RunLoad({echo.port(), "/echo", n, duration, 1'000'000, ingest_body}));
+      continue;
+    }
+    LoadResult a = RunLoad({ingest.port(), experiences, n, duration, 1'000'000, ingest_body});
+    PrintRow("(a) ingest, group commit", a);
+    s_ingest.Add(a);
+    if (group_only) continue;
+    LoadResult b = RunLoad({naive.port(), experiences, n, duration, 1'000'000, ingest_body});
+    PrintRow("(b) ingest, naive", b);
+    s_naive.Add(b);
+    LoadResult c = RunLoad({echo.port(), "/echo", n, duration, 1'000'000, ingest_body});
+    PrintRow("(c) echo, experience body", c);
+    s_echo.Add(c);
+  }
+  if (echo_only) return 0;
+  std::printf("medians over %d repeats\n", args.repeats);
+  std::printf("  (a) ingest, group commit   %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms\n",
+              Median(s_ingest.rps), Median(s_ingest.p50), Median(s_ingest.p99));
+  std::printf("  mean group-commit batch: %.1f operations\n", ingest.MeanBatch());
+  std::uint64_t errors = s_ingest.errors;
+  if (!group_only) {
+    std::printf("  (b) ingest, naive          %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms\n",
+                Median(s_naive.rps), Median(s_naive.p50), Median(s_naive.p99));
+    std::printf("  (c) echo, experience body  %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms\n",
+                Median(s_echo.rps), Median(s_echo.p50), Median(s_echo.p99));
+    std::printf("targets\n");
+    PrintTarget("ingest / naive", Median(s_ingest.rps) / Median(s_naive.rps), ">=", 3);
+    PrintTarget("ingest / echo", Median(s_ingest.rps) / Median(s_echo.rps), ">=", 0.5);
+    errors += s_naive.errors + s_echo.errors;
+  }
+  ingest.Stop();
+  naive.Stop();
+  if (own_dir) std::filesystem::remove_all(dir);
+  return errors == 0 ? 0 : 1;
+}
+
 int Run(const Args& args) {
   namespace fs = std::filesystem;
   std::string dir = args.dir;
@@ -123,6 +242,12 @@ int Run(const Args& args) {
               fsync.fdatasync_ms);
 
   // The servers: group commit, naive (one commit per request), echo, and the query library.
+  // The ingest libraries start empty (a rerun in the same --dir would post duplicates).
+  for (const char* name : {"/ingest.db", "/naive.db"}) {
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"}) {
+      fs::remove(dir + name + suffix);
+    }
+  }
   BenchServer ingest(dir + "/ingest.db", SyncMode::kFull, /*max_batch=*/256, threads);
   BenchServer naive(dir + "/naive.db", SyncMode::kFull, /*max_batch=*/1, threads);
   EchoServer echo(threads, HttpOptions{}.keep_alive_max, HttpOptions{}.keep_alive_timeout_s);
@@ -131,6 +256,12 @@ int Run(const Args& args) {
     std::fprintf(stderr, "http_bench: cannot start the ingest servers\n");
     return 1;
   }
+  if (args.only == "writer") {
+    RunWriterOnly(args, dir, SyncMode::kFull, "full");
+    RunWriterOnly(args, dir, SyncMode::kNormal, "normal");
+    return 0;
+  }
+  if (!args.only.empty()) return RunIngestOnly(args, dir, own_dir, ingest, naive, echo);
   auto build_start = std::chrono::steady_clock::now();
   const std::string query_db = dir + "/query.db";
   const std::string query_body = QueryBody();
