@@ -16,8 +16,6 @@
 //       [--configs 5] [--contexts 400] [--probes 20] [--pg URL] [--dir DIR] [--fsync-on]
 // --fsync-on turns fsync on in the PostgreSQL server (ALTER SYSTEM; meant for a throwaway
 // pg_virtualenv cluster, which runs with fsync off).
-#include <pqxx/pqxx>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,6 +26,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <pqxx/pqxx>
 #include <string>
 #include <thread>
 #include <vector>
@@ -62,23 +61,32 @@ Args ParseArgs(int argc, char** argv) {
     }
     if (i + 1 >= argc) flag = "--help";
     std::string value = i + 1 < argc ? argv[++i] : "";
-    if (flag == "--seconds") args.seconds = std::atof(value.c_str());
-    else if (flag == "--connections") args.connections = std::max(1, std::atoi(value.c_str()));
-    else if (flag == "--configs") args.configs = std::max(1, std::atoi(value.c_str()));
-    else if (flag == "--contexts") args.contexts = std::max(1, std::atoi(value.c_str()));
-    else if (flag == "--probes") args.probes = std::max(1, std::atoi(value.c_str()));
-    else if (flag == "--pg") args.pg = value;
-    else if (flag == "--dir") args.dir = value;
+    if (flag == "--seconds")
+      args.seconds = std::atof(value.c_str());
+    else if (flag == "--connections")
+      args.connections = std::max(1, std::atoi(value.c_str()));
+    else if (flag == "--configs")
+      args.configs = std::max(1, std::atoi(value.c_str()));
+    else if (flag == "--contexts")
+      args.contexts = std::max(1, std::atoi(value.c_str()));
+    else if (flag == "--probes")
+      args.probes = std::max(1, std::atoi(value.c_str()));
+    else if (flag == "--pg")
+      args.pg = value;
+    else if (flag == "--dir")
+      args.dir = value;
     else {
-      std::fprintf(stderr, "usage: multi_server_bench [--seconds S] [--connections C] "
-                           "[--configs K] [--contexts N] [--probes P] [--pg URL] [--dir DIR] "
-                           "[--fsync-on]\n");
+      std::fprintf(stderr,
+                   "usage: multi_server_bench [--seconds S] [--connections C] "
+                   "[--configs K] [--contexts N] [--probes P] [--pg URL] [--dir DIR] "
+                   "[--fsync-on]\n");
       std::exit(2);
     }
   }
   if (args.pg.empty()) {
     const char* url = std::getenv("BBLIB_TEST_PG_URL");
-    if (url != nullptr && *url != '\0') args.pg = url;
+    if (url != nullptr && *url != '\0')
+      args.pg = url;
     else if (std::getenv("PGHOST") != nullptr || std::getenv("PGDATABASE") != nullptr) {
       args.pg = "postgresql://";
     }
@@ -115,10 +123,10 @@ class PgSchema {
 };
 
 // The same load on every server at once, `connections` spread over them; requests/s summed.
-LoadResult LoadAll(const std::vector<std::unique_ptr<BenchServer>>& servers, int connections,
-                   double seconds, const std::string& path,
-                   const std::function<std::string(int server, int connection,
-                                                   std::uint64_t seq)>& body) {
+LoadResult LoadAll(
+    const std::vector<std::unique_ptr<BenchServer>>& servers, int connections, double seconds,
+    const std::string& path,
+    const std::function<std::string(int server, int connection, std::uint64_t seq)>& body) {
   std::vector<LoadResult> results(servers.size());
   std::vector<std::thread> threads;
   int n = static_cast<int>(servers.size());
@@ -231,9 +239,10 @@ void PrintProbes(const char* what, Probes probes) {
   if (probes.ms.empty() && probes.lost == 0) return;
   double p50 = Quantile(probes.ms, 0.5), p99 = Quantile(probes.ms, 0.99);
   double max = probes.ms.empty() ? 0 : *std::max_element(probes.ms.begin(), probes.ms.end());
-  std::printf("    catch-up %-7s median %6.0f ms  p99 %6.0f ms  max %6.0f ms  (%zu probes, %d "
-              "not seen in 10 s)\n",
-              what, p50, p99, max, probes.ms.size(), probes.lost);
+  std::printf(
+      "    catch-up %-7s median %6.0f ms  p99 %6.0f ms  max %6.0f ms  (%zu probes, %d "
+      "not seen in 10 s)\n",
+      what, p50, p99, max, probes.ms.size(), probes.lost);
 }
 
 Scenario Run(const std::string& name, const std::vector<std::string>& dbs, const Args& args) {
@@ -311,8 +320,9 @@ Scenario Run(const std::string& name, const std::vector<std::string>& dbs, const
 int Main(int argc, char** argv) {
   Args args = ParseArgs(argc, argv);
   if (args.pg.empty()) {
-    std::fprintf(stderr, "multi_server_bench: no PostgreSQL server: pass --pg URL, set "
-                         "BBLIB_TEST_PG_URL, or run it inside pg_virtualenv\n");
+    std::fprintf(stderr,
+                 "multi_server_bench: no PostgreSQL server: pass --pg URL, set "
+                 "BBLIB_TEST_PG_URL, or run it inside pg_virtualenv\n");
     return 2;
   }
   std::string dir = args.dir;
@@ -330,25 +340,25 @@ int Main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
     }
     std::printf("PostgreSQL %s: fsync %s, synchronous_commit %s\n",
-                work.exec1("SHOW server_version")[0].c_str(),
-                work.exec1("SHOW fsync")[0].c_str(),
+                work.exec1("SHOW server_version")[0].c_str(), work.exec1("SHOW fsync")[0].c_str(),
                 work.exec1("SHOW synchronous_commit")[0].c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "multi_server_bench: %s\n", e.what());
     return 1;
   }
   FsyncTime fsync = MeasureFsync(dir, 20);
-  std::printf("fsync in %s: %.3f ms (fdatasync %.3f ms); %d connections, %.1f s per load, "
-              "query library %d x %d, %u cores\n",
-              dir.c_str(), fsync.fsync_ms, fsync.fdatasync_ms, args.connections, args.seconds,
-              args.configs, args.contexts, std::thread::hardware_concurrency());
+  std::printf(
+      "fsync in %s: %.3f ms (fdatasync %.3f ms); %d connections, %.1f s per load, "
+      "query library %d x %d, %u cores\n",
+      dir.c_str(), fsync.fsync_ms, fsync.fdatasync_ms, args.connections, args.seconds, args.configs,
+      args.contexts, std::thread::hardware_concurrency());
 
   std::vector<Scenario> scenarios;
   scenarios.push_back(Run("sqlite1", {dir + "/sqlite.db"}, args));
   for (int n = 1; n <= 3; ++n) {
     PgSchema schema(args.pg, "bblib_bench_pg" + std::to_string(n));
-    scenarios.push_back(Run("pg" + std::to_string(n), std::vector<std::string>(n, schema.url()),
-                            args));
+    scenarios.push_back(
+        Run("pg" + std::to_string(n), std::vector<std::string>(n, schema.url()), args));
   }
   const Scenario& base = scenarios[0];
   for (const auto& s : scenarios) {

@@ -49,9 +49,9 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   Service* self = service.get();
   if (shared && options.follow_interval.count() > 0) {
     // store->synced_changes(): the snapshots were built after it.
-    BBLIB_ASSIGN_OR_RETURN(service->follower_,
-                           StoreFollower::Open(options.db, options.follow_interval,
-                                               store->synced_changes()));
+    BBLIB_ASSIGN_OR_RETURN(
+        service->follower_,
+        StoreFollower::Open(options.db, options.follow_interval, store->synced_changes()));
   }
   service->writer_ = std::make_unique<WriteQueue>(
       std::move(store), options.queue,

@@ -109,8 +109,8 @@ void PgStore::Connect() {
 }
 
 void PgStore::TakeWriterRow(pg::Tx& tx) {
-  writer_changes_ =
-      pg::Int(tx.exec1("UPDATE writer SET changes = changes + 1 WHERE id = 1 RETURNING changes")[0]);
+  writer_changes_ = pg::Int(
+      tx.exec1("UPDATE writer SET changes = changes + 1 WHERE id = 1 RETURNING changes")[0]);
   writer_taken_ = true;
   writer_depth_ = depth_;
 }
