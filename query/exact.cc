@@ -65,42 +65,87 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
   const std::uint8_t* admitted_setup = query.admitted.data();
   const std::uint8_t* is_sim = query.is_sim.data();
   float scan_best = -2.0f;
-  if (!prefer_real || query.real_bits_exact) {
+  thread_local std::vector<std::uint32_t> candidates;
+  candidates.clear();
+  // The margin below the best admitted scan value within which a slot can still be or tie
+  // with e_max: each scan value is within kScanSlack of its exact one.
+  const float margin = static_cast<float>(2 * kScanSlack + kStateTie) + 1e-6f;
+  if (scan != nullptr && (!prefer_real || query.real_bits_exact)) {
+    // Chunks of kChunk slots: the chunk's maximum scan value first (a loop the compiler
+    // vectorizes), then the admitted test only in chunks that can hold the best admitted value
+    // or a candidate; most slots of a large configuration are in neither.
+    constexpr std::uint32_t kChunk = 16;
     const std::uint64_t real_bits = prefer_real ? query.admitted_real_bits : 0;
     const std::uint64_t* run_setups = block.context_setups.data();
-    for (std::uint32_t t = begin; t < end; ++t) {
-      const bool yields = is_sim[setup[t]] && (run_setups[t] & real_bits) != 0;
-      const bool admitted = admitted_setup[setup[t]] && !yields;
-      admitted_mask[t - begin] = admitted;
-      if (admitted && scan != nullptr) scan_best = std::max(scan_best, scan[t]);
+    const std::uint32_t chunks = (end - begin + kChunk - 1) / kChunk;
+    thread_local std::vector<float> chunk_max;
+    thread_local std::vector<std::uint8_t> decided;
+    chunk_max.assign(chunks, -2.0f);
+    decided.assign(chunks, 0);
+    for (std::uint32_t c = 0; c < chunks; ++c) {
+      const std::uint32_t lo = begin + c * kChunk, hi = std::min(end, lo + kChunk);
+      chunk_max[c] = MaxOf(scan + lo, hi - lo);
+    }
+    auto decide = [&](std::uint32_t c) {
+      if (decided[c]) return;
+      decided[c] = 1;
+      const std::uint32_t lo = begin + c * kChunk, hi = std::min(end, lo + kChunk);
+      for (std::uint32_t t = lo; t < hi; ++t) {
+        const bool yields = is_sim[setup[t]] && (run_setups[t] & real_bits) != 0;
+        admitted_mask[t - begin] = admitted_setup[setup[t]] && !yields;
+      }
+    };
+    for (std::uint32_t c = 0; c < chunks; ++c) {
+      if (chunk_max[c] <= scan_best) continue;  // no slot here can raise the best
+      decide(c);
+      const std::uint32_t lo = begin + c * kChunk, hi = std::min(end, lo + kChunk);
+      for (std::uint32_t t = lo; t < hi; ++t) {
+        if (admitted_mask[t - begin]) scan_best = std::max(scan_best, scan[t]);
+      }
+    }
+    const float scan_floor = scan_best - margin;
+    for (std::uint32_t c = 0; c < chunks; ++c) {
+      if (chunk_max[c] < scan_floor) continue;
+      decide(c);
+      const std::uint32_t lo = begin + c * kChunk, hi = std::min(end, lo + kChunk);
+      for (std::uint32_t t = lo; t < hi; ++t) {
+        if (admitted_mask[t - begin] && scan[t] >= scan_floor) candidates.push_back(t);
+      }
     }
   } else {
-    for (std::uint32_t run = begin; run < end;) {
-      std::uint32_t run_end = run + 1;
-      while (run_end < end && block.same_context[run_end]) ++run_end;
-      bool has_real = false;
-      for (std::uint32_t t = run; t < run_end; ++t) {
-        has_real = has_real || (admitted_setup[setup[t]] && query.is_real[setup[t]]);
-      }
-      for (std::uint32_t t = run; t < run_end; ++t) {
-        const bool admitted = admitted_setup[setup[t]] && !(has_real && is_sim[setup[t]]);
+    if (!prefer_real || query.real_bits_exact) {
+      const std::uint64_t real_bits = prefer_real ? query.admitted_real_bits : 0;
+      const std::uint64_t* run_setups = block.context_setups.data();
+      for (std::uint32_t t = begin; t < end; ++t) {
+        const bool yields = is_sim[setup[t]] && (run_setups[t] & real_bits) != 0;
+        const bool admitted = admitted_setup[setup[t]] && !yields;
         admitted_mask[t - begin] = admitted;
         if (admitted && scan != nullptr) scan_best = std::max(scan_best, scan[t]);
       }
-      run = run_end;
+    } else {
+      for (std::uint32_t run = begin; run < end;) {
+        std::uint32_t run_end = run + 1;
+        while (run_end < end && block.same_context[run_end]) ++run_end;
+        bool has_real = false;
+        for (std::uint32_t t = run; t < run_end; ++t) {
+          has_real = has_real || (admitted_setup[setup[t]] && query.is_real[setup[t]]);
+        }
+        for (std::uint32_t t = run; t < run_end; ++t) {
+          const bool admitted = admitted_setup[setup[t]] && !(has_real && is_sim[setup[t]]);
+          admitted_mask[t - begin] = admitted;
+          if (admitted && scan != nullptr) scan_best = std::max(scan_best, scan[t]);
+        }
+        run = run_end;
+      }
     }
-  }
-
-  // The candidates for e_max: only slots whose scan Sim_e is within 2 kScanSlack + kStateTie
-  // of the best admitted scan value can reach best - kStateTie exactly (each scan value is
-  // within kScanSlack of its exact one); without `scan` every admitted slot.
-  const float scan_floor =
-      scan != nullptr ? scan_best - static_cast<float>(2 * kScanSlack + kStateTie) - 1e-6f : -2.0f;
-  thread_local std::vector<std::uint32_t> candidates;
-  candidates.clear();
-  for (std::uint32_t j = begin; j < end; ++j) {
-    if (admitted_mask[j - begin] && (scan == nullptr || scan[j] >= scan_floor)) {
-      candidates.push_back(j);
+    // The candidates for e_max: only slots whose scan Sim_e is within the margin of the best
+    // admitted scan value can reach best - kStateTie exactly; without `scan` every admitted
+    // slot.
+    const float scan_floor = scan != nullptr ? scan_best - margin : -2.0f;
+    for (std::uint32_t j = begin; j < end; ++j) {
+      if (admitted_mask[j - begin] && (scan == nullptr || scan[j] >= scan_floor)) {
+        candidates.push_back(j);
+      }
     }
   }
   if (candidates.empty()) return std::nullopt;

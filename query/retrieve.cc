@@ -127,10 +127,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
     const std::uint32_t* offsets = ref.offsets;
     for (std::uint32_t c = 0; c < ref.runs; ++c) {
-      float bound = -1.0f;
-      for (std::uint32_t j = offsets[c]; j < offsets[c + 1]; ++j) {
-        bound = std::max(bound, products[j]);
-      }
+      const float bound = MaxOf(products.data() + offsets[c], offsets[c + 1] - offsets[c]);
       if (bound < 0 || bound < pool.threshold() - kRankTie) continue;
       ++counters.configurations_evaluated;
       if (auto result = EvaluateConfiguration(snapshot, query, b, c, sims.data())) pool.Add(*result);

@@ -215,6 +215,21 @@ float TaskScan(const BlockRef& block, const PreparedQuery& query, const float* _
   return best;
 }
 
+BBLIB_SCAN_CLONES
+float MaxOf(const float* values, std::uint32_t count) {
+  V16 best_v = V16{} - 2.0f;
+  std::uint32_t j = 0;
+  for (; j + kLane <= count; j += kLane) {
+    V16 x;
+    std::memcpy(&x, values + j, sizeof(x));
+    best_v = best_v > x ? best_v : x;
+  }
+  float best = -2.0f;
+  for (std::uint32_t l = 0; l < kLane; ++l) best = std::max(best, best_v[l]);
+  for (; j < count; ++j) best = std::max(best, values[j]);
+  return best;
+}
+
 void PrefetchBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query,
                    bool task) {
   for (std::size_t f : query.state_features) {

@@ -41,6 +41,10 @@ void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, floa
 float TaskScan(const BlockRef& block, const PreparedQuery& query, const float* sims,
                float* bounds, const float* lane_bounds = nullptr, float cut = 0.0f);
 
+// max(-2, values[0..count)), sixteen at a time (the per-configuration maxima of scan values and
+// product bounds, over configurations of up to thousands of slots).
+float MaxOf(const float* values, std::uint32_t count);
+
 // Hints the hardware to fetch the block's state columns that the query reads, and with `task`
 // its task columns (worth it only where the block will likely pass the state bound: the full
 // scan would read about twice the bytes).
