@@ -88,6 +88,18 @@ void AppendJsonString(std::string& out, std::string_view text) {
   out.push_back('"');
   std::size_t i = 0;
   while (i < text.size()) {
+    // Bytes that need no escape are copied as one run.
+    std::size_t run = i;
+    while (run < text.size()) {
+      const auto c = static_cast<unsigned char>(text[run]);
+      if (c == '"' || c == '\\' || c < 0x20 || (c >= 0x80 && !valid)) break;
+      ++run;
+    }
+    if (run > i) {
+      out.append(text.data() + i, run - i);
+      i = run;
+      continue;
+    }
     const auto byte = static_cast<unsigned char>(text[i]);
     if (byte >= 0x80 && !valid) {
       // A valid sequence is copied, anything else becomes U+FFFD one byte at a time.
