@@ -17,25 +17,8 @@
 namespace bblib::testing {
 namespace {
 
-// The commands that stop and start the test cluster, or empty strings.
-std::pair<std::string, std::string> RestartCommands() {
-  const char* given = std::getenv("BBLIB_TEST_PG_RESTART");
-  if (given != nullptr && *given != '\0') {
-    std::string text = given;
-    std::size_t split = text.find(';');
-    if (split == std::string::npos) return {};
-    return {text.substr(0, split), text.substr(split + 1)};
-  }
-  const char* version = std::getenv("PGVERSION");
-  if (version == nullptr || std::system("command -v pg_ctlcluster >/dev/null 2>&1") != 0) {
-    return {};
-  }
-  std::string cluster = std::string("pg_ctlcluster ") + version + " regress ";
-  return {cluster + "stop -m fast >/dev/null 2>&1", cluster + "start >/dev/null 2>&1"};
-}
-
 TEST(PgFaultTest, AStoreSurvivesAServerRestartWithoutLosingAcknowledgedWrites) {
-  auto [stop, start] = RestartCommands();
+  auto [stop, start] = PgRestartCommands();
   if (PostgresTestUrl().empty() || stop.empty()) {
     GTEST_SKIP() << "needs a PostgreSQL cluster it may restart: run inside pg_virtualenv "
                     "(./scripts/test) or set BBLIB_TEST_PG_RESTART=\"stop;start\"";

@@ -18,22 +18,6 @@ extern char** environ;
 
 namespace bblib::testing {
 
-std::pair<std::string, std::string> PgRestartCommands() {
-  const char* given = std::getenv("BBLIB_TEST_PG_RESTART");
-  if (given != nullptr && *given != '\0') {
-    std::string text = given;
-    std::size_t split = text.find(';');
-    if (split == std::string::npos) return {};
-    return {text.substr(0, split), text.substr(split + 1)};
-  }
-  const char* version = std::getenv("PGVERSION");
-  if (version == nullptr || std::system("command -v pg_ctlcluster >/dev/null 2>&1") != 0) {
-    return {};
-  }
-  std::string cluster = std::string("pg_ctlcluster ") + version + " regress ";
-  return {cluster + "stop -m fast >/dev/null 2>&1", cluster + "start >/dev/null 2>&1"};
-}
-
 std::string WithUrlParameter(const std::string& url, const std::string& key,
                              const std::string& value) {
   return url + (url.find('?') == std::string::npos ? "?" : "&") + key + "=" + value;

@@ -1,7 +1,7 @@
 // Test helpers for `bblib serve` on a PostgreSQL library: the server of this build
 // (BBLIB_BIN_DIR) as a child process on 127.0.0.1 with an OS-chosen port, its stderr in a file;
-// the commands that stop and start the test cluster; a few HTTP checks shared by the fault
-// tests. Not thread-safe (one owner per ServeProcess); the checks are pure.
+// a few HTTP checks shared by the fault tests (the cluster's stop and start commands are
+// PgRestartCommands() in store_fixtures.h). Not thread-safe (one owner per ServeProcess); the checks are pure.
 #pragma once
 
 #include <sys/types.h>
@@ -11,10 +11,6 @@
 #include <vector>
 
 namespace bblib::testing {
-
-// The commands that stop and start the test cluster: BBLIB_TEST_PG_RESTART="stop;start", or
-// pg_virtualenv's cluster (PGVERSION set, cluster "regress", pg_ctlcluster); empty without one.
-std::pair<std::string, std::string> PgRestartCommands();
 
 // `url` (postgresql://...) with one more query parameter `key=value` (already encoded).
 std::string WithUrlParameter(const std::string& url, const std::string& key,

@@ -9,6 +9,7 @@
 #include <ostream>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -28,6 +29,10 @@ void PrintTo(Backend backend, std::ostream* out);  // gtest's name for the param
 // The PostgreSQL server tests use: BBLIB_TEST_PG_URL, or "postgresql://" (libpq's environment
 // defaults) when PGHOST or PGDATABASE is set, as pg_virtualenv does; empty when none is set.
 std::string PostgresTestUrl();
+
+// The commands that stop and start the test cluster: BBLIB_TEST_PG_RESTART="stop;start", or
+// pg_virtualenv's cluster (PGVERSION set, cluster "regress", pg_ctlcluster); empty without one.
+std::pair<std::string, std::string> PgRestartCommands();
 
 // Where a test's libraries live: files in a temporary directory (SQLite), or one fresh
 // PostgreSQL schema per library name, dropped with the place. Location(name) names the same
