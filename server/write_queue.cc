@@ -1,5 +1,6 @@
 #include "server/write_queue.h"
 
+#include <algorithm>
 #include <utility>
 
 namespace bblib {
@@ -49,7 +50,10 @@ std::uint64_t WriteQueue::operations() const {
 }
 
 void WriteQueue::Run() {
+  using Clock = std::chrono::steady_clock;
   bool idle_done = true;  // nothing written yet: nothing to checkpoint
+  std::size_t expected = 0;        // operations expected in the next batch (adaptive wait)
+  Clock::duration last_commit{0};  // how long the last batch's WriteBatch took
   while (true) {
     std::vector<std::unique_ptr<Job>> batch;
     {
@@ -61,14 +65,23 @@ void WriteQueue::Run() {
         lock.unlock();
         if (on_idle_) on_idle_(*store_);
         idle_done = true;
+        expected = 0;  // after a quiet period nobody is known to be coming back
         continue;
       }
       if (queue_.empty() && stopping_) break;
       // Gather what is queued now, and with a max_wait what arrives within it (up to max_batch).
       if (options_.max_wait.count() > 0 && queue_.size() < options_.max_batch) {
-        auto deadline = std::chrono::steady_clock::now() + options_.max_wait;
+        auto deadline = Clock::now() + options_.max_wait;
         wake_.wait_until(lock, deadline,
                          [&] { return stopping_ || queue_.size() >= options_.max_batch; });
+      } else if (options_.adaptive_wait_cap.count() > 0) {
+        const std::size_t target = std::min(expected, options_.max_batch);
+        if (queue_.size() < target) {
+          auto deadline =
+              Clock::now() + std::min<Clock::duration>(last_commit, options_.adaptive_wait_cap);
+          wake_.wait_until(lock, deadline,
+                           [&] { return stopping_ || queue_.size() >= target; });
+        }
       }
       while (!queue_.empty() && batch.size() < options_.max_batch) {
         batch.push_back(std::move(queue_.front()));
@@ -78,12 +91,19 @@ void WriteQueue::Run() {
     std::vector<Operation> ops;
     ops.reserve(batch.size());
     for (auto& job : batch) ops.push_back(job->op);
+    auto commit_start = Clock::now();
     Result<std::vector<Status>> results = store_->WriteBatch(ops);
+    last_commit = Clock::now() - commit_start;
     if (on_commit_) on_commit_(*store_, results.ok(), batch.size());
     if (results.ok()) {
       std::lock_guard<std::mutex> lock(mutex_);
       ++batches_;
       operations_ += batch.size();
+    }
+    {
+      // The writers answered now are expected back, with those already queued.
+      std::lock_guard<std::mutex> lock(mutex_);
+      expected = batch.size() + queue_.size();
     }
     for (std::size_t i = 0; i < batch.size(); ++i) {
       batch[i]->done.set_value(results.ok() ? (*results)[i] : results.status());

@@ -1,7 +1,8 @@
 // WriteQueue: the server's one writer. A thread owns the write Store; request threads Submit()
 // write operations and block until the batch holding theirs is committed (group commit: every
 // operation queued while the previous batch committed goes into the next transaction, up to
-// `max_batch` operations or `max_wait` of gathering). Each operation runs in its own savepoint,
+// `max_batch` operations or `max_wait` of gathering, or until the writers answered last are
+// back: WriteQueueOptions::adaptive_wait_cap). Each operation runs in its own savepoint,
 // so one failing request does not fail the others. After a commit and before any submitter is
 // answered, `on_commit` runs on the writer thread (the server updates its query snapshot there),
 // so an acknowledged write is visible to the next query. When idle, the queue calls
@@ -33,6 +34,15 @@ struct WriteQueueOptions {
   // batch committed, which already groups concurrent writers without adding latency.
   std::chrono::microseconds max_wait{0};
   std::chrono::milliseconds idle_after{500};         // quiet time before on_idle runs
+  // Waiting for the answered writers to come back: after a batch of b operations, with q more
+  // queued when it was answered, the next batch waits until b + q operations are queued, at
+  // most as long as the last commit took and at most `adaptive_wait_cap`. Writers that each
+  // wait for their commit (HTTP clients) otherwise split into two groups that alternate,
+  // each paying a whole commit (fsync) per half of them; one batch of all pays it once, which
+  // is better whenever the fsync takes longer than a writer's round trip. A lone writer is not
+  // delayed (its batch is complete when it arrives); one that does not come back costs the
+  // others at most the cap once. 0 disables it.
+  std::chrono::microseconds adaptive_wait_cap{2000};
 };
 
 class WriteQueue {
