@@ -133,8 +133,10 @@ def report(args):
     out.append("Written by `evolution/study/study_specialization.py` from the JSON lines of "
                "`bblib-sim evolve` (docs/evolution.md has the method and every choice). "
                "The paper ran 100 runs of up to 30 CPU-hours per regime; here each run had "
-               f"**{args.budget:g} CPU minutes** (measured "
-               f"{budgets[0]:g}–{budgets[-1]:g} min), seeds from {args.seed}, "
+               f"**{args.budget:g} CPU minutes** (measured: "
+               + (f"{budgets[0]:g}" if budgets[0] == budgets[-1] else
+                  f"{budgets[0]:g}–{budgets[-1]:g}")
+               + f" min), seeds from {args.seed}, "
                "on this 2-core machine "
                "shared with other engineers' builds (the runs per regime are in the tables).\n")
     total_cpu = sum(x["cpu_seconds"] for x in rows)
