@@ -140,7 +140,11 @@ def report(args):
                "on this 2-core machine "
                "shared with other engineers' builds (the runs per regime are in the tables).\n")
     total_cpu = sum(x["cpu_seconds"] for x in rows)
-    out.append(f"Runs in the file: {len(rows)}; CPU time {total_cpu / 60:.1f} min in all.\n")
+    n_sensor = sum(1 for x in rows if not x["task"].startswith("r"))
+    split = f" ({len(rows) - n_sensor} of regimes 1–4, {n_sensor} sensor experiments)" \
+        if n_sensor else ""
+    out.append(f"Runs in the file: {len(rows)}{split}; CPU time {total_cpu / 60:.1f} min in "
+               "all.\n")
     out.append("## Adaptation rate (target distance at the end of training; figs. 5 and 7)\n")
     out.append("Specialized: < 5 % of the time steps before the grasp with both front touch "
                "sensors firing. Runs that never succeeded have no specialization measure and "
@@ -184,7 +188,7 @@ def report(args):
     out.append("")
     sensor_rows = [x for x in rows if not x["task"].startswith("r")]
     if sensor_rows:
-        out.append("## Sensor experiments a–i (fig. 9; regime-2 conditions, mutation 10/288)\n")
+        out.append("## Sensor experiments a–i (fig. 9; regime-2 conditions, mutation 10/288; see the notes for the scale)\n")
         out.append("| experiment | runs | never succeeded | mean adaptation rate ± SE | "
                    "specialized (< 5 %) | generations (mean) |")
         out.append("| --- | --- | --- | --- | --- | --- |")
@@ -220,7 +224,8 @@ def report(args):
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--sim", default="build/bin/bblib-sim")
-    p.add_argument("--regimes", type=int, nargs="+", default=[1, 2, 3, 4])
+    p.add_argument("--regimes", type=int, nargs="*", default=[1, 2, 3, 4],
+                   help="regimes to run (none: only --sensors)")
     p.add_argument("--runs", type=int, default=5)
     p.add_argument("--budget", type=float, default=2.0, help="CPU minutes per run")
     p.add_argument("--threads", type=int, default=2)
