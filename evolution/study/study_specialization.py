@@ -188,7 +188,8 @@ def report(args):
     out.append("")
     sensor_rows = [x for x in rows if not x["task"].startswith("r")]
     if sensor_rows:
-        out.append("## Sensor experiments a–i (fig. 9; regime-2 conditions, mutation 10/288; see the notes for the scale)\n")
+        out.append("## Sensor experiments a–i (fig. 9; regime-2 conditions, mutation 10/288; "
+                   "see the notes for the scale)\n")
         out.append("| experiment | runs | never succeeded | mean adaptation rate ± SE | "
                    "specialized (< 5 %) | generations (mean) |")
         out.append("| --- | --- | --- | --- | --- | --- |")
