@@ -170,8 +170,9 @@ def report(args):
     out.append("## Specialization metric (fig. 6)\n")
     out.append("Share of time steps before the grasp with both front feet touching, per "
                "successful run; counts per bin.\n")
-    header = "| regime | " + " | ".join(
-        f"{BINS[i] * 100:.0f}–{min(BINS[i + 1], 1) * 100:.0f} %" for i in range(len(BINS) - 1)) + " |"
+    labels = [f"{BINS[i] * 100:.0f}–{min(BINS[i + 1], 1) * 100:.0f} %"
+              for i in range(len(BINS) - 1)]
+    header = "| regime | " + " | ".join(labels) + " |"
     out.append(header)
     out.append("| --- " * len(BINS) + "|")
     for r, xs in by_regime.items():
