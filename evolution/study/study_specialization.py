@@ -211,8 +211,9 @@ def report(args):
     for x in sorted(rows, key=lambda x: (not x["task"].startswith("r"), x["task"], x["seed"])):
         r = x["task"][1:] if x["task"].startswith("r") else x["task"]
         s = f"{x['specialization'] * 100:.1f} %" if x["specialization_measured"] else "–"
+        last = f"{x['last_success_distance']:.2f} m" if x["last_success_distance"] >= 0 else "–"
         out.append(f"| {r} | {x['seed']} | {x['adaptation_rate']:.2f} m | "
-                   f"{x['last_success_distance']:.2f} m | {s} | {x['generations']} | "
+                   f"{last} | {s} | {x['generations']} | "
                    f"{x['evaluations']} | {x['eval_steps']} | {x['easings']} | "
                    f"{x['cpu_seconds']:.0f} |")
     out.append("")
