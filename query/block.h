@@ -73,8 +73,7 @@ struct Block {
   // pruned scan to skip lanes of a block that passed its block bound: one LaneBoxLine per group
   // of kLane lanes and state feature, at lane_boxes[group * state_features + feature].
   std::vector<LaneBoxLine> lane_boxes;
-  std::uint32_t lanes() const { return capacity / kLane; }
-  std::uint32_t lane_groups() const { return (lanes() + kLane - 1) / kLane; }
+  std::uint32_t lane_groups() const { return (capacity / kLane + kLane - 1) / kLane; }
   std::vector<std::uint16_t> setup;       // per slot (capacity entries, padding 0)
   std::uint64_t setup_bits = 0;           // bit min(id, 63) for each setup present
   std::vector<std::uint32_t> configs;     // configuration ids, in block order

@@ -138,7 +138,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   if (!options.block_pruning) {
     for (std::uint32_t b = 0; b < count; ++b) {
       if (b + kPrefetchDistance < count) {
-        PrefetchBlock(refs[b + kPrefetchDistance], *blocks[b + kPrefetchDistance], query, false);
+        PrefetchBlock(refs[b + kPrefetchDistance], query);
       }
       scan(b, nullptr);
     }

@@ -230,16 +230,10 @@ float MaxOf(const float* values, std::uint32_t count) {
   return best;
 }
 
-void PrefetchBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query,
-                   bool task) {
+void PrefetchBlock(const BlockRef& block, const PreparedQuery& query) {
   for (std::size_t f : query.state_features) {
     const float* column = block.state + f * block.capacity;
-    for (std::uint32_t j = 0; j < block.capacity; j += 16) __builtin_prefetch(column + j);
-  }
-  for (std::size_t f : query.task_features) {
-    if (!task) break;
-    const float* column = meta.task.data() + f * meta.capacity;
-    for (std::uint32_t j = 0; j < meta.capacity; j += 16) __builtin_prefetch(column + j);
+    for (std::uint32_t j = 0; j < block.capacity; j += kLane) __builtin_prefetch(column + j);
   }
   __builtin_prefetch(block.offsets);
 }

@@ -45,11 +45,8 @@ float TaskScan(const BlockRef& block, const PreparedQuery& query, const float* s
 // product bounds, over configurations of up to thousands of slots).
 float MaxOf(const float* values, std::uint32_t count);
 
-// Hints the hardware to fetch the block's state columns that the query reads, and with `task`
-// its task columns (worth it only where the block will likely pass the state bound: the full
-// scan would read about twice the bytes).
-void PrefetchBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query,
-                   bool task);
+// The full scan's prefetch: the block's state columns that the query reads.
+void PrefetchBlock(const BlockRef& block, const PreparedQuery& query);
 
 // The pruned scan's prefetches: the lane boxes of the features the query reads (ahead of the
 // scan), then the state and task columns of the lanes that pass `cut` (of the block about to
