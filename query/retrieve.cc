@@ -196,9 +196,16 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       if (!(width > 0)) return 0;
       return std::clamp(static_cast<int>((top - bounds[b]) / width), 0, kOrderBuckets - 1);
     };
+    // rest[k]: the highest bound in bands k and after (exact, whatever the rounding of band()).
+    float rest[kOrderBuckets + 1];
+    std::fill(rest, rest + kOrderBuckets + 1, -std::numeric_limits<float>::infinity());
     {  // a counting sort by band, stable
       std::size_t starts[kOrderBuckets + 1] = {};
-      for (std::uint32_t b : list) ++starts[band(b) + 1];
+      for (std::uint32_t b : list) {
+        ++starts[band(b) + 1];
+        rest[band(b)] = std::max(rest[band(b)], bounds[b]);
+      }
+      for (int k = kOrderBuckets - 1; k >= 0; --k) rest[k] = std::max(rest[k], rest[k + 1]);
       for (int i = 0; i < kOrderBuckets; ++i) starts[i + 1] += starts[i];
       std::vector<std::uint32_t> ordered(list.size());
       for (std::uint32_t b : list) ordered[starts[band(b)]++] = b;
@@ -210,9 +217,8 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
     if (!list.empty()) lanes_of(list[0], ring[0]);
     for (std::size_t i = 0; i < list.size(); ++i) {
-      // A band whose highest bound cannot reach the threshold ends the scan.
-      if (!reachable(list[i]) && top - static_cast<float>(band(list[i])) * width <
-                                     pool.threshold() - kRankTie) {
+      // When no block of this band or a later one can reach the threshold, the scan ends.
+      if (!reachable(list[i]) && rest[band(list[i])] < pool.threshold() - kRankTie) {
         counters.blocks_skipped += list.size() - i;
         break;
       }
