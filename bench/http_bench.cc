@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -74,12 +75,15 @@ struct Series {
   }
 };
 
-void PrintRow(const char* name, const LoadResult& r) {
-  std::printf("  %-26s %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms  (%llu requests, %llu errors)\n",
-              name, r.requests_per_second, r.p50_ms, r.p99_ms,
-              static_cast<unsigned long long>(r.requests),
-              static_cast<unsigned long long>(r.errors));
-  if (r.errors > 0) std::printf("    first error: %.200s\n", r.first_error.c_str());
+void PrintRow(const char* name, const LoadResult& r) { PrintLoadRow(name, r); }
+
+// Experience bodies of repeat `r`: ids r<r>-c<connection>-<sequence>, new in every repeat.
+std::function<std::string(int, std::uint64_t)> IngestBodies(int r) {
+  return [r](int c, std::uint64_t seq) {
+    return ExperienceBody("r" + std::to_string(r) + "-c" + std::to_string(c) + "-" +
+                              std::to_string(seq),
+                          c, seq);
+  };
 }
 
 void PrintTarget(const char* what, double value, const char* op, double target) {
@@ -181,11 +185,7 @@ int RunIngestOnly(const Args& args, const std::string& dir, bool own_dir, BenchS
   Series s_ingest, s_naive, s_echo;
   for (int r = 0; r < args.repeats; ++r) {
     std::printf("repeat %d\n", r + 1);
-    auto ingest_body = [r](int c, std::uint64_t seq) {
-      return ExperienceBody("r" + std::to_string(r) + "-c" + std::to_string(c) + "-" +
-                                std::to_string(seq),
-                            c, seq);
-    };
+    auto ingest_body = IngestBodies(r);
     if (echo_only) {
       PrintRow("(c) echo, experience body",
                RunLoad({echo.port(), "/echo", n, duration, 1'000'000, ingest_body}));
@@ -299,11 +299,7 @@ int Run(const Args& args) {
   const std::string experiences = "/v1/casebases/hexapod/experiences";
   for (int r = 0; r < args.repeats; ++r) {
     std::printf("repeat %d\n", r + 1);
-    auto ingest_body = [r](int c, std::uint64_t seq) {
-      return ExperienceBody("r" + std::to_string(r) + "-c" + std::to_string(c) + "-" +
-                                std::to_string(seq),
-                            c, seq);
-    };
+    auto ingest_body = IngestBodies(r);
     LoadResult a = RunLoad({ingest.port(), experiences, n, duration, 1'000'000, ingest_body});
     PrintRow("(a) ingest, group commit", a);
     s_ingest.Add(a);

@@ -11,6 +11,14 @@
 
 namespace bblib::bench {
 
+void PrintLoadRow(const char* name, const LoadResult& r, int width) {
+  std::printf("  %-*s %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms  (%llu requests, %llu errors)\n",
+              width, name, r.requests_per_second, r.p50_ms, r.p99_ms,
+              static_cast<unsigned long long>(r.requests),
+              static_cast<unsigned long long>(r.errors));
+  if (r.errors > 0) std::printf("    first error: %.200s\n", r.first_error.c_str());
+}
+
 double Quantile(std::vector<double>& samples, double q) {
   if (samples.empty()) return 0;
   std::sort(samples.begin(), samples.end());

@@ -39,6 +39,10 @@ struct LoadResult {
 
 LoadResult RunLoad(const LoadSpec& spec);
 
+// Prints one line: `name` padded to `width`, requests/s, p50 and p99, the counts, then the first
+// error when there was one.
+void PrintLoadRow(const char* name, const LoadResult& r, int width = 26);
+
 // POST /echo answers the body as application/json; the thread pool, TCP_NODELAY, keep-alive
 // and timeouts are those of server/http_server.cc's Configure().
 class EchoServer {

@@ -227,13 +227,7 @@ struct Scenario {
   double library_catch_up_ms = 0;  // the others answer the query library as server 0 does
 };
 
-void PrintLoad(const char* what, const LoadResult& r) {
-  std::printf("    %-7s %8.0f req/s  p50 %7.2f ms  p99 %7.2f ms  (%llu requests, %llu errors)\n",
-              what, r.requests_per_second, r.p50_ms, r.p99_ms,
-              static_cast<unsigned long long>(r.requests),
-              static_cast<unsigned long long>(r.errors));
-  if (r.errors > 0) std::printf("      first error: %.200s\n", r.first_error.c_str());
-}
+void PrintLoad(const char* what, const LoadResult& r) { PrintLoadRow(what, r, 7); }
 
 void PrintProbes(const char* what, Probes probes) {
   if (probes.ms.empty() && probes.lost == 0) return;
