@@ -55,8 +55,8 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
 
   // Step 1: admitted evaluations; with prefer_real a sim one yields to a real one of the
   // same context. Slots of a configuration are sorted by bins, so twins are adjacent runs,
-  // and each slot carries the setups of its run (Block::context_setups): one branch-free pass
-  // decides every slot. (With more than 63 setups the run is walked instead.)
+  // and each slot carries the setups of its run (Block::context_setups): a slot is decided on
+  // its own (`admits`). With more than 63 setups the runs are walked instead.
   // Reads only the block's contiguous per-slot arrays, and keeps the best admitted scan value
   // on the way.
   thread_local std::vector<std::uint8_t> admitted_mask;
@@ -70,13 +70,17 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
   // The margin below the best admitted scan value within which a slot can still be or tie
   // with e_max: each scan value is within kScanSlack of its exact one.
   const float margin = static_cast<float>(2 * kScanSlack + kStateTie) + 1e-6f;
+  const std::uint64_t real_bits = prefer_real ? query.admitted_real_bits : 0;
+  const std::uint64_t* run_setups = block.context_setups.data();
+  auto admits = [&](std::uint32_t t) {
+    const bool yields = is_sim[setup[t]] && (run_setups[t] & real_bits) != 0;
+    return admitted_setup[setup[t]] && !yields;
+  };
   if (scan != nullptr && (!prefer_real || query.real_bits_exact)) {
-    // Chunks of kChunk slots: the chunk's maximum scan value first (a loop the compiler
-    // vectorizes), then the admitted test only in chunks that can hold the best admitted value
-    // or a candidate; most slots of a large configuration are in neither.
+    // Chunks of kChunk slots: the chunk's maximum scan value first (MaxOf), then the admitted
+    // test only in chunks that can hold the best admitted value or a candidate; most slots of
+    // a large configuration are in neither.
     constexpr std::uint32_t kChunk = 16;
-    const std::uint64_t real_bits = prefer_real ? query.admitted_real_bits : 0;
-    const std::uint64_t* run_setups = block.context_setups.data();
     const std::uint32_t chunks = (end - begin + kChunk - 1) / kChunk;
     thread_local std::vector<float> chunk_max;
     thread_local std::vector<std::uint8_t> decided;
@@ -90,10 +94,7 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
       if (decided[c]) return;
       decided[c] = 1;
       const std::uint32_t lo = begin + c * kChunk, hi = std::min(end, lo + kChunk);
-      for (std::uint32_t t = lo; t < hi; ++t) {
-        const bool yields = is_sim[setup[t]] && (run_setups[t] & real_bits) != 0;
-        admitted_mask[t - begin] = admitted_setup[setup[t]] && !yields;
-      }
+      for (std::uint32_t t = lo; t < hi; ++t) admitted_mask[t - begin] = admits(t);
     };
     for (std::uint32_t c = 0; c < chunks; ++c) {
       if (chunk_max[c] <= scan_best) continue;  // no slot here can raise the best
@@ -114,11 +115,8 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
     }
   } else {
     if (!prefer_real || query.real_bits_exact) {
-      const std::uint64_t real_bits = prefer_real ? query.admitted_real_bits : 0;
-      const std::uint64_t* run_setups = block.context_setups.data();
       for (std::uint32_t t = begin; t < end; ++t) {
-        const bool yields = is_sim[setup[t]] && (run_setups[t] & real_bits) != 0;
-        const bool admitted = admitted_setup[setup[t]] && !yields;
+        const bool admitted = admits(t);
         admitted_mask[t - begin] = admitted;
         if (admitted && scan != nullptr) scan_best = std::max(scan_best, scan[t]);
       }
