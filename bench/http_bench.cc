@@ -8,11 +8,12 @@
 // by time (--seconds) and count. Figures are medians over --repeats.
 //
 //   build-bench/bin/http_bench [--seconds 1.5] [--repeats 3] [--connections 32] [--dir DIR]
-//                              [--only ingest|group|echo|writer]
+//                              [--only ingest|group|echo|writer|query]
 // --only ingest runs (a), (b) and (c) with the experience body (no query library); --only group
 // runs (a) alone and --only echo (c) alone, for a profiler; --only writer posts pre-decoded
 // experiences to the Service from --connections threads, without HTTP, with synchronous FULL
-// and NORMAL (NORMAL has no fsync per commit: the writer thread's CPU bounds it).
+// and NORMAL (NORMAL has no fsync per commit: the writer thread's CPU bounds it); --only query
+// runs (d) with N connections and the echo of the query body alone, for a profiler.
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -36,10 +37,13 @@ struct Args {
   int repeats = 3;
   int connections = 32;
   std::string dir;
-  std::string only;  // "", "ingest", "group", "echo" or "writer"
+  std::string only;  // "", "ingest", "group", "echo", "writer" or "query"
 };
 
 Args ParseArgs(int argc, char** argv) {
+  auto IsOnlyMode = [](const std::string& v) {
+    return v == "ingest" || v == "group" || v == "echo" || v == "writer" || v == "query";
+  };
   Args args;
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string flag = argv[i];
@@ -48,11 +52,10 @@ Args ParseArgs(int argc, char** argv) {
     else if (flag == "--repeats") args.repeats = std::max(1, std::atoi(value.c_str()));
     else if (flag == "--connections") args.connections = std::max(1, std::atoi(value.c_str()));
     else if (flag == "--dir") args.dir = value;
-    else if (flag == "--only" && (value == "ingest" || value == "group" || value == "echo" ||
-                                      value == "writer")) args.only = value;
+    else if (flag == "--only" && IsOnlyMode(value)) args.only = value;
     else {
       std::fprintf(stderr, "usage: http_bench [--seconds S] [--repeats N] [--connections C] "
-                           "[--dir DIR] [--only ingest|group|echo|writer]\n");
+                           "[--dir DIR] [--only ingest|group|echo|writer|query]\n");
       std::exit(2);
     }
   }
@@ -261,7 +264,7 @@ int Run(const Args& args) {
     RunWriterOnly(args, dir, SyncMode::kNormal, "normal");
     return 0;
   }
-  if (!args.only.empty()) return RunIngestOnly(args, dir, own_dir, ingest, naive, echo);
+  if (!args.only.empty() && args.only != "query") return RunIngestOnly(args, dir, own_dir, ingest, naive, echo);
   auto build_start = std::chrono::steady_clock::now();
   const std::string query_db = dir + "/query.db";
   const std::string query_body = QueryBody();
@@ -297,6 +300,15 @@ int Run(const Args& args) {
 
   Series s_ingest, s_naive, s_echo_ingest, s_echo_query, s_query1, s_query32;
   const std::string experiences = "/v1/casebases/hexapod/experiences";
+  if (args.only == "query") {
+    for (int r = 0; r < args.repeats; ++r) {
+      PrintRow("(c) echo, query body",
+               RunLoad({echo.port(), "/echo", n, duration, 1'000'000, query_of}));
+      PrintRow("(d) query, N connections",
+               RunLoad({query.port(), queries, n, duration, 1'000'000, query_of}));
+    }
+    return 0;
+  }
   for (int r = 0; r < args.repeats; ++r) {
     std::printf("repeat %d\n", r + 1);
     auto ingest_body = IngestBodies(r);

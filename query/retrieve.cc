@@ -1,6 +1,7 @@
 #include "query/retrieve.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -88,10 +89,46 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     return static_cast<float>(pool.threshold() - kRankTie - kStateTie - 1e-7);
   };
 
+  // Configurations whose product bound can reach the threshold (candidates) are evaluated
+  // exactly best bound first, so that the threshold rises as fast as it can and weaker
+  // candidates meet it at its highest: each block's right after its scan (with the block's scan
+  // values), the seed blocks' together. A candidate whose bound is below the threshold when
+  // its turn comes is dropped, with all after it (the threshold only rises), so the order
+  // changes the work, never the answer. (Holding candidates across all blocks, to evaluate only
+  // those above every block not scanned yet, evaluated fewer but let the threshold rise later:
+  // more blocks and lanes were read, 3.5-3.9x instead of 4.5x on near queries.)
+  struct Candidate {
+    float bound;
+    std::uint32_t block, run;
+  };
+  auto weaker = [](const Candidate& x, const Candidate& y) {
+    if (x.bound != y.bound) return x.bound < y.bound;
+    return x.block != y.block ? x.block > y.block : x.run > y.run;
+  };
+  std::vector<Candidate> pending;  // a max-heap under `weaker`
+  // `block_sims`: the scan of the block every pending candidate belongs to, or null
+  // (EvaluateConfiguration gives the same result either way).
+  auto evaluate_pending = [&](const float* block_sims) {
+    while (!pending.empty()) {
+      std::pop_heap(pending.begin(), pending.end(), weaker);
+      const Candidate candidate = pending.back();
+      pending.pop_back();
+      if (candidate.bound < pool.threshold() - kRankTie) {
+        pending.clear();
+        break;
+      }
+      ++counters.configurations_evaluated;
+      if (auto result = EvaluateConfiguration(snapshot, query, candidate.block, candidate.run,
+                                              block_sims)) {
+        pool.Add(*result);
+      }
+    }
+  };
   // Scans one block: fp32 Sim_e of every slot (Sim <= Sim^State prunes the block), then the
   // product bound per slot, then per configuration the exact phase when its bound can reach
   // the threshold. With `lanes` (pruning), lanes whose bound is below the cut are not read.
-  auto scan = [&](std::uint32_t b, const LaneSet* lanes) {
+  // With `defer` the block's candidates wait in the heap (for the seeds).
+  auto scan = [&](std::uint32_t b, const LaneSet* lanes, bool defer = false) {
     const BlockRef& ref = refs[b];
     if (!query.all_admitted && !(ref.setup_bits & query.admitted_bits)) {
       ++counters.blocks_skipped;
@@ -129,9 +166,10 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     for (std::uint32_t c = 0; c < ref.runs; ++c) {
       const float bound = MaxOf(products.data() + offsets[c], offsets[c + 1] - offsets[c]);
       if (bound < 0 || bound < pool.threshold() - kRankTie) continue;
-      ++counters.configurations_evaluated;
-      if (auto result = EvaluateConfiguration(snapshot, query, b, c, sims.data())) pool.Add(*result);
+      pending.push_back({bound, b, c});
+      std::push_heap(pending.begin(), pending.end(), weaker);
     }
+    if (!defer) evaluate_pending(sims.data());
   };
 
   const auto count = static_cast<std::uint32_t>(blocks.size());
@@ -162,12 +200,17 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     LaneSet ring[2];
     for (std::size_t i = 0; i < seed_count; ++i) {
       lanes_of(seeds[i], ring[0]);
-      scan(seeds[i], &ring[0]);
+      scan(seeds[i], &ring[0], /*defer=*/true);
     }
-    // A scanned seed is not visited again: its bound is lowered below any threshold.
+    // The seeds' candidates above every other block's bound (the threshold for the list).
+
+    // A scanned seed is not visited again, even while the threshold is still -infinity (fewer
+    // than k survivors so far): its bound becomes NaN, which no comparison admits.
     for (std::size_t i = 0; i < seed_count; ++i) {
-      bounds[seeds[i]] = -std::numeric_limits<float>::infinity();
+      bounds[seeds[i]] = std::numeric_limits<float>::quiet_NaN();
     }
+    // The seeds' candidates, best first: their threshold decides which blocks are listed.
+    evaluate_pending(nullptr);
     auto reachable = [&](std::uint32_t b) {
       return bounds[b] >= pool.threshold() - kRankTie;
     };
@@ -179,7 +222,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     for (std::uint32_t b = 0; b < count; ++b) {
       if (reachable(b)) {
         list.push_back(b);
-      } else if (bounds[b] != -std::numeric_limits<float>::infinity()) {
+      } else if (!std::isnan(bounds[b])) {
         ++counters.blocks_skipped;
       }
     }

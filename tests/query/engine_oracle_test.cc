@@ -1,6 +1,7 @@
 // The engine against the brute-force oracle on random libraries, for every option.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <string>
 
@@ -67,6 +68,41 @@ TEST(EngineOracleTest, LargeConfigurationsAndHighFailureRates) {
   options.max_evaluations_per_configuration = 12;
   options.failure_rate = 0.3;
   RunVariant({"large", options}, 2, 40);
+}
+
+// k above the number of configurations (and queries whose every configuration is rejected)
+// keep the threshold at -infinity for the whole scan: the pruned scan must still visit each
+// block once, so that no configuration is evaluated, listed or ranked twice.
+TEST(EngineOracleTest, ThresholdThatNeverRisesVisitsEachBlockOnce) {
+  RandomLibraryOptions options;
+  options.configurations = 600;  // more blocks than the pruned scan's seeds
+  RandomLibrary lib = MakeRandomLibrary(31, options);
+  for (auto& e : lib.evaluations) {  // a failure in every evaluation: criticism can reject all
+    e.stats.failures = std::max<std::int64_t>(e.stats.failures, 1);
+    e.stats.n = std::max(e.stats.n, e.stats.failures);
+  }
+  auto snapshot =
+      query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+  ASSERT_TRUE(snapshot.ok()) << snapshot.status().ToString();
+  ASSERT_GT((*snapshot)->block_count(), 4u);
+  for (int i = 0; i < 6; ++i) {
+    QueryRequest request = MakeRandomQuery(900 + static_cast<std::uint64_t>(i), lib.schema);
+    request.k = 10000;
+    request.min_relative_similarity = 0;
+    if (i % 2 == 1) {  // every configuration rejected: no survivor ever sets a threshold
+      request.criticize = true;
+      request.max_failure_rate = 0;
+    }
+    OracleResult oracle =
+        OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, lib.evaluations, request);
+    auto answer = query::Retrieve(**snapshot, request);
+    ASSERT_TRUE(answer.ok()) << answer.status().ToString();
+    if (!ExpectSameAnswer(*answer, oracle, "k 10000 query " + std::to_string(i))) return;
+    std::set<std::string> names;
+    for (const auto& c : answer->candidates) {
+      EXPECT_TRUE(names.insert(c.configuration).second) << "twice: " << c.configuration;
+    }
+  }
 }
 
 // Queries at stored contexts asking for their means: the threshold is high, so the pruned scan
