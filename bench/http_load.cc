@@ -1,6 +1,7 @@
 #include "bench/http_load.h"
 
 #include <fcntl.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -46,20 +47,32 @@ LoadResult RunLoad(const LoadSpec& spec) {
       std::uint64_t errors = 0;
       std::string first_error;
       Clock::time_point end = start;
+      // Requests sent on the current connection: cpp-httplib opens a new one after a response
+      // saying "Connection: close" (the server's keep_alive_max-th) and after a failure.
+      std::uint64_t on_connection = 0;
       for (std::uint64_t seq = 0; seq < spec.max_requests_per_connection; ++seq) {
         if (Clock::now() >= deadline) break;
-        std::string body = spec.body(c, seq);
+        std::string body = spec.body ? spec.body(c, seq) : std::string();
         Clock::time_point sent = Clock::now();
-        auto response = client.Post(spec.path.c_str(), body, "application/json");
+        auto response = spec.body ? client.Post(spec.path.c_str(), body, "application/json")
+                                  : client.Get(spec.path.c_str());
         end = Clock::now();
+        ++on_connection;
         if (!response || response->status < 200 || response->status >= 300) {
           ++errors;
           if (first_error.empty()) {
-            first_error = response ? std::to_string(response->status) + " " + response->body
-                                   : "transport error " + httplib::to_string(response.error());
+            char where[96];
+            std::snprintf(where, sizeof(where), " (request %llu on its connection, %.1f ms)",
+                          static_cast<unsigned long long>(on_connection),
+                          std::chrono::duration<double, std::milli>(end - sent).count());
+            first_error = response
+                              ? std::to_string(response->status) + " " + response->body
+                              : "transport error " + httplib::to_string(response.error()) + where;
           }
+          if (!response) on_connection = 0;
           continue;
         }
+        if (response->get_header_value("Connection") == "close") on_connection = 0;
         mine.push_back(std::chrono::duration<double, std::milli>(end - sent).count());
       }
       std::lock_guard lock(mutex);
@@ -89,7 +102,18 @@ EchoServer::EchoServer(std::size_t threads, int keep_alive_max, int keep_alive_t
   server_.Post("/echo", [](const httplib::Request& req, httplib::Response& res) {
     res.set_content(req.body, "application/json");
   });
+  // The accept queue of server/http_server.cc's Bind(): cpp-httplib's own backlog of 5 overflows
+  // when the clients connect together, and the kernel resets some of those connections.
+  socket_t listen_socket = INVALID_SOCKET;
+  server_.set_socket_options([&listen_socket](socket_t sock) {
+    httplib::default_socket_options(sock);
+    listen_socket = sock;
+  });
   port_ = server_.bind_to_any_port("127.0.0.1");
+  if (port_ > 0 &&
+      (listen_socket == INVALID_SOCKET || ::listen(listen_socket, kListenBacklog) != 0)) {
+    std::fprintf(stderr, "echo server: cannot raise the listen backlog to %d\n", kListenBacklog);
+  }
   thread_ = std::thread([this] { server_.listen_after_bind(); });
   for (int i = 0; i < 500 && !server_.is_running(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));

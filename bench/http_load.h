@@ -1,7 +1,7 @@
 // A small HTTP load generator and the baselines of bench/http_bench.cc: `connections` threads,
-// each with its own keep-alive cpp-httplib Client (TCP_NODELAY), post bodies for a bounded time
-// and request count and record every request's latency; a bare cpp-httplib echo server with
-// the bblib server's settings; and the file system's measured fsync time.
+// each with its own keep-alive cpp-httplib Client (TCP_NODELAY), post bodies (or send GETs) for
+// a bounded time and request count and record every request's latency; a bare cpp-httplib echo
+// server with the bblib server's settings; and the file system's measured fsync time.
 // Thread-safety: RunLoad blocks until its threads finish; EchoServer serves on its own thread
 // and stops in its destructor. Failures are counted (and the first one described), not thrown.
 #pragma once
@@ -23,14 +23,15 @@ struct LoadSpec {
   int connections = 1;
   std::chrono::milliseconds duration{1000};
   std::uint64_t max_requests_per_connection = 1'000'000;
-  // The body of request `seq` on connection `connection` (called on that connection's thread).
+  // The body of request `seq` on connection `connection` (called on that connection's thread),
+  // POSTed as application/json; empty: GET requests.
   std::function<std::string(int connection, std::uint64_t seq)> body;
 };
 
 struct LoadResult {
   std::uint64_t requests = 0;  // answered with a 2xx status
   std::uint64_t errors = 0;    // transport failures and non-2xx answers
-  std::string first_error;
+  std::string first_error;     // a transport error says which request of its connection failed
   double seconds = 0;          // wall time from the first request to the last answer
   double requests_per_second = 0;
   double p50_ms = 0;
@@ -43,10 +44,11 @@ LoadResult RunLoad(const LoadSpec& spec);
 // error when there was one.
 void PrintLoadRow(const char* name, const LoadResult& r, int width = 26);
 
-// POST /echo answers the body as application/json; the thread pool, TCP_NODELAY, keep-alive
-// and timeouts are those of server/http_server.cc's Configure().
+// POST /echo answers the body as application/json; the thread pool, TCP_NODELAY, keep-alive,
+// timeouts and listen backlog are those of server/http_server.cc's Configure() and Bind().
 class EchoServer {
  public:
+  static constexpr int kListenBacklog = 1024;  // server/http_server.cc's kListenBacklog
   EchoServer(std::size_t threads, int keep_alive_max, int keep_alive_timeout_s);
   ~EchoServer();
   int port() const { return port_; }

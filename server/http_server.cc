@@ -1,6 +1,7 @@
 #include "server/http_server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <chrono>
 #include <cstdio>
@@ -33,6 +34,15 @@ int HttpStatusFor(StatusCode code) {
 }
 
 namespace {
+
+// The listening socket's accept-queue length. cpp-httplib 0.11.4 listens with a backlog of 5
+// (CPPHTTPLIB_LISTEN_BACKLOG, compiled into libcpp-httplib.so): a burst of new connections (32
+// clients starting, or reconnecting together after keep_alive_max requests) overflows it, and the
+// kernel resets some of the connections that it completed with SYN cookies after about 1 s; the
+// client sees a failed read ("transport error Read") on the first request of the connection.
+// Bind() listens again with this backlog (Linux updates a listening socket's backlog in place;
+// net.core.somaxconn caps it). See docs/server.md.
+constexpr int kListenBacklog = 1024;
 
 // Per-request state from the pre-routing handler to the handler and the logger. cpp-httplib
 // serves one request at a time on a worker thread, from headers to logging.
@@ -86,6 +96,7 @@ struct HttpServer::Impl {
   HttpRouter router;
   httplib::Server server;
   int port = 0;
+  socket_t listen_socket = INVALID_SOCKET;  // recorded by the socket-options hook, before bind
 
   Impl(Service* s, Metrics* m, HttpOptions o)
       : service(s),
@@ -196,6 +207,10 @@ void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response&
 
 void HttpServer::Impl::Configure() {
   server.set_tcp_nodelay(true);
+  server.set_socket_options([this](socket_t sock) {
+    httplib::default_socket_options(sock);  // what cpp-httplib does without a hook
+    listen_socket = sock;
+  });
   server.set_keep_alive_max_count(static_cast<std::size_t>(options.keep_alive_max));
   server.set_keep_alive_timeout(options.keep_alive_timeout_s);
   server.set_read_timeout(options.read_timeout_s, 0);
@@ -245,6 +260,13 @@ Result<int> HttpServer::Bind() {
   if (port < 0) {
     return Status(StatusCode::kUnavailable,
                   "cannot listen on " + o.host + ":" + std::to_string(o.port));
+  }
+  // The accept queue beyond cpp-httplib's 5 (see kListenBacklog).
+  if (impl_->listen_socket == INVALID_SOCKET ||
+      ::listen(impl_->listen_socket, kListenBacklog) != 0) {
+    return Status(StatusCode::kUnavailable,
+                  "cannot listen on " + o.host + ":" + std::to_string(port) + " with a backlog of " +
+                      std::to_string(kListenBacklog));
   }
   impl_->port = port;
   return port;

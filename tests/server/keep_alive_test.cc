@@ -1,0 +1,78 @@
+// Connections under load: a burst of clients connecting at once is served without a reset (the
+// listen backlog), and keep-alive connections end with "Connection: close" after keep_alive_max
+// requests so that a client reconnects instead of failing. See docs/server.md.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <latch>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/server/server_fixture.h"
+
+namespace bblib {
+namespace {
+
+using testing::TestServer;
+
+// Without the larger backlog of HttpServer::Bind(), cpp-httplib listens with a backlog of 5: of
+// 192 connections opened together some overflow the accept queue, and the kernel resets a part
+// of those after about 1 s ("transport error Read" on their first request).
+TEST(KeepAliveTest, ConnectionBurstIsServedWithoutResets) {
+  HttpOptions options;
+  options.threads = 8;
+  TestServer server(options);
+  constexpr int kClients = 192;
+  constexpr int kRounds = 3;
+  std::mutex mutex;
+  int failures = 0;
+  std::string first_failure;
+  for (int round = 0; round < kRounds; ++round) {
+    std::latch go(kClients);
+    std::vector<std::thread> threads;
+    for (int c = 0; c < kClients; ++c) {
+      threads.emplace_back([&] {
+        httplib::Client client = server.Client();
+        client.set_keep_alive(false);  // one request, then the worker is free
+        go.arrive_and_wait();
+        auto response = client.Get("/v1/casebases");
+        if (response && response->status == 200) return;
+        std::lock_guard lock(mutex);
+        if (failures++ == 0) {
+          first_failure = response ? std::to_string(response->status)
+                                   : "transport error " + httplib::to_string(response.error());
+        }
+      });
+    }
+    for (auto& thread : threads) thread.join();
+  }
+  EXPECT_EQ(failures, 0) << "first: " << first_failure;
+}
+
+// More than keep_alive_max sequential requests on one keep-alive client: every one is answered,
+// and exactly every keep_alive_max-th answer says "Connection: close" (the client then opens a
+// new connection rather than sending on the one the server closes).
+TEST(KeepAliveTest, KeepAliveMaxEndsWithConnectionClose) {
+  HttpOptions options;
+  options.keep_alive_max = 5;
+  TestServer server(options);
+  httplib::Client client = server.Client();
+  client.set_keep_alive(true);
+  constexpr int kRequests = 23;
+  for (int i = 1; i <= kRequests; ++i) {
+    auto response = client.Get("/v1/casebases");
+    ASSERT_TRUE(response) << "request " << i << ": " << httplib::to_string(response.error());
+    EXPECT_EQ(response->status, 200) << "request " << i;
+    const bool closes = response->get_header_value("Connection") == "close";
+    EXPECT_EQ(closes, i % options.keep_alive_max == 0) << "request " << i;
+    if (!closes) {
+      EXPECT_NE(response->get_header_value("Keep-Alive").find("max=5"), std::string::npos)
+          << "request " << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace bblib
