@@ -17,16 +17,25 @@ WriteQueue::WriteQueue(std::unique_ptr<Store> store, WriteQueueOptions options,
 WriteQueue::~WriteQueue() { Stop(); }
 
 Status WriteQueue::Submit(Operation op) {
-  auto job = std::make_unique<Job>();
-  job->op = std::move(op);
-  std::future<Status> done = job->done.get_future();
+  const std::size_t cap = std::max<std::size_t>(1, options_.max_batch);
+  std::shared_ptr<Completion> completion;
+  std::size_t index = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopping_) return Status(StatusCode::kUnavailable, "the server is shutting down");
-    queue_.push_back(std::move(job));
+    if (queue_.empty() || queue_.back().ops.size() >= cap) {
+      queue_.push_back(Segment{{}, std::make_shared<Completion>()});
+    }
+    Segment& segment = queue_.back();
+    index = segment.ops.size();
+    segment.ops.push_back(std::move(op));
+    completion = segment.completion;
+    ++queued_;
   }
   wake_.notify_one();
-  return done.get();
+  std::unique_lock<std::mutex> lock(completion->mutex);
+  completion->cv.wait(lock, [&] { return completion->done; });
+  return completion->results[index];
 }
 
 void WriteQueue::Stop() {
@@ -49,65 +58,77 @@ std::uint64_t WriteQueue::operations() const {
   return operations_;
 }
 
+std::size_t WriteQueue::queued() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return queued_;
+}
+
 void WriteQueue::Run() {
   using Clock = std::chrono::steady_clock;
+  const std::size_t cap = std::max<std::size_t>(1, options_.max_batch);
   bool idle_done = true;  // nothing written yet: nothing to checkpoint
   std::size_t expected = 0;        // operations expected in the next batch (adaptive wait)
   Clock::duration last_commit{0};  // how long the last batch's WriteBatch took
   while (true) {
-    std::vector<std::unique_ptr<Job>> batch;
+    Segment batch;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       if (idle_done) {
-        wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+        wake_.wait(lock, [&] { return stopping_ || queued_ > 0; });
       } else if (!wake_.wait_for(lock, options_.idle_after,
-                                 [&] { return stopping_ || !queue_.empty(); })) {
+                                 [&] { return stopping_ || queued_ > 0; })) {
         lock.unlock();
         if (on_idle_) on_idle_(*store_);
         idle_done = true;
         expected = 0;  // after a quiet period nobody is known to be coming back
         continue;
       }
-      if (queue_.empty() && stopping_) break;
+      if (queued_ == 0 && stopping_) break;
       // Gather what is queued now, and with a max_wait what arrives within it (up to max_batch).
-      if (options_.max_wait.count() > 0 && queue_.size() < options_.max_batch) {
+      if (options_.max_wait.count() > 0 && queued_ < cap) {
         auto deadline = Clock::now() + options_.max_wait;
-        wake_.wait_until(lock, deadline,
-                         [&] { return stopping_ || queue_.size() >= options_.max_batch; });
+        wake_.wait_until(lock, deadline, [&] { return stopping_ || queued_ >= cap; });
       } else if (options_.adaptive_wait_cap.count() > 0) {
-        const std::size_t target = std::min(expected, options_.max_batch);
-        if (queue_.size() < target) {
+        const std::size_t target = std::min(expected, cap);
+        if (queued_ < target) {
           auto deadline =
               Clock::now() + std::min<Clock::duration>(last_commit, options_.adaptive_wait_cap);
-          wake_.wait_until(lock, deadline,
-                           [&] { return stopping_ || queue_.size() >= target; });
+          wake_.wait_until(lock, deadline, [&] { return stopping_ || queued_ >= target; });
         }
       }
-      while (!queue_.empty() && batch.size() < options_.max_batch) {
-        batch.push_back(std::move(queue_.front()));
-        queue_.pop_front();
-      }
+      // The first segment is the batch: every segment but the last holds max_batch operations.
+      batch = std::move(queue_.front());
+      queue_.pop_front();
+      queued_ -= batch.ops.size();
     }
-    std::vector<Operation> ops;
-    ops.reserve(batch.size());
-    for (auto& job : batch) ops.push_back(job->op);
+    const std::size_t size = batch.ops.size();
     auto commit_start = Clock::now();
-    Result<std::vector<Status>> results = store_->WriteBatch(ops);
+    Result<std::vector<Status>> results = store_->WriteBatch(batch.ops);
     last_commit = Clock::now() - commit_start;
-    if (on_commit_) on_commit_(*store_, results.ok(), batch.size());
-    if (results.ok()) {
+    bool committed = results.ok();
+    if (on_commit_) on_commit_(*store_, committed, size);
+    {
       std::lock_guard<std::mutex> lock(mutex_);
-      ++batches_;
-      operations_ += batch.size();
+      if (committed) {
+        ++batches_;
+        operations_ += size;
+      }
+      // The writers answered now are expected back, with those already queued.
+      expected = size + queued_;
+    }
+    Completion& completion = *batch.completion;
+    if (committed && results->size() == size) {
+      completion.results = std::move(*results);
+    } else {
+      Status failure = committed ? Internal("the write batch returned the wrong number of results")
+                                 : results.status();
+      completion.results.assign(size, failure);
     }
     {
-      // The writers answered now are expected back, with those already queued.
-      std::lock_guard<std::mutex> lock(mutex_);
-      expected = batch.size() + queue_.size();
+      std::lock_guard<std::mutex> lock(completion.mutex);
+      completion.done = true;
     }
-    for (std::size_t i = 0; i < batch.size(); ++i) {
-      batch[i]->done.set_value(results.ok() ? (*results)[i] : results.status());
-    }
+    completion.cv.notify_all();  // one wake-up for the whole batch
     idle_done = false;
   }
   if (!idle_done && on_idle_) on_idle_(*store_);

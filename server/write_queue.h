@@ -5,8 +5,10 @@
 // back: WriteQueueOptions::adaptive_wait_cap). Each operation runs in its own savepoint,
 // so one failing request does not fail the others. After a commit and before any submitter is
 // answered, `on_commit` runs on the writer thread (the server updates its query snapshot there),
-// so an acknowledged write is visible to the next query. When idle, the queue calls
-// `on_idle` once per idle period (WAL checkpoints).
+// so an acknowledged write is visible to the next query. A batch's submitters are answered
+// together: the writer stores every operation's Status in the batch's completion and wakes all of
+// them with one notify_all (one futex wake for the batch, not one per operation). When idle, the
+// queue calls `on_idle` once per idle period (WAL checkpoints).
 //
 // Thread-safe: Submit may be called from any thread. Stop() drains what is queued, commits it,
 // and joins the thread; Submit after Stop fails with kUnavailable.
@@ -17,7 +19,6 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
-#include <future>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -70,11 +71,23 @@ class WriteQueue {
   // Batches committed and operations written since start (for /metrics).
   std::uint64_t batches() const;
   std::uint64_t operations() const;
+  // Operations queued and not yet taken into a batch.
+  std::size_t queued() const;
 
  private:
-  struct Job {
-    Operation op;
-    std::promise<Status> done;
+  // The outcome of one batch: a Status per operation, published by `done`. The writer sets it
+  // under `mutex` and wakes every submitter with one notify_all; it never waits for them.
+  struct Completion {
+    std::mutex mutex;
+    std::condition_variable cv;
+    bool done = false;               // guarded by mutex
+    std::vector<Status> results;     // written before done, read after it
+  };
+  // Queued operations that will form one batch (at most max_batch; only the last segment of
+  // the queue takes new operations), with the completion their submitters wait on.
+  struct Segment {
+    std::vector<Operation> ops;
+    std::shared_ptr<Completion> completion;
   };
 
   void Run();
@@ -86,7 +99,8 @@ class WriteQueue {
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<std::unique_ptr<Job>> queue_;
+  std::deque<Segment> queue_;
+  std::size_t queued_ = 0;  // operations in queue_
   bool stopping_ = false;
   std::uint64_t batches_ = 0;
   std::uint64_t operations_ = 0;

@@ -1,3 +1,9 @@
+if(TARGET bblib_service)
+  # The writer thread alone (no HTTP) on a real library file.
+  bblib_add_test(NAME write_queue_test
+    SOURCES write_queue_test.cc ${PROJECT_SOURCE_DIR}/tests/storage/store_fixtures.cc
+    LIBS bblib_service)
+endif()
 if(TARGET bblib_http)
   pkg_check_modules(HTTPLIB_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
   bblib_add_test(NAME server_test
