@@ -35,6 +35,7 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
     if (!created.ok() && !(is_url && created.code() == StatusCode::kConflict)) return created;
   }
   bool shared = store->shared();
+  service->shared_ = shared;
   service->uuid_ = store->uuid();
   service->schema_version_ = store->schema_version();
   BBLIB_RETURN_IF_ERROR(service->RefreshSchemas(*store));
@@ -132,6 +133,12 @@ void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
   SnapshotDeltas deltas;
   deltas.swap(*batch_deltas_);
   std::int64_t catch_up = std::exchange(catch_up_to_, 0);
+  // Last, after the schema refresh and the snapshots, before the write is acknowledged: the
+  // health counts are taken again. Also after a failed commit, whose outcome may be unknown.
+  struct CountCommit {
+    std::atomic<std::uint64_t>* commits;
+    ~CountCommit() { commits->fetch_add(1, std::memory_order_release); }
+  } count_commit{&commits_};
   if (!committed) return;
   if (metrics_ != nullptr) metrics_->ObserveBatch(batch_size);
   bool schemas_changed = false;
@@ -158,15 +165,41 @@ void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
   if (follower_) follower_->Observe(store.synced_changes());
 }
 
+bool Service::CachedHealth(std::uint64_t commits, std::int64_t changes, Health* out) {
+  std::lock_guard lock(health_mutex_);
+  if (!health_.valid || health_.commits != commits || health_.changes != changes) return false;
+  out->casebases = health_.casebases;
+  return true;
+}
+
 Result<Health> Service::GetHealth() {
   Health health;
   health.uuid = uuid_;
   health.schema_version = schema_version_;
+  // The state first, then the counts (see HealthCounts in service.h).
+  const std::uint64_t commits = commits_.load(std::memory_order_acquire);
+  std::int64_t changes = 0;
+  if (shared_) {
+    // The cheap database check: one row, answered by PostgreSQL or kUnavailable (503).
+    auto lease = readers_->Acquire();
+    BBLIB_ASSIGN_OR_RETURN(changes, lease->ChangeCounter());
+  }
+  if (CachedHealth(commits, changes, &health)) return health;
+  std::lock_guard count_lock(health_count_mutex_);
+  if (CachedHealth(commits, changes, &health)) return health;  // counted while this one waited
   BBLIB_ASSIGN_OR_RETURN(std::vector<Schema> schemas, ListCaseBases());
-  auto lease = readers_->Acquire();
-  for (const auto& schema : schemas) {
-    BBLIB_ASSIGN_OR_RETURN(Counts counts, lease->Count(schema.name));
-    health.casebases.emplace_back(schema.name, counts);
+  {
+    auto lease = readers_->Acquire();
+    for (const auto& schema : schemas) {
+      BBLIB_ASSIGN_OR_RETURN(Counts counts, lease->Count(schema.name));
+      health.casebases.emplace_back(schema.name, counts);
+    }
+  }
+  std::lock_guard lock(health_mutex_);
+  // Keep the newest state (a recount that waited for this lock may have read an older one).
+  if (!health_.valid || commits > health_.commits ||
+      (commits == health_.commits && changes >= health_.changes)) {
+    health_ = {true, commits, changes, health.casebases};
   }
   return health;
 }

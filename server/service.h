@@ -7,6 +7,7 @@
 // with the codes the HTTP adapter maps (core/status.h).
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -65,6 +66,10 @@ class Service {
   // Drains and commits queued writes, checkpoints the WAL, releases the library. Idempotent.
   void Stop();
 
+  // The counts come from a cache that is exact after every commit (see health_ below): no row
+  // is counted unless the library changed since the last count. A shared library (PostgreSQL)
+  // costs one read of its change counter per call, which fails with kUnavailable while the
+  // database is down.
   Result<Health> GetHealth();
   Result<std::vector<Schema>> ListCaseBases();
   Result<Schema> GetCaseBase(const std::string& casebase);  // from the cache; kNotFound
@@ -106,6 +111,8 @@ class Service {
   Status CatchUp(std::int64_t changes);
   // Writer thread: rebuilds every snapshot and the schema cache after reading the counter.
   void RebuildAll(Store& store);
+  // Copies health_'s counts into `out` when they were taken at (commits, changes).
+  bool CachedHealth(std::uint64_t commits, std::int64_t changes, Health* out);
 
   ServiceOptions options_;
   Metrics* metrics_ = nullptr;
@@ -122,6 +129,23 @@ class Service {
   std::unique_ptr<SnapshotDeltas> batch_deltas_;
   std::int64_t catch_up_to_ = 0;  // writer thread: a count the snapshots must reach
   std::unique_ptr<StoreFollower> follower_;  // shared libraries only
+  bool shared_ = false;                      // the store's shared(): other servers may write
+
+  // GET /v1/health's counts and the state of the library they were taken at: this server's
+  // commit count (commits_, moved by OnCommit after its commit and schema refresh, before the
+  // write is acknowledged) and, for a shared library, the database's change counter (other
+  // servers' commits). Counts read after both values include every commit those count, so a
+  // cached entry with the current pair is exact; any other pair recounts (docs/server.md).
+  struct HealthCounts {
+    bool valid = false;
+    std::uint64_t commits = 0;
+    std::int64_t changes = 0;
+    std::vector<std::pair<std::string, Counts>> casebases;
+  };
+  std::atomic<std::uint64_t> commits_{0};
+  std::mutex health_mutex_;        // guards health_
+  std::mutex health_count_mutex_;  // one recount at a time; the others then use its result
+  HealthCounts health_;
 };
 
 }  // namespace bblib
