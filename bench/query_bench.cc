@@ -314,7 +314,7 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   };
   if (const char* profile = std::getenv("BENCH_PROFILE")) {  // one kind of query, for a profiler
     const bool near = std::string(profile) == "near";
-    for (int r = 0; r < (near ? 2000 : 20); ++r) {
+    for (int r = 0; r < (near ? 2000 : 200); ++r) {
       for (const auto& q : near ? near_queries : random_queries) engine(near ? pruned : full)(q);
     }
     return;

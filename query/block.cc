@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "core/check.h"
 
@@ -93,6 +94,12 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
     }
   }
   block->offsets.push_back(size);
+  block->runs_by_config.resize(block->configs.size());
+  for (std::uint32_t r = 0; r < block->configs.size(); ++r) block->runs_by_config[r] = r;
+  std::sort(block->runs_by_config.begin(), block->runs_by_config.end(),
+            [&](std::uint32_t a, std::uint32_t b) {
+              return std::tie(block->configs[a], a) < std::tie(block->configs[b], b);
+            });
   block->same_context.assign(size, 0);
   for (std::uint32_t j = 1; j < size; ++j) {
     block->same_context[j] =
@@ -113,6 +120,16 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
   block->hot_state = block->state.data();
   block->hot_offsets = block->offsets.data();
   return block;
+}
+
+std::pair<const std::uint32_t*, const std::uint32_t*> Block::Runs(std::uint32_t config) const {
+  const std::uint32_t* begin = runs_by_config.data();
+  const std::uint32_t* end = begin + runs_by_config.size();
+  const std::uint32_t* first = std::partition_point(
+      begin, end, [&](std::uint32_t r) { return configs[r] < config; });
+  const std::uint32_t* last = std::partition_point(
+      first, end, [&](std::uint32_t r) { return configs[r] == config; });
+  return {first, last};
 }
 
 }  // namespace bblib::query

@@ -1,4 +1,4 @@
-// One block of a query snapshot: the evaluations of a few whole configurations, stored as a
+// One block of a query snapshot: about kBlockSlots evaluations of nearby contexts, stored as a
 // structure of arrays. The hot part (normalized fp32 state values, feature-major so that one
 // feature of the block's slots is contiguous, plus a bounding box per feature) is what the scan
 // reads; the cold part (bins, counts, statistics) is read only for the few configurations that
@@ -76,8 +76,13 @@ struct Block {
   std::uint32_t lane_groups() const { return (capacity / kLane + kLane - 1) / kLane; }
   std::vector<std::uint16_t> setup;       // per slot (capacity entries, padding 0)
   std::uint64_t setup_bits = 0;           // bit min(id, 63) for each setup present
-  std::vector<std::uint32_t> configs;     // configuration ids, in block order
-  std::vector<std::uint32_t> offsets;     // configs.size() + 1 slot offsets
+  std::vector<std::uint32_t> configs;     // configuration of each run, in block order
+  std::vector<std::uint32_t> offsets;     // configs.size() + 1 slot offsets of the runs
+  // The run indices sorted by (configuration, run): a configuration's runs in this block by
+  // binary search (Runs()).
+  std::vector<std::uint32_t> runs_by_config;
+  // [first, last) into runs_by_config of the runs of `config`.
+  std::pair<const std::uint32_t*, const std::uint32_t*> Runs(std::uint32_t config) const;
   // Per slot: 1 where it has the bins of the slot before it (same configuration), so that the
   // runs of one context (prefer_real's twins) are found without comparing bins per query.
   std::vector<std::uint8_t> same_context;
@@ -86,7 +91,8 @@ struct Block {
   std::vector<std::uint64_t> context_setups;
   std::vector<Slot> slots;                // cold data, `size` entries
 
-  // Builds a block from slots grouped by configuration (each configuration's slots adjacent).
+  // Builds a block from slots in the snapshot's slot order (a configuration's slots of one
+  // context adjacent; its runs are the maximal stretches of its consecutive slots).
   // `normalized[f][bin]` is the normalized bin center of state feature f; `performance` gives
   // the ranges that normalize the means.
   static std::shared_ptr<Block> Make(std::vector<Slot> slots,

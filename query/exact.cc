@@ -44,13 +44,14 @@ double TaskSimilarity(const Snapshot& snapshot, const PreparedQuery& query, cons
   return 1.0 - sum / query.task_weight_sum;
 }
 
-std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
-                                                  const PreparedQuery& query,
-                                                  std::uint32_t block_index,
-                                                  std::size_t position, const float* scan) {
-  const Block& block = *snapshot.blocks()[block_index];
-  const std::uint32_t begin = block.offsets[position];
-  const std::uint32_t end = block.offsets[position + 1];
+namespace {
+
+// Step 1 for one run of a configuration (slots [begin, end) of `block`): appends to
+// `candidates` the admitted slots that can be or tie with e_max among them (all admitted slots
+// without `scan`).
+void CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t end,
+                       const PreparedQuery& query, const float* scan,
+                       std::vector<std::uint32_t>& candidates) {
   const bool prefer_real = query.request->prefer_real;
 
   // Step 1: admitted evaluations; with prefer_real a sim one yields to a real one of the
@@ -65,8 +66,6 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
   const std::uint8_t* admitted_setup = query.admitted.data();
   const std::uint8_t* is_sim = query.is_sim.data();
   float scan_best = -2.0f;
-  thread_local std::vector<std::uint32_t> candidates;
-  candidates.clear();
   // The margin below the best admitted scan value within which a slot can still be or tie
   // with e_max: each scan value is within kScanSlack of its exact one.
   const float margin = static_cast<float>(2 * kScanSlack + kStateTie) + 1e-6f;
@@ -146,41 +145,82 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
       }
     }
   }
+}
+
+}  // namespace
+
+std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
+                                                  const PreparedQuery& query,
+                                                  std::uint32_t block_index,
+                                                  std::size_t position, const float* scan) {
+  const Block& first = *snapshot.blocks()[block_index];
+  const std::uint32_t config = first.configs[position];
+  // Step 1 over every run of the configuration: usually this one alone, with `scan`; when its
+  // evaluations lie in several runs (several blocks, or contexts apart in this one), every
+  // admitted slot of each run is a candidate (twins share a run, so admission stays per run).
+  struct Candidate {
+    std::uint32_t block, slot;
+  };
+  thread_local std::vector<Candidate> candidates;
+  thread_local std::vector<std::uint32_t> run_candidates;
+  candidates.clear();
+  const auto& holders = snapshot.config_blocks(config);
+  const auto [here, here_end] = first.Runs(config);
+  if (holders.size() <= 1 && here_end - here == 1) {
+    run_candidates.clear();
+    CollectCandidates(first, first.offsets[position], first.offsets[position + 1], query, scan,
+                      run_candidates);
+    for (std::uint32_t j : run_candidates) candidates.push_back({block_index, j});
+  } else {
+    for (std::uint32_t b : holders) {
+      const Block& block = *snapshot.blocks()[b];
+      const auto [runs, runs_end] = block.Runs(config);
+      for (const std::uint32_t* run = runs; run != runs_end; ++run) {
+        const std::uint32_t r = *run;
+        run_candidates.clear();
+        CollectCandidates(block, block.offsets[r], block.offsets[r + 1], query, nullptr,
+                          run_candidates);
+        for (std::uint32_t j : run_candidates) candidates.push_back({b, j});
+      }
+    }
+  }
   if (candidates.empty()) return std::nullopt;
 
   // Steps 2-3: Sim^State = max_e Sim_e; e_max among the ties by n, context, setup name.
+  auto slot_of = [&](const Candidate& c) -> const Slot& {
+    return snapshot.blocks()[c.block]->slots[c.slot];
+  };
   thread_local std::vector<double> sims;
   sims.resize(candidates.size());
   double best = -1;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    sims[i] = StateSimilarity(snapshot, query, block.slots[candidates[i]]);
+    sims[i] = StateSimilarity(snapshot, query, slot_of(candidates[i]));
     best = std::max(best, sims[i]);
   }
   const auto& setups = snapshot.setups();
-  std::uint32_t e_max = 0;
+  std::size_t e_max = 0;
   bool have = false;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    const std::uint32_t j = candidates[i];
     if (sims[i] < best - kStateTie) continue;
     if (!have) {
-      e_max = j;
+      e_max = i;
       have = true;
       continue;
     }
-    const Slot& a = block.slots[j];
-    const Slot& b = block.slots[e_max];
+    const Slot& a = slot_of(candidates[i]);
+    const Slot& b = slot_of(candidates[e_max]);
     bool better = a.n != b.n ? a.n > b.n
                   : a.bins != b.bins ? a.bins < b.bins
                                      : setups[a.setup] < setups[b.setup];
-    if (better) e_max = j;
+    if (better) e_max = i;
   }
 
   // Steps 4-6: task similarity on e_max's means, the product, criticism.
-  const Slot& chosen = block.slots[e_max];
+  const Slot& chosen = slot_of(candidates[e_max]);
   ConfigResult result;
-  result.config = block.configs[position];
-  result.block = block_index;
-  result.slot = e_max;
+  result.config = config;
+  result.block = candidates[e_max].block;
+  result.slot = candidates[e_max].slot;
   result.state_similarity = best;
   result.task_similarity = TaskSimilarity(snapshot, query, chosen);
   result.similarity = result.state_similarity * result.task_similarity;

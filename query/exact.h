@@ -32,11 +32,12 @@ struct ConfigResult {
   const std::string* name = nullptr;  // the configuration's name (owned by the snapshot)
 };
 
-// Evaluates the `position`-th configuration of block `block`; nullopt when none of its
-// evaluations is admitted (setups, prefer_real). `scan` (optional) holds the block's fp32
-// Sim_e from ScanBlock: then Sim_e is computed exactly only for the slots whose scan value is
-// within the scan's error of the maximum (the only ones that can be or tie with e_max); the
-// result is the same as without it.
+// Evaluates the configuration of the `position`-th run of block `block`, over all its runs
+// (Snapshot::config_blocks); nullopt when none of its evaluations is admitted (setups,
+// prefer_real). `scan` (optional) holds the block's fp32 Sim_e from ScanBlock: when the
+// configuration has this run only, Sim_e is then computed exactly only for the slots whose scan
+// value is within the scan's error of the maximum (the only ones that can be or tie with
+// e_max); the result is the same as without it.
 std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
                                                   const PreparedQuery& query,
                                                   std::uint32_t block, std::size_t position,

@@ -106,6 +106,17 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     return x.block != y.block ? x.block > y.block : x.run > y.run;
   };
   std::vector<Candidate> pending;  // a max-heap under `weaker`
+  // evaluated[c] == epoch: configuration c was evaluated by this query (per thread, so that a
+  // query costs no O(configurations) clearing).
+  thread_local std::vector<std::uint32_t> evaluated;
+  thread_local std::uint32_t epoch = 0;
+  if (evaluated.size() < snapshot.configuration_count()) {
+    evaluated.resize(snapshot.configuration_count(), 0);
+  }
+  if (++epoch == 0) {
+    std::fill(evaluated.begin(), evaluated.end(), 0);
+    epoch = 1;
+  }
   // `block_sims`: the scan of the block every pending candidate belongs to, or null
   // (EvaluateConfiguration gives the same result either way).
   auto evaluate_pending = [&](const float* block_sims) {
@@ -117,6 +128,11 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         pending.clear();
         break;
       }
+      // A configuration with runs in several blocks (or several runs in one) is evaluated
+      // once, on the first of its runs that reaches its turn.
+      const std::uint32_t config = blocks[candidate.block]->configs[candidate.run];
+      if (evaluated[config] == epoch) continue;
+      evaluated[config] = epoch;
       ++counters.configurations_evaluated;
       if (auto result = EvaluateConfiguration(snapshot, query, candidate.block, candidate.run,
                                               block_sims)) {
@@ -162,9 +178,18 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         pool.threshold() - kRankTie) {
       return;
     }
+    // Runs are mostly a slot or a few (a configuration's evaluations of nearby contexts): short
+    // ones are reduced inline, long ones sixteen at a time.
     const std::uint32_t* offsets = ref.offsets;
+    const float* product = products.data();
     for (std::uint32_t c = 0; c < ref.runs; ++c) {
-      const float bound = MaxOf(products.data() + offsets[c], offsets[c + 1] - offsets[c]);
+      const std::uint32_t begin = offsets[c], end = offsets[c + 1];
+      float bound = -2.0f;
+      if (end - begin < kLane) {
+        for (std::uint32_t j = begin; j < end; ++j) bound = std::max(bound, product[j]);
+      } else {
+        bound = MaxOf(product + begin, end - begin);
+      }
       if (bound < 0 || bound < pool.threshold() - kRankTie) continue;
       pending.push_back({bound, b, c});
       std::push_heap(pending.begin(), pending.end(), weaker);
@@ -172,38 +197,43 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     if (!defer) evaluate_pending(sims.data());
   };
 
+  // Bounds of every block and the seeds: the kSeeds most promising blocks (the highest bounds,
+  // ties by index), scanned first so that the threshold is near its final value before the
+  // other blocks are scanned (their candidates, their lanes) or skipped.
   const auto count = static_cast<std::uint32_t>(blocks.size());
+  std::vector<float> bounds((count + kBoxGroup - 1) / kBoxGroup * kBoxGroup);
+  BlockUpperBounds(snapshot, query, bounds.data());
+  constexpr std::size_t kSeeds = 4;
+  std::uint32_t seeds[kSeeds];
+  std::size_t seed_count = 0;
+  float weakest_seed = -std::numeric_limits<float>::infinity();  // when kSeeds are chosen
+  for (std::uint32_t b = 0; b < count; ++b) {
+    if (!(bounds[b] > weakest_seed)) continue;  // most blocks: one compare
+    std::size_t at = seed_count;
+    while (at > 0 && bounds[b] > bounds[seeds[at - 1]]) --at;
+    if (at >= kSeeds) continue;
+    if (seed_count < kSeeds) ++seed_count;
+    for (std::size_t i = seed_count - 1; i > at; --i) seeds[i] = seeds[i - 1];
+    seeds[at] = b;
+    if (seed_count == kSeeds) weakest_seed = bounds[seeds[kSeeds - 1]];
+  }
   if (!options.block_pruning) {
+    // Every block is read: the seeds, then the others in memory order.
+    for (std::size_t i = 0; i < seed_count; ++i) scan(seeds[i], nullptr, /*defer=*/true);
+    evaluate_pending(nullptr);
     for (std::uint32_t b = 0; b < count; ++b) {
       if (b + kPrefetchDistance < count) {
         PrefetchBlock(refs[b + kPrefetchDistance], query);
       }
+      if (std::find(seeds, seeds + seed_count, b) != seeds + seed_count) continue;
       scan(b, nullptr);
     }
   } else {
-    // Bounds of every block; the most promising few first, so the threshold rises early, then
-    // the rest in order, skipping blocks whose bound cannot reach the threshold.
-    std::vector<float> bounds((count + kBoxGroup - 1) / kBoxGroup * kBoxGroup);
-    BlockUpperBounds(snapshot, query, bounds.data());
-    // The seeds: the kSeeds highest bounds (ties by index), found in one pass.
-    constexpr std::size_t kSeeds = 4;
-    std::uint32_t seeds[kSeeds];
-    std::size_t seed_count = 0;
-    for (std::uint32_t b = 0; b < count; ++b) {
-      std::size_t at = seed_count;
-      while (at > 0 && bounds[b] > bounds[seeds[at - 1]]) --at;
-      if (at >= kSeeds) continue;
-      if (seed_count < kSeeds) ++seed_count;
-      for (std::size_t i = seed_count - 1; i > at; --i) seeds[i] = seeds[i - 1];
-      seeds[at] = b;
-    }
     LaneSet ring[2];
     for (std::size_t i = 0; i < seed_count; ++i) {
       lanes_of(seeds[i], ring[0]);
       scan(seeds[i], &ring[0], /*defer=*/true);
     }
-    // The seeds' candidates above every other block's bound (the threshold for the list).
-
     // A scanned seed is not visited again, even while the threshold is still -infinity (fewer
     // than k survivors so far): its bound becomes NaN, which no comparison admits.
     for (std::size_t i = 0; i < seed_count; ++i) {
@@ -218,14 +248,15 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     // each is checked again before its scan). They are scattered, so the scan runs a two-stage
     // prefetch: the lane boxes kBoxAhead blocks ahead, then the next block's lane bounds and
     // the state and task lines of its lanes that pass, while the current one is scanned.
+    // (In float, rounded down: a block listed here is still checked in double before its
+    // scan; NaN, the seeds, fails the compare.)
     std::vector<std::uint32_t> list;
+    const float list_cut = std::nextafter(static_cast<float>(pool.threshold() - kRankTie),
+                                          -std::numeric_limits<float>::infinity());
     for (std::uint32_t b = 0; b < count; ++b) {
-      if (reachable(b)) {
-        list.push_back(b);
-      } else if (!std::isnan(bounds[b])) {
-        ++counters.blocks_skipped;
-      }
+      if (bounds[b] >= list_cut) list.push_back(b);
     }
+    counters.blocks_skipped += count - seed_count - list.size();
     // Best first, in kOrderBuckets bands of the bound between the seeds' threshold and the
     // highest bound, in index order within a band (the blocks of one band are near each other
     // on the Morton curve): the threshold reaches its final value early, and once a band's

@@ -1,11 +1,13 @@
 // The immutable in-memory snapshot of one case base that queries run on (docs/query.md).
 //
 // Built from core values only (the schema, the configurations, the behaviors they name and the
-// evaluations), it holds the evaluations in Blocks (query/block.h) of whole configurations,
-// ordered along a Morton curve of the configurations' mean contexts so that a block's bounding
-// box is tight. Apply() produces the next snapshot from this one and a batch of updated
-// evaluations and new or changed configurations, sharing every block and per-configuration
-// chunk it does not touch: an experience costs the copy of one block plus O(blocks) pointers.
+// evaluations), it holds the evaluations in Blocks (query/block.h) ordered along a Morton curve
+// of each evaluation's own context, so that a block holds evaluations of nearby contexts and its
+// bounding box is tight; a configuration's evaluations may lie in several blocks (its runs),
+// and config_blocks() lists them. Apply() produces the next snapshot from this one and a batch
+// of updated evaluations and new or changed configurations, sharing every block and
+// per-configuration chunk it does not touch: an experience costs the copy of one block plus
+// O(blocks) pointers.
 //
 //   auto snapshot = Snapshot::Build(schema, configurations, behaviors, evaluations);
 //   auto next = (*snapshot)->Apply(report.evaluations, {}, {});
@@ -37,9 +39,9 @@
 
 namespace bblib::query {
 
-inline constexpr std::uint32_t kNoBlock = 0xffffffffu;
 // Blocks are filled to kBlockSlots evaluations; an update that grows one past kMaxBlockSlots
-// splits it (a configuration is never split across blocks).
+// splits it. Blocks are cut only between contexts of a configuration: its evaluations of one
+// context (prefer_real's twins) always share a block.
 inline constexpr std::uint32_t kBlockSlots = 128;
 inline constexpr std::uint32_t kMaxBlockSlots = 256;
 
@@ -86,6 +88,10 @@ class Snapshot {
   // and 1 where some slot lacks the feature; whole groups, so that bounds vectorize over blocks.
   const std::vector<float>& boxes() const { return boxes_; }
   const ConfigInfo& config(std::uint32_t id) const { return configs_[id]; }
+  // The blocks holding the evaluations of configuration `id` (each once, in no order).
+  const std::vector<std::uint32_t>& config_blocks(std::uint32_t id) const {
+    return config_blocks_[id];
+  }
   const std::vector<std::string>& setups() const { return *setups_; }
   // Normalized bin centers: normalized()[f][bin] = Normalize(BinCenter(bin)), in double.
   const std::vector<std::vector<double>>& normalized() const { return *normalized_; }
@@ -101,7 +107,7 @@ class Snapshot {
   std::shared_ptr<const std::unordered_map<std::string, std::uint32_t>> config_ids_;
   std::shared_ptr<const std::vector<std::string>> setups_;
   ChunkedVector<ConfigInfo, 256> configs_;
-  ChunkedVector<std::uint32_t, 4096> config_block_;  // block of each configuration or kNoBlock
+  ChunkedVector<std::vector<std::uint32_t>, 64> config_blocks_;  // blocks of each configuration
   std::vector<std::shared_ptr<const Block>> blocks_;
   std::vector<BlockRef> refs_;
   std::vector<float> boxes_;

@@ -1,14 +1,18 @@
 #include "query/snapshot_updater.h"
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <tuple>
 
 namespace bblib::query {
 namespace {
 
-bool SlotLess(const Slot& a, const Slot& b) {
-  return std::tie(a.config, a.bins, a.setup) < std::tie(b.config, b.bins, b.setup);
+bool SameEvaluation(const Slot& a, const Slot& b) {
+  return a.config == b.config && a.setup == b.setup && a.bins == b.bins;
+}
+bool SameContextRun(const Slot& a, const Slot& b) {
+  return a.config == b.config && a.bins == b.bins;
 }
 
 }  // namespace
@@ -45,7 +49,7 @@ Status Snapshot::Updater::AddConfigurations(
     } else {
       auto id = static_cast<std::uint32_t>(next_->configs_.size());
       next_->configs_.PushBack(std::move(info));
-      next_->config_block_.PushBack(kNoBlock);
+      next_->config_blocks_.PushBack({});
       (*ids)[spec.name] = id;
       for (const auto& alias : spec.aliases) ids->emplace(alias, id);
     }
@@ -107,25 +111,32 @@ Result<Slot> Snapshot::Updater::MakeSlot(const EvaluationRecord& record, std::ui
   return slot;
 }
 
-void Snapshot::Updater::Upsert(std::vector<Slot>& slots, Slot slot) {
-  // The configuration's run of slots (blocks keep configurations in Morton order, not by id),
-  // then the position by (bins, setup) within it.
-  auto same = [&](const Slot& s) { return s.config == slot.config; };
-  auto run_begin = std::find_if(slots.begin(), slots.end(), same);
-  auto run_end = std::find_if_not(run_begin, slots.end(), same);
-  auto it = std::lower_bound(run_begin, run_end, slot, SlotLess);
-  bool found = it != run_end && !SlotLess(slot, *it);
-  if (found) {
-    if (slot.n == 0) {
-      slots.erase(it);
-      --next_->evaluation_count_;
-    } else {
-      *it = std::move(slot);
+bool Snapshot::Updater::UpsertIntoBlocks(Slot& slot) {
+  // The evaluation or its twins (same configuration and context) in one of the configuration's
+  // blocks; twins stay adjacent, ordered by setup id as SortSlots orders them.
+  for (std::uint32_t b : next_->config_blocks_[slot.config]) {
+    auto at = touched_.find(b);
+    const std::vector<Slot>& slots = at != touched_.end() ? at->second : next_->blocks_[b]->slots;
+    std::size_t j = 0;
+    while (j < slots.size() && !SameContextRun(slots[j], slot)) ++j;
+    if (j == slots.size()) continue;
+    if (at == touched_.end()) at = touched_.emplace(b, slots).first;
+    std::vector<Slot>& copy = at->second;
+    while (j < copy.size() && SameContextRun(copy[j], slot) && copy[j].setup < slot.setup) ++j;
+    if (j < copy.size() && SameEvaluation(copy[j], slot)) {
+      if (slot.n == 0) {
+        copy.erase(copy.begin() + static_cast<std::ptrdiff_t>(j));
+        --next_->evaluation_count_;
+      } else {
+        copy[j] = std::move(slot);
+      }
+    } else if (slot.n > 0) {
+      copy.insert(copy.begin() + static_cast<std::ptrdiff_t>(j), std::move(slot));
+      ++next_->evaluation_count_;
     }
-  } else if (slot.n > 0) {
-    slots.insert(it, std::move(slot));
-    ++next_->evaluation_count_;
+    return true;
   }
+  return false;
 }
 
 Status Snapshot::Updater::AddEvaluations(const std::vector<EvaluationRecord>& evaluations) {
@@ -138,32 +149,22 @@ Status Snapshot::Updater::AddEvaluations(const std::vector<EvaluationRecord>& ev
                            field + "/configuration");
     }
     BBLIB_ASSIGN_OR_RETURN(Slot slot, MakeSlot(record, id->second, field));
-    std::uint32_t block = next_->config_block_[id->second];
-    if (block != kNoBlock) {
-      auto [it, inserted] = touched_.try_emplace(block);
-      if (inserted) it->second = next_->blocks_[block]->slots;
-      Upsert(it->second, std::move(slot));
-    } else {
-      Upsert(pending_[id->second], std::move(slot));
-    }
+    if (!UpsertIntoBlocks(slot)) pending_.push_back(std::move(slot));
   }
   return Status::Ok();
 }
 
-std::uint64_t Snapshot::Updater::MortonKey(const std::vector<Slot>& slots) const {
-  // Interleaves the bits of the configuration's mean normalized context (missing: 0.5).
+std::uint64_t Snapshot::Updater::MortonKey(const std::vector<int>& bins) const {
+  // Interleaves the bits of the normalized bin centers (missing: 0.5).
   const auto& normalized = *next_->normalized_;
   const std::size_t features = normalized.size();
   if (features == 0) return 0;
   const int bits = static_cast<int>(std::min<std::size_t>(16, 64 / features));
-  std::vector<std::uint64_t> q(features);
+  std::uint64_t q[64];
   for (std::size_t f = 0; f < features; ++f) {
-    double sum = 0;
-    for (const Slot& slot : slots) {
-      sum += slot.bins[f] >= 0 ? normalized[f][static_cast<std::size_t>(slot.bins[f])] : 0.5;
-    }
-    double mean = sum / static_cast<double>(slots.size());
-    q[f] = static_cast<std::uint64_t>(mean * static_cast<double>((1u << bits) - 1) + 0.5);
+    const double value =
+        bins[f] >= 0 ? normalized[f][static_cast<std::size_t>(bins[f])] : 0.5;
+    q[f] = static_cast<std::uint64_t>(value * static_cast<double>((1u << bits) - 1) + 0.5);
   }
   std::uint64_t key = 0;
   for (int b = bits - 1; b >= 0; --b) {
@@ -172,11 +173,43 @@ std::uint64_t Snapshot::Updater::MortonKey(const std::vector<Slot>& slots) const
   return key;
 }
 
+void Snapshot::Updater::SortSlots(std::vector<Slot>& slots) const {
+  // Slot order: the Morton key of the slot's context, then bins, configuration and setup id;
+  // equal evaluations keep their order (stable), so the last of a key can be found after it.
+  std::vector<std::pair<std::uint64_t, std::size_t>> order(slots.size());
+  for (std::size_t j = 0; j < slots.size(); ++j) order[j] = {MortonKey(slots[j].bins), j};
+  std::stable_sort(order.begin(), order.end(), [&](const auto& x, const auto& y) {
+    if (x.first != y.first) return x.first < y.first;
+    const Slot& a = slots[x.second];
+    const Slot& b = slots[y.second];
+    return std::tie(a.bins, a.config, a.setup) < std::tie(b.bins, b.config, b.setup);
+  });
+  std::vector<Slot> sorted;
+  sorted.reserve(slots.size());
+  for (const auto& [key, j] : order) sorted.push_back(std::move(slots[j]));
+  slots.swap(sorted);
+}
+
 void Snapshot::Updater::Publish(std::uint32_t index, std::vector<Slot> slots) {
-  for (std::size_t j = 0; j < slots.size(); ++j) {
-    if (j == 0 || slots[j].config != slots[j - 1].config) {
-      next_->config_block_.Set(slots[j].config, index);
+  // The configurations that join or leave the block (most updates change neither).
+  std::vector<std::uint32_t> now, before;
+  for (const Slot& slot : slots) now.push_back(slot.config);
+  if (index < next_->blocks_.size() && next_->blocks_[index]) before = next_->blocks_[index]->configs;
+  for (auto* set : {&now, &before}) {
+    std::sort(set->begin(), set->end());
+    set->erase(std::unique(set->begin(), set->end()), set->end());
+  }
+  std::vector<std::uint32_t> changed;
+  std::set_symmetric_difference(now.begin(), now.end(), before.begin(), before.end(),
+                                std::back_inserter(changed));
+  for (std::uint32_t config : changed) {
+    std::vector<std::uint32_t> list = next_->config_blocks_[config];
+    if (std::binary_search(now.begin(), now.end(), config)) {
+      list.push_back(index);
+    } else {
+      std::erase(list, index);
     }
+    next_->config_blocks_.Set(config, std::move(list));
   }
   auto block = Block::Make(std::move(slots), *next_->normalized_f_, next_->schema_->performance);
   if (index == next_->blocks_.size()) next_->blocks_.push_back(nullptr);  // filled by PackFresh
@@ -228,53 +261,55 @@ void Snapshot::Updater::PackFresh() {
 }
 
 std::shared_ptr<const Snapshot> Snapshot::Updater::Finish() {
-  // Touched blocks: configurations left without slots lose their block; an overfull block is
-  // split at configuration boundaries, the tail parts appended.
-  for (auto& [index, slots] : touched_) {
-    for (std::uint32_t config : next_->blocks_[index]->configs) {
-      next_->config_block_.Set(config, kNoBlock);
-    }
+  // Cuts `slots` (in slot order) into parts of at least kBlockSlots once it holds more than
+  // `limit`, only between context runs of a configuration, so that twins share a block.
+  auto cut = [](std::vector<Slot> slots, std::size_t limit) {
     std::vector<std::vector<Slot>> parts(1);
+    const bool split = slots.size() > limit;
     for (std::size_t j = 0; j < slots.size(); ++j) {
-      bool boundary = j > 0 && slots[j].config != slots[j - 1].config;
-      if (boundary && slots.size() > kMaxBlockSlots && parts.back().size() >= kBlockSlots) {
-        parts.emplace_back();
-      }
+      bool boundary = j > 0 && !SameContextRun(slots[j], slots[j - 1]);
+      if (boundary && split && parts.back().size() >= kBlockSlots) parts.emplace_back();
       parts.back().push_back(std::move(slots[j]));
     }
+    return parts;
+  };
+  // Touched blocks: an overfull one is split, its tail parts appended.
+  for (auto& [index, slots] : touched_) {
+    auto parts = cut(std::move(slots), kMaxBlockSlots);
     Publish(index, std::move(parts[0]));
     for (std::size_t p = 1; p < parts.size(); ++p) {
       Publish(static_cast<std::uint32_t>(next_->blocks_.size()), std::move(parts[p]));
     }
   }
 
-  // New configurations, along the Morton curve, into the open tail block and then new blocks.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> order;
-  for (const auto& [config, slots] : pending_) {
-    if (!slots.empty()) order.emplace_back(MortonKey(slots), config);
-  }
-  std::sort(order.begin(), order.end());
+  // Evaluations new to the blocks: the last record of a key wins, n == 0 removes; then along
+  // the Morton curve into the open tail block and new blocks.
+  SortSlots(pending_);
   std::vector<Slot> current;
+  for (std::size_t j = 0; j < pending_.size(); ++j) {
+    if (j + 1 < pending_.size() && SameEvaluation(pending_[j], pending_[j + 1])) continue;
+    if (pending_[j].n > 0) current.push_back(std::move(pending_[j]));
+  }
+  next_->evaluation_count_ += current.size();
   auto target = static_cast<std::uint32_t>(next_->blocks_.size());
-  if (!order.empty() && !next_->blocks_.empty() &&
+  if (!current.empty() && !next_->blocks_.empty() &&
       next_->blocks_.back()->size < kBlockSlots && !touched_.count(target - 1)) {
     --target;
-    current = next_->blocks_.back()->slots;
+    const auto& tail = next_->blocks_.back()->slots;
+    current.insert(current.end(), tail.begin(), tail.end());
+    SortSlots(current);
   }
-  for (const auto& [key, config] : order) {
-    std::vector<Slot>& slots = pending_[config];
-    if (!current.empty() && current.size() + slots.size() > kBlockSlots) {
-      Publish(target, std::move(current));
-      current.clear();
-      target = static_cast<std::uint32_t>(next_->blocks_.size());
+  if (!current.empty()) {
+    auto parts = cut(std::move(current), kBlockSlots);
+    Publish(target, std::move(parts[0]));
+    for (std::size_t p = 1; p < parts.size(); ++p) {
+      Publish(static_cast<std::uint32_t>(next_->blocks_.size()), std::move(parts[p]));
     }
-    for (Slot& slot : slots) current.push_back(std::move(slot));
   }
-  if (!current.empty()) Publish(target, std::move(current));
 
   PackFresh();
   next_->configs_.Seal();
-  next_->config_block_.Seal();
+  next_->config_blocks_.Seal();
   return next_;
 }
 

@@ -26,20 +26,25 @@ class Snapshot::Updater {
  private:
   Result<Slot> MakeSlot(const EvaluationRecord& record, std::uint32_t config,
                         const std::string& field);
-  // Replaces, inserts or (n == 0) removes `slot` among `slots`, keeping each configuration's
-  // slots adjacent and sorted by (bins, setup).
-  void Upsert(std::vector<Slot>& slots, Slot slot);
+  // Applies `slot` to the block of its configuration that holds its key or its twins (the same
+  // configuration and context): replaced, inserted beside its twins, or (n == 0) removed.
+  // False when no block of the configuration has either (the slot is then new to the blocks).
+  bool UpsertIntoBlocks(Slot& slot);
+  // Makes block `index` (an existing one, or blocks().size() for a new one) from `slots` (in
+  // slot order) and updates config_blocks_ for the configurations that joined or left it.
   void Publish(std::uint32_t index, std::vector<Slot> slots);
-  std::uint64_t MortonKey(const std::vector<Slot>& slots) const;
+  // Sorts `slots` into the snapshot's slot order (SlotOrder in snapshot_updater.cc).
+  void SortSlots(std::vector<Slot>& slots) const;
+  std::uint64_t MortonKey(const std::vector<int>& bins) const;
   // Packs the fresh blocks' hot arrays into one allocation, in block order (a scan then reads
   // memory sequentially), and publishes them.
   void PackFresh();
 
   std::shared_ptr<Snapshot> next_;
   std::map<std::uint32_t, std::vector<Slot>> touched_;  // block -> working copy of its slots
-  std::map<std::uint32_t, std::vector<Slot>> pending_;  // configuration without block -> slots
-  std::shared_ptr<std::vector<std::string>> setups_copy_;
-  std::vector<std::pair<std::uint32_t, std::shared_ptr<Block>>> fresh_;  // blocks made here  // this update's setup table
+  std::vector<Slot> pending_;  // new to the blocks, in arrival order (the last of a key wins)
+  std::shared_ptr<std::vector<std::string>> setups_copy_;  // this update's setup table
+  std::vector<std::pair<std::uint32_t, std::shared_ptr<Block>>> fresh_;  // blocks made here
 };
 
 }  // namespace bblib::query
