@@ -292,7 +292,8 @@ std::shared_ptr<const Snapshot> Snapshot::Updater::Finish() {
   }
   next_->evaluation_count_ += current.size();
   auto target = static_cast<std::uint32_t>(next_->blocks_.size());
-  if (!current.empty() && !next_->blocks_.empty() &&
+  // (The last block may be one this update just split off, published by PackFresh: null.)
+  if (!current.empty() && !next_->blocks_.empty() && next_->blocks_.back() != nullptr &&
       next_->blocks_.back()->size < kBlockSlots && !touched_.count(target - 1)) {
     --target;
     const auto& tail = next_->blocks_.back()->slots;

@@ -173,6 +173,48 @@ TEST(SnapshotUpdateTest, AGrowingConfigurationSplitsItsBlockAndStaysExact) {
   }
 }
 
+// One update that both overfills a block (new setups of the contexts it holds: twins join
+// their block) and brings an evaluation in a new context (the tail block) splits the block and
+// stays exact.
+TEST(SnapshotUpdateTest, ASplitAndANewContextInOneUpdate) {
+  RandomLibrary lib = MakeRandomLibrary(12, {});
+  auto snapshot = query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+  ASSERT_TRUE(snapshot.ok());
+  const std::size_t blocks = (*snapshot)->block_count();
+  std::vector<EvaluationRecord> all = lib.evaluations, batch;
+  // Twins of the first evaluations (same configuration and context) under new setups.
+  for (std::size_t i = 0; i < 100 && i < lib.evaluations.size(); ++i) {
+    for (int s = 0; s < 3; ++s) {
+      EvaluationRecord twin = lib.evaluations[i];
+      twin.setup = "sim:twin" + std::to_string(s);
+      batch.push_back(twin);
+    }
+  }
+  EvaluationRecord fresh = lib.evaluations.front();  // a context no evaluation has
+  for (std::size_t f = 0; f < fresh.context.bins.size(); ++f) {
+    fresh.context.bins[f] = lib.schema.state[f].MaxBin();
+  }
+  fresh.setup = "real:fresh";
+  batch.push_back(fresh);
+  std::map<Key, EvaluationRecord> content;  // the last record of a key wins
+  for (const auto* records : {&lib.evaluations, &batch}) {
+    for (const auto& e : *records) content[KeyOf(e)] = e;
+  }
+  all.clear();
+  for (auto& [key, e] : content) all.push_back(e);
+  auto next = (*snapshot)->Apply(batch);
+  ASSERT_TRUE(next.ok()) << next.status().ToString();
+  EXPECT_GT((*next)->block_count(), blocks);
+  EXPECT_EQ((*next)->evaluation_count(), all.size());
+  for (int i = 0; i < 30; ++i) {
+    QueryRequest q = MakeRandomQuery(static_cast<std::uint64_t>(40 + i), lib.schema);
+    auto answer = query::Retrieve(**next, q);
+    ASSERT_TRUE(answer.ok());
+    ExpectSameAnswer(*answer, OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, all, q),
+                     "split query " + std::to_string(i));
+  }
+}
+
 TEST(SnapshotUpdateTest, BadUpdatesAreRefusedAndChangeNothing) {
   RandomLibrary lib = MakeRandomLibrary(4, {});
   auto snapshot = query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
