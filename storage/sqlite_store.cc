@@ -22,6 +22,18 @@ std::int64_t NowMs() {
 
 namespace {
 
+// WAL pages after which a commit runs SQLite's automatic (PASSIVE) checkpoint
+// (PRAGMA wal_autocheckpoint; SQLite's default is 1 000). A group commit of 32 experiences
+// appends about 90 frames (about 2.7 per experience: the rows, their index pages and the touched
+// evaluations), so with the default the writer checkpointed inside every ~11th commit under
+// load. With 16 384 pages (64 MiB at the 4 KiB page size) the server's idle checkpoint
+// (Checkpoint(), TRUNCATE, after 500 ms without writes) does the work, and under continuous
+// load a checkpoint still runs once the WAL passes 16 384 pages (about every 6 000 experiences),
+// which bounds the WAL to about 64 MiB while no reader pins old frames. Durability is unchanged:
+// every commit still syncs the WAL (synchronous FULL by default); only when the WAL is copied
+// into the main file changes.
+constexpr int kWalAutocheckpointPages = 16384;
+
 bool Exists(const std::string& path) {
   struct stat info {};
   return ::stat(path.c_str(), &info) == 0;
@@ -101,6 +113,8 @@ Status SqliteStore::Initialize(const std::string& path, const OpenOptions& optio
     if (!memory) {
       BBLIB_ASSIGN_OR_RETURN(auto mode, connection_->QueryTexts("PRAGMA journal_mode = WAL"));
       if (mode.empty() || mode[0] != "wal") return Internal(path + ": cannot enable WAL mode");
+      BBLIB_RETURN_IF_ERROR(connection_->Exec("PRAGMA wal_autocheckpoint = " +
+                                              std::to_string(kWalAutocheckpointPages)));
     }
     BBLIB_RETURN_IF_ERROR(connection_->Exec(options.sync == SyncMode::kFull
                                                 ? "PRAGMA synchronous = FULL"

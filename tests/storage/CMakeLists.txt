@@ -6,6 +6,9 @@ if(BBLIB_POSTGRES)
   list(APPEND storage_test_sources pg_test.cc)
 endif()
 bblib_add_test(NAME storage_test SOURCES ${storage_test_sources} LIBS bblib_storage)
+# The WAL bound of a writing store (sqlite_store.cc, wal_autocheckpoint).
+bblib_add_test(NAME storage_wal_bound_test SOURCES store_fixtures.cc wal_bound_test.cc
+               LIBS bblib_storage)
 
 # The PostgreSQL server restarted under a writing store; alone, since it cuts every connection.
 if(BBLIB_POSTGRES)

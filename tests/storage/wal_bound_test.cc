@@ -1,0 +1,66 @@
+// The WAL of a writing SqliteStore under continuous writes with no idle checkpoint: commits do
+// not checkpoint at SQLite's default 1 000 pages (the server's idle checkpoint does that work),
+// yet a checkpoint still runs inside a commit once the WAL passes 16 384 pages
+// (sqlite_store.cc, kWalAutocheckpointPages), so the file stays bounded; everything written is
+// there after close and reopen.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/storage/store_fixtures.h"
+
+namespace bblib {
+namespace {
+
+std::int64_t FileSize(const std::string& path) {
+  struct stat info {};
+  return ::stat(path.c_str(), &info) == 0 ? static_cast<std::int64_t>(info.st_size) : 0;
+}
+
+TEST(WalBoundTest, CommitsCheckpointOnlyPastTheBoundAndTheWalStaysBounded) {
+  testing::TempDir dir;
+  const std::string path = dir.File("library.db");
+  constexpr std::int64_t kBoundPages = 16384;
+  constexpr std::int64_t kFrame = 4096 + 24;  // page size + WAL frame header (SQLite WAL format)
+  std::int64_t largest = 0;         // the -wal file's largest size seen after a commit
+  std::int64_t largest_commit = 0;  // the most one commit grew it
+  int reused = 0;                   // commits after the first that did not grow it (reset WAL)
+  int batches = 0;
+  {
+    auto store = testing::MustOpen(path);
+    ASSERT_NE(store, nullptr);
+    testing::Populate(*store);
+    // Until a checkpoint reset the WAL and several commits wrote into the reused file.
+    for (; batches < 400 && reused < 5; ++batches) {
+      auto experiences = testing::RandomExperiences(static_cast<std::uint64_t>(batches), 500,
+                                                    "b" + std::to_string(batches) + "-", "wal");
+      std::int64_t before = FileSize(path + "-wal");
+      auto report = store->RecordExperiences("hexapod", experiences);
+      ASSERT_TRUE(report.ok()) << report.status().ToString();
+      ASSERT_EQ(report->stored, 500);
+      std::int64_t after = FileSize(path + "-wal");
+      largest_commit = std::max(largest_commit, after - before);
+      if (before > 0 && after <= before) ++reused;
+      largest = std::max(largest, after);
+    }
+  }
+  ASSERT_EQ(reused, 5) << "no checkpoint reset the WAL in " << batches << " commits";
+  // Past SQLite's default: commits under load did not checkpoint at 1 000 pages.
+  EXPECT_GT(largest, 2000 * kFrame);
+  // Bounded: a commit checkpoints once the WAL passed the bound, so the file holds at most the
+  // bound plus one commit's frames (and the 32-byte header).
+  EXPECT_LE(largest, kBoundPages * kFrame + largest_commit + 32);
+  auto reopened = testing::MustOpen(path);
+  ASSERT_NE(reopened, nullptr);
+  auto counts = reopened->Count("hexapod");
+  ASSERT_TRUE(counts.ok());
+  EXPECT_GT(counts->experiences, 0);
+  EXPECT_EQ(counts->experiences, 500 * batches);
+}
+
+}  // namespace
+}  // namespace bblib
