@@ -178,44 +178,91 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         pool.threshold() - kRankTie) {
       return;
     }
-    // Runs are mostly a slot or a few (a configuration's evaluations of nearby contexts): short
-    // ones are reduced inline, long ones sixteen at a time.
+    // Runs are mostly a slot or a few (a configuration's evaluations of nearby contexts), a
+    // hundred in a block: only lanes holding a slot at or above the cut are looked at, and
+    // in them the runs that overlap the lane (each run once, its bound over all its slots).
     const std::uint32_t* offsets = ref.offsets;
     const float* product = products.data();
-    for (std::uint32_t c = 0; c < ref.runs; ++c) {
-      const std::uint32_t begin = offsets[c], end = offsets[c + 1];
-      float bound = -2.0f;
-      if (end - begin < kLane) {
-        for (std::uint32_t j = begin; j < end; ++j) bound = std::max(bound, product[j]);
-      } else {
-        bound = MaxOf(product + begin, end - begin);
+    const float slot_cut = std::nextafter(static_cast<float>(pool.threshold() - kRankTie),
+                                          -std::numeric_limits<float>::infinity());
+    std::uint32_t next_run = 0;  // runs before it are done
+    for (std::uint32_t lane = 0; lane < ref.capacity / kLane; ++lane) {
+      const float* p = product + lane * kLane;
+      float lane_max = p[0];
+      for (std::uint32_t k = 1; k < kLane; ++k) lane_max = std::max(lane_max, p[k]);
+      if (!(lane_max >= slot_cut)) continue;
+      const std::uint32_t lane_begin = lane * kLane, lane_end = lane_begin + kLane;
+      // The first run ending after the lane's start.
+      std::uint32_t c = static_cast<std::uint32_t>(
+          std::upper_bound(offsets + next_run + 1, offsets + ref.runs + 1, lane_begin) -
+          (offsets + 1));
+      for (; c < ref.runs && offsets[c] < lane_end; ++c) {
+        const std::uint32_t begin = offsets[c], end = offsets[c + 1];
+        float bound = -2.0f;
+        if (end - begin < kLane) {
+          for (std::uint32_t j = begin; j < end; ++j) bound = std::max(bound, product[j]);
+        } else {
+          bound = MaxOf(product + begin, end - begin);
+        }
+        if (bound < 0 || bound < pool.threshold() - kRankTie) continue;
+        pending.push_back({bound, b, c});
+        std::push_heap(pending.begin(), pending.end(), weaker);
       }
-      if (bound < 0 || bound < pool.threshold() - kRankTie) continue;
-      pending.push_back({bound, b, c});
-      std::push_heap(pending.begin(), pending.end(), weaker);
+      next_run = c;  // a run reaching into the next lane was looked at here
+      if (next_run >= ref.runs) break;
     }
     if (!defer) evaluate_pending(sims.data());
   };
 
-  // Bounds of every block and the seeds: the kSeeds most promising blocks (the highest bounds,
-  // ties by index), scanned first so that the threshold is near its final value before the
-  // other blocks are scanned (their candidates, their lanes) or skipped.
+  // Bounds in two levels: one per group of kBoxGroup blocks (Snapshot::group_boxes), and the
+  // blocks' own only in the groups that need them (`expand`). The seeds: the kSeeds most
+  // promising blocks (the highest bounds), scanned first so that the threshold is near its
+  // final value before the other blocks are scanned (their candidates, their lanes) or
+  // skipped. (Which blocks are seeds changes the work, never the answer.)
   const auto count = static_cast<std::uint32_t>(blocks.size());
-  std::vector<float> bounds((count + kBoxGroup - 1) / kBoxGroup * kBoxGroup);
-  BlockUpperBounds(snapshot, query, bounds.data());
+  const std::size_t groups = snapshot.group_count();
+  const std::size_t group_steps = (groups + kBoxGroup - 1) / kBoxGroup;
+  thread_local std::vector<float> group_bounds, bounds;
+  thread_local std::vector<std::uint8_t> expanded;
+  group_bounds.resize(group_steps * kBoxGroup);
+  bounds.resize(groups * kBoxGroup);
+  expanded.assign(groups, 0);
+  BoxUpperBounds(snapshot.group_boxes().data(), group_steps, features, query,
+                 group_bounds.data());
+  auto expand = [&](std::size_t g) {
+    if (expanded[g]) return;
+    expanded[g] = 1;
+    BoxUpperBounds(snapshot.boxes().data() + g * 3 * features * kBoxGroup, 1, features, query,
+                   bounds.data() + g * kBoxGroup);
+  };
   constexpr std::size_t kSeeds = 4;
   std::uint32_t seeds[kSeeds];
   std::size_t seed_count = 0;
-  float weakest_seed = -std::numeric_limits<float>::infinity();  // when kSeeds are chosen
-  for (std::uint32_t b = 0; b < count; ++b) {
-    if (!(bounds[b] > weakest_seed)) continue;  // most blocks: one compare
-    std::size_t at = seed_count;
-    while (at > 0 && bounds[b] > bounds[seeds[at - 1]]) --at;
-    if (at >= kSeeds) continue;
-    if (seed_count < kSeeds) ++seed_count;
-    for (std::size_t i = seed_count - 1; i > at; --i) seeds[i] = seeds[i - 1];
-    seeds[at] = b;
-    if (seed_count == kSeeds) weakest_seed = bounds[seeds[kSeeds - 1]];
+  {
+    // Groups best first (a heap of their bounds) until no group left can hold a block above
+    // the weakest seed: the seeds are then the kSeeds best blocks of the snapshot.
+    thread_local std::vector<std::pair<float, std::uint32_t>> heap;
+    heap.clear();
+    for (std::size_t g = 0; g < groups; ++g) {
+      heap.emplace_back(group_bounds[g], static_cast<std::uint32_t>(groups - 1 - g));
+    }
+    std::make_heap(heap.begin(), heap.end());  // highest bound, then lowest group index
+    while (!heap.empty()) {
+      if (seed_count == kSeeds && !(heap.front().first > bounds[seeds[kSeeds - 1]])) break;
+      std::pop_heap(heap.begin(), heap.end());
+      const std::size_t g = groups - 1 - heap.back().second;
+      heap.pop_back();
+      expand(g);
+      for (auto b = static_cast<std::uint32_t>(g * kBoxGroup);
+           b < std::min<std::size_t>(count, (g + 1) * kBoxGroup); ++b) {
+        std::size_t at = seed_count;
+        while (at > 0 && bounds[b] > bounds[seeds[at - 1]]) --at;
+        if (at >= kSeeds) continue;
+        if (seed_count < kSeeds) ++seed_count;
+        for (std::size_t i = seed_count - 1; i > at; --i) seeds[i] = seeds[i - 1];
+        seeds[at] = b;
+      }
+    }
   }
   if (!options.block_pruning) {
     // Every block is read: the seeds, then the others in memory order.
@@ -249,12 +296,17 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     // prefetch: the lane boxes kBoxAhead blocks ahead, then the next block's lane bounds and
     // the state and task lines of its lanes that pass, while the current one is scanned.
     // (In float, rounded down: a block listed here is still checked in double before its
-    // scan; NaN, the seeds, fails the compare.)
+    // scan; NaN, the seeds, fails the compare. A group below the cut skips its 16 blocks.)
     std::vector<std::uint32_t> list;
     const float list_cut = std::nextafter(static_cast<float>(pool.threshold() - kRankTie),
                                           -std::numeric_limits<float>::infinity());
-    for (std::uint32_t b = 0; b < count; ++b) {
-      if (bounds[b] >= list_cut) list.push_back(b);
+    for (std::size_t g = 0; g < groups; ++g) {
+      if (!(group_bounds[g] >= list_cut)) continue;
+      expand(g);
+      for (auto b = static_cast<std::uint32_t>(g * kBoxGroup);
+           b < std::min<std::size_t>(count, (g + 1) * kBoxGroup); ++b) {
+        if (bounds[b] >= list_cut) list.push_back(b);
+      }
     }
     counters.blocks_skipped += count - seed_count - list.size();
     // Best first, in kOrderBuckets bands of the bound between the seeds' threshold and the

@@ -81,7 +81,7 @@ inline __attribute__((always_inline)) void Widen(const std::uint8_t* bytes, floa
 // 1 - sum_a w_a min_j e_a(j) over the boxes of one group of kBoxGroup blocks: each term is
 // bounded separately, so this bounds max_j of 1 - sum_a w_a e_a(j). A feature no slot has
 // (lo > hi) can only cost the missing error; 2 stands for "no value present" before that.
-// Inlined into each clone of BlockUpperBounds.
+// Inlined into each clone of BoxUpperBounds.
 // Writes the kBoxGroup bounds to `out` (a vector return would change the ABI between clones).
 inline __attribute__((always_inline)) void GroupBound(const float* group, std::size_t features,
                                                       const std::vector<std::size_t>& active,
@@ -113,20 +113,18 @@ inline __attribute__((always_inline)) void GroupBound(const float* group, std::s
 }  // namespace
 
 BBLIB_SCAN_CLONES
-void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, float* out) {
-  // Sim = Sim_e * Sim^Task_e <= Sim_e <= S + slack for every configuration of the block (S
-  // from its state box), one group of kBoxGroup blocks per step. (Task boxes were tried: on
-  // blocks ordered by context their ranges span the whole space and pruned nothing more.)
+void BoxUpperBounds(const float* boxes, std::size_t groups, std::size_t features,
+                    const PreparedQuery& query, float* out) {
+  // Sim = Sim_e * Sim^Task_e <= Sim_e <= S + slack for every configuration of the box's
+  // evaluations (S from the box), one group of kBoxGroup boxes per step. (Task boxes were
+  // tried: their ranges span the whole space and pruned nothing more.)
   static_assert(kBoxGroup == kLane);
-  const std::size_t count = snapshot.block_count();
-  const std::size_t features = snapshot.schema().state.size();
   const float missing = static_cast<float>(query.missing_error);
   const V16 slack = V16{} + static_cast<float>(kScanSlack);
-  for (std::size_t g = 0; g * kBoxGroup < count; ++g) {
+  for (std::size_t g = 0; g < groups; ++g) {
     V16 s;
-    GroupBound(snapshot.boxes().data() + g * 3 * features * kBoxGroup, features,
-               query.state_features, query.scan_targets, query.scan_weights, missing,
-               reinterpret_cast<float*>(&s));
+    GroupBound(boxes + g * 3 * features * kBoxGroup, features, query.state_features,
+               query.scan_targets, query.scan_weights, missing, reinterpret_cast<float*>(&s));
     s += slack;
     std::memcpy(out + g * kBoxGroup, &s, sizeof(s));
   }

@@ -22,16 +22,19 @@ float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& q
                 const float* lane_bounds = nullptr, float cut = 0.0f);
 
 // Upper bounds of Sim_e over each lane of the block (kLane slots), from its lane boxes, like
-// BlockUpperBounds (+ kScanSlack). `out` has room for block.lane_groups * kLane floats;
+// BoxUpperBounds (+ kScanSlack). `out` has room for block.lane_groups * kLane floats;
 // `features` is the schema's state feature count. Returns the maximum over the lanes.
 float LaneUpperBounds(const BlockRef& block, const PreparedQuery& query, std::size_t features,
                       float* out);
 
-// Upper bounds of the Sim of every configuration of each block, from the blocks' state boxes
-// (Snapshot::boxes()): S + kScanSlack with S = 1 - sum_a w_a times the squared distance from
-// q_a to the box [lo_a, hi_a] (or the missing error, whichever is smaller where some slot lacks
-// the feature). `out` has room for block_count() rounded up to kBoxGroup.
-void BlockUpperBounds(const Snapshot& snapshot, const PreparedQuery& query, float* out);
+// Upper bounds of the Sim of every configuration of each box's evaluations, for `groups`
+// groups of kBoxGroup boxes in the BoxAt layout (Snapshot::boxes() for blocks,
+// Snapshot::group_boxes() for groups of kBoxGroup blocks): S + kScanSlack with S = 1 - sum_a
+// w_a times the squared distance from q_a to the box [lo_a, hi_a] (or the missing error,
+// whichever is smaller where some slot lacks the feature). `features` is the schema's state
+// feature count; `out` has room for groups * kBoxGroup floats.
+void BoxUpperBounds(const float* boxes, std::size_t groups, std::size_t features,
+                    const PreparedQuery& query, float* out);
 
 // Writes to `bounds`, for each slot, from its scan Sim_e in `sims` (as ScanBlock left them),
 // an upper bound of the Sim its configuration can have when that slot is e_max: (max(Sim_e, 0) + kScanSlack) *

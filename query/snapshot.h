@@ -87,6 +87,11 @@ class Snapshot {
   // Bounding boxes in groups of kBoxGroup blocks (BoxAt gives the layout): per feature lo, hi,
   // and 1 where some slot lacks the feature; whole groups, so that bounds vectorize over blocks.
   const std::vector<float>& boxes() const { return boxes_; }
+  // The boxes of groups of kBoxGroup consecutive blocks (group g: blocks 16g..16g+15), in the
+  // same layout by group: the union of their blocks' boxes, so that a query bounds 16 blocks
+  // with one box first. Padding groups hold no value (lo 2 > hi -1).
+  const std::vector<float>& group_boxes() const { return group_boxes_; }
+  std::size_t group_count() const { return (blocks_.size() + kBoxGroup - 1) / kBoxGroup; }
   const ConfigInfo& config(std::uint32_t id) const { return configs_[id]; }
   // The blocks holding the evaluations of configuration `id` (each once, in no order).
   const std::vector<std::uint32_t>& config_blocks(std::uint32_t id) const {
@@ -111,6 +116,7 @@ class Snapshot {
   std::vector<std::shared_ptr<const Block>> blocks_;
   std::vector<BlockRef> refs_;
   std::vector<float> boxes_;
+  std::vector<float> group_boxes_;
   std::size_t evaluation_count_ = 0;
 };
 

@@ -245,12 +245,14 @@ void Snapshot::Updater::PackFresh() {
   const std::size_t features = next_->schema_->state.size();
   const std::size_t groups = (next_->blocks_.size() + kBoxGroup - 1) / kBoxGroup;
   next_->boxes_.resize(groups * kBoxGroup * 3 * features);
+  std::vector<std::size_t> touched_groups;
   for (auto& [index, block] : fresh_) {
     for (std::size_t f = 0; f < features; ++f) {
       next_->boxes_[BoxAt(index, 0, f, features)] = block->lo[f];
       next_->boxes_[BoxAt(index, 1, f, features)] = block->hi[f];
       next_->boxes_[BoxAt(index, 2, f, features)] = block->has_missing[f] ? 1.0f : 0.0f;
     }
+    touched_groups.push_back(index / kBoxGroup);
     next_->refs_[index] = {block->hot_state,        block->hot_offsets,
                            block->capacity,         static_cast<std::uint32_t>(block->configs.size()),
                            block->setup_bits,       block->task.data(),
@@ -258,6 +260,35 @@ void Snapshot::Updater::PackFresh() {
     next_->blocks_[index] = std::move(block);
   }
   fresh_.clear();
+  // The group boxes of the groups whose blocks changed: unions of their blocks' boxes.
+  const std::size_t count = next_->blocks_.size();
+  const std::size_t super_groups = (groups + kBoxGroup - 1) / kBoxGroup;
+  const std::size_t old_size = next_->group_boxes_.size();
+  next_->group_boxes_.resize(super_groups * kBoxGroup * 3 * features);
+  for (std::size_t g = features == 0 ? 0 : old_size / (3 * features);
+       features > 0 && g < super_groups * kBoxGroup; ++g) {
+    for (std::size_t f = 0; f < features; ++f) {  // new groups start empty
+      next_->group_boxes_[BoxAt(g, 0, f, features)] = 2.0f;
+      next_->group_boxes_[BoxAt(g, 1, f, features)] = -1.0f;
+      next_->group_boxes_[BoxAt(g, 2, f, features)] = 0.0f;
+    }
+  }
+  std::sort(touched_groups.begin(), touched_groups.end());
+  touched_groups.erase(std::unique(touched_groups.begin(), touched_groups.end()),
+                       touched_groups.end());
+  for (std::size_t g : touched_groups) {
+    for (std::size_t f = 0; f < features; ++f) {
+      float lo = 2.0f, hi = -1.0f, missing = 0.0f;
+      for (std::size_t b = g * kBoxGroup; b < std::min(count, (g + 1) * kBoxGroup); ++b) {
+        lo = std::min(lo, next_->boxes_[BoxAt(b, 0, f, features)]);
+        hi = std::max(hi, next_->boxes_[BoxAt(b, 1, f, features)]);
+        missing = std::max(missing, next_->boxes_[BoxAt(b, 2, f, features)]);
+      }
+      next_->group_boxes_[BoxAt(g, 0, f, features)] = lo;
+      next_->group_boxes_[BoxAt(g, 1, f, features)] = hi;
+      next_->group_boxes_[BoxAt(g, 2, f, features)] = missing;
+    }
+  }
 }
 
 std::shared_ptr<const Snapshot> Snapshot::Updater::Finish() {
