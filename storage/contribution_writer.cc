@@ -49,9 +49,11 @@ std::string AggregateContentDigest(const Schema& schema, const Aggregate& aggreg
   return Sha256Hex(text);
 }
 
-Status ContributionWriter::Start() {
+Status ContributionWriter::Start(std::int64_t known_next_id) {
   // Experiences and aggregates share one id sequence: the fold order of their evaluations.
-  {
+  if (known_next_id > 0) {
+    next_id_ = known_next_id;
+  } else {
     BBLIB_ASSIGN_OR_RETURN(Statement last, connection_->Prepare(kLastContributionId));
     BBLIB_ASSIGN_OR_RETURN(bool row, last.Step());
     next_id_ = (row ? last.Int(0) : 0) + 1;

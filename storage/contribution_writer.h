@@ -40,8 +40,12 @@ class ContributionWriter {
         context_cache_(context_cache),
         evaluation_cache_(evaluation_cache) {}
 
-  // Reads the next contribution id; call once before adding.
-  Status Start();
+  // Reads the next contribution id; call once before adding. A caller that knows it (the
+  // next_id() of the previous writer in the same write transaction, with nothing else added
+  // since) passes it and saves the query; 0 reads it.
+  Status Start(std::int64_t known_next_id = 0);
+  // The id the next contribution would get (after Start).
+  std::int64_t next_id() const { return next_id_; }
 
   // Stores a validated experience under (origin, experience_id) with its commit time (the
   // experience's own origin and committed_at_ms are not read). Returns false for a duplicate

@@ -153,16 +153,20 @@ Status SqliteStore::CreateMeta() {
 Status SqliteStore::RefreshCaches() {
   bool stale = connection_->rollbacks != seen_rollbacks_;
   seen_rollbacks_ = connection_->rollbacks;
-  BBLIB_ASSIGN_OR_RETURN(Statement stmt, connection_->Prepare("PRAGMA data_version"));
-  BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
-  std::int64_t version = row ? stmt.Int(0) : -1;
-  if (version != seen_data_version_) stale = true;
-  seen_data_version_ = version;
+  if (!(in_batch_ && batch_version_checked_)) {
+    BBLIB_ASSIGN_OR_RETURN(Statement stmt, connection_->Prepare("PRAGMA data_version"));
+    BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    std::int64_t version = row ? stmt.Int(0) : -1;
+    if (version != seen_data_version_) stale = true;
+    seen_data_version_ = version;
+    batch_version_checked_ = in_batch_;
+  }
   if (stale) {
     casebases_.clear();
     configurations_.clear();
     contexts_.clear();
     evaluations_.clear();
+    next_contribution_id_ = 0;
   }
   return Status::Ok();
 }
@@ -193,7 +197,24 @@ Status SqliteStore::RequireWritable() const {
 Result<std::vector<Status>> SqliteStore::WriteBatch(
     const std::vector<std::function<Status(Store&)>>& ops) {
   BBLIB_RETURN_IF_ERROR(RequireWritable());
+  bool outermost = !connection_->InTransaction();
   BBLIB_ASSIGN_OR_RETURN(WriteScope batch, WriteScope::Begin(connection_.get()));
+  // The per-batch shortcuts (sqlite_store.h) hold only inside this transaction.
+  struct BatchState {
+    SqliteStore* store;
+    bool active;
+    ~BatchState() {
+      if (!active) return;
+      store->in_batch_ = false;
+      store->batch_version_checked_ = false;
+      store->next_contribution_id_ = 0;
+    }
+  } state{this, outermost};
+  if (outermost) {
+    in_batch_ = true;
+    batch_version_checked_ = false;
+    next_contribution_id_ = 0;
+  }
   std::vector<Status> results;
   results.reserve(ops.size());
   for (const auto& op : ops) {

@@ -93,6 +93,13 @@ class SqliteStore final : public Store {
 
   std::int64_t seen_rollbacks_ = 0;
   std::int64_t seen_data_version_ = -1;
+  // Inside WriteBatch's transaction no other connection can commit (BEGIN IMMEDIATE holds the
+  // write lock), so RefreshCaches reads PRAGMA data_version once per batch, and the next
+  // contribution id carries over from one RecordExperiences to the next (0: read it; dropped
+  // with the caches, by Apply and when the batch ends).
+  bool in_batch_ = false;
+  bool batch_version_checked_ = false;
+  std::int64_t next_contribution_id_ = 0;
   std::map<std::string, CaseBaseInfo> casebases_;
   std::map<std::int64_t, std::map<std::string, ConfigRef, std::less<>>> configurations_;
   std::map<std::int64_t, ContextCache> contexts_;  // per case base

@@ -19,7 +19,7 @@ Result<RecordReport> SqliteStore::RecordExperiences(const std::string& casebase,
   std::int64_t now = NowMs();  // the commit time of the whole batch
   ContributionWriter writer(connection_.get(), info, &contexts_[info->id],
                             &evaluations_[info->id]);
-  BBLIB_RETURN_IF_ERROR(writer.Start());
+  BBLIB_RETURN_IF_ERROR(writer.Start(in_batch_ ? next_contribution_id_ : 0));
   RecordReport report;
   for (std::size_t i = 0; i < experiences.size(); ++i) {
     const Experience& e = experiences[i];
@@ -40,11 +40,13 @@ Result<RecordReport> SqliteStore::RecordExperiences(const std::string& casebase,
   }
   BBLIB_ASSIGN_OR_RETURN(report.evaluations, writer.Finish());
   BBLIB_RETURN_IF_ERROR(scope.Commit());
+  if (in_batch_) next_contribution_id_ = writer.next_id();
   return report;
 }
 
 Result<ApplyReport> SqliteStore::Apply(const LibraryContent& content) {
   BBLIB_RETURN_IF_ERROR(RequireWritable());
+  next_contribution_id_ = 0;  // Apply adds contributions under ids of its own
   BBLIB_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(connection_.get()));
   BBLIB_RETURN_IF_ERROR(RefreshCaches());
   ApplyReport report;

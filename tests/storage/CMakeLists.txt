@@ -6,9 +6,10 @@ if(BBLIB_POSTGRES)
   list(APPEND storage_test_sources pg_test.cc)
 endif()
 bblib_add_test(NAME storage_test SOURCES ${storage_test_sources} LIBS bblib_storage)
-# The WAL bound of a writing store (sqlite_store.cc, wal_autocheckpoint).
-bblib_add_test(NAME storage_wal_bound_test SOURCES store_fixtures.cc wal_bound_test.cc
-               LIBS bblib_storage)
+# The SQLite writer's batch shortcuts and WAL bound (sqlite_store.cc, contribution ids,
+# wal_autocheckpoint).
+bblib_add_test(NAME storage_writer_test
+               SOURCES store_fixtures.cc wal_bound_test.cc batch_ids_test.cc LIBS bblib_storage)
 
 # The PostgreSQL server restarted under a writing store; alone, since it cuts every connection.
 if(BBLIB_POSTGRES)
