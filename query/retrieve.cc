@@ -235,7 +235,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     BoxUpperBounds(snapshot.boxes().data() + g * 3 * features * kBoxGroup, 1, features, query,
                    bounds.data() + g * kBoxGroup);
   };
-  constexpr std::size_t kSeeds = 4;
+  constexpr std::size_t kSeeds = 8;
   std::uint32_t seeds[kSeeds];
   std::size_t seed_count = 0;
   {
