@@ -105,7 +105,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     if (x.bound != y.bound) return x.bound < y.bound;
     return x.block != y.block ? x.block > y.block : x.run > y.run;
   };
-  std::vector<Candidate> pending;  // a max-heap under `weaker`
+  std::vector<Candidate> pending;  // made a max-heap under `weaker` when evaluated
   // evaluated[c] == epoch: configuration c was evaluated by this query (per thread, so that a
   // query costs no O(configurations) clearing).
   thread_local std::vector<std::uint32_t> evaluated;
@@ -120,6 +120,9 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   // `block_sims`: the scan of the block every pending candidate belongs to, or null
   // (EvaluateConfiguration gives the same result either way).
   auto evaluate_pending = [&](const float* block_sims) {
+    // One make_heap (linear) rather than a push_heap per candidate: the seeds, scanned while
+    // the threshold is still -infinity, give hundreds.
+    std::make_heap(pending.begin(), pending.end(), weaker);
     while (!pending.empty()) {
       std::pop_heap(pending.begin(), pending.end(), weaker);
       const Candidate candidate = pending.back();
@@ -206,7 +209,6 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         }
         if (bound < 0 || bound < pool.threshold() - kRankTie) continue;
         pending.push_back({bound, b, c});
-        std::push_heap(pending.begin(), pending.end(), weaker);
       }
       next_run = c;  // a run reaching into the next lane was looked at here
       if (next_run >= ref.runs) break;
