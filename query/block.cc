@@ -94,6 +94,8 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
     }
   }
   block->offsets.push_back(size);
+  block->slot_configs.resize(size);
+  for (std::uint32_t j = 0; j < size; ++j) block->slot_configs[j] = slots[j].config;
   block->runs_by_config.resize(block->configs.size());
   for (std::uint32_t r = 0; r < block->configs.size(); ++r) block->runs_by_config[r] = r;
   std::sort(block->runs_by_config.begin(), block->runs_by_config.end(),

@@ -81,6 +81,7 @@ struct Block {
   // The run indices sorted by (configuration, run): a configuration's runs in this block by
   // binary search (Runs()).
   std::vector<std::uint32_t> runs_by_config;
+  std::vector<std::uint32_t> slot_configs;  // the configuration of each slot (size entries)
   // [first, last) into runs_by_config of the runs of `config`.
   std::pair<const std::uint32_t*, const std::uint32_t*> Runs(std::uint32_t config) const;
   // Per slot: 1 where it has the bins of the slot before it (same configuration), so that the

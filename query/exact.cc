@@ -46,12 +46,16 @@ double TaskSimilarity(const Snapshot& snapshot, const PreparedQuery& query, cons
 
 namespace {
 
+// The margin below the best admitted scan value within which a slot can still be or tie with
+// e_max: each scan value is within kScanSlack of its exact one.
+constexpr float kCandidateMargin = static_cast<float>(2 * kScanSlack + kStateTie) + 1e-6f;
+
 // Step 1 for one run of a configuration (slots [begin, end) of `block`): appends to
 // `candidates` the admitted slots that can be or tie with e_max among them (all admitted slots
-// without `scan`).
-void CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t end,
-                       const PreparedQuery& query, const float* scan,
-                       std::vector<std::uint32_t>& candidates) {
+// without `scan`). Returns the best admitted scan value (-2 without `scan` or admitted slots).
+float CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t end,
+                        const PreparedQuery& query, const float* scan,
+                        std::vector<std::uint32_t>& candidates) {
   const bool prefer_real = query.request->prefer_real;
 
   // Step 1: admitted evaluations; with prefer_real a sim one yields to a real one of the
@@ -66,9 +70,7 @@ void CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t en
   const std::uint8_t* admitted_setup = query.admitted.data();
   const std::uint8_t* is_sim = query.is_sim.data();
   float scan_best = -2.0f;
-  // The margin below the best admitted scan value within which a slot can still be or tie
-  // with e_max: each scan value is within kScanSlack of its exact one.
-  const float margin = static_cast<float>(2 * kScanSlack + kStateTie) + 1e-6f;
+  const float margin = kCandidateMargin;
   const std::uint64_t real_bits = prefer_real ? query.admitted_real_bits : 0;
   const std::uint64_t* run_setups = block.context_setups.data();
   auto admits = [&](std::uint32_t t) {
@@ -145,14 +147,50 @@ void CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t en
       }
     }
   }
+  return scan_best;
+}
+
+// The fp32 scan value of slots [begin, end) of `block` into out[begin, end), as ScanBlock
+// computes it (within kScanSlack of the exact Sim_e).
+void ScanRun(const Block& block, std::uint32_t begin, std::uint32_t end,
+             const PreparedQuery& query, float* out) {
+  const float missing = static_cast<float>(query.missing_error);
+  for (std::uint32_t j = begin; j < end; ++j) {
+    float acc = 0.0f;
+    for (std::size_t a = 0; a < query.state_features.size(); ++a) {
+      const float x = block.hot_state[query.state_features[a] * block.capacity + j];
+      const float d = query.scan_targets[a] - x;
+      const float e = d * d;
+      acc += query.scan_weights[a] * (e > 4.0f ? missing : e);
+    }
+    out[j] = 1.0f - acc;
+  }
+}
+
+// An upper bound of the exact Sim_e of every slot of `block`, from its bounding box (double,
+// plus kScanSlack for the fp32 box values).
+double BlockBound(const Block& block, const PreparedQuery& query) {
+  if (query.state_features.empty()) return 1.0 + kScanSlack;
+  double sum = 0;
+  for (std::size_t a = 0; a < query.state_features.size(); ++a) {
+    const std::size_t f = query.state_features[a];
+    const double q = query.state_targets[a];
+    double error = query.missing_error;
+    if (block.lo[f] <= block.hi[f]) {
+      const double d = std::max({0.0, block.lo[f] - q, q - block.hi[f]});
+      error = block.has_missing[f] ? std::min(error, d * d) : d * d;
+    }
+    sum += query.state_weights[a] * error;
+  }
+  return 1.0 - sum / query.state_weight_sum + kScanSlack;
 }
 
 }  // namespace
 
-std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
-                                                  const PreparedQuery& query,
-                                                  std::uint32_t block_index,
-                                                  std::size_t position, const float* scan) {
+std::optional<ConfigResult> EvaluateConfiguration(
+    const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t block_index,
+    std::size_t position, const float* scan,
+    const std::function<float(std::uint32_t)>* block_bound) {
   const Block& first = *snapshot.blocks()[block_index];
   const std::uint32_t config = first.configs[position];
   // Step 1 over every run of the configuration: usually this one alone, with `scan`; when its
@@ -172,14 +210,36 @@ std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
                       run_candidates);
     for (std::uint32_t j : run_candidates) candidates.push_back({block_index, j});
   } else {
+    // Its blocks best box bound first, each run's slots scanned in fp32 from the block's hot
+    // state: a block whose bound is below the best admitted value found so far, less the
+    // margin, holds neither e_max nor a tie, and neither do the blocks after it. (A
+    // configuration tried in a thousand contexts has runs in most blocks; near queries read a
+    // few of them.)
+    thread_local std::vector<std::pair<double, std::uint32_t>> order;
+    thread_local std::vector<float> run_scan;
+    order.clear();
     for (std::uint32_t b : holders) {
+      order.emplace_back(block_bound != nullptr ? static_cast<double>((*block_bound)(b))
+                                                : BlockBound(*snapshot.blocks()[b], query),
+                         b);
+    }
+    std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) {
+      return x.first != y.first ? x.first > y.first : x.second < y.second;
+    });
+    float best = -2.0f;
+    for (const auto& [bound, b] : order) {
+      if (bound < static_cast<double>(best) - static_cast<double>(kCandidateMargin)) break;
       const Block& block = *snapshot.blocks()[b];
+      if (run_scan.size() < block.capacity) run_scan.resize(block.capacity);
       const auto [runs, runs_end] = block.Runs(config);
       for (const std::uint32_t* run = runs; run != runs_end; ++run) {
         const std::uint32_t r = *run;
+        ScanRun(block, block.offsets[r], block.offsets[r + 1], query, run_scan.data());
         run_candidates.clear();
-        CollectCandidates(block, block.offsets[r], block.offsets[r + 1], query, nullptr,
-                          run_candidates);
+        const float run_best = CollectCandidates(block, block.offsets[r], block.offsets[r + 1],
+                                                 query, run_scan.data(), run_candidates);
+        if (run_best < best - kCandidateMargin) continue;  // nothing here can be e_max
+        best = std::max(best, run_best);
         for (std::uint32_t j : run_candidates) candidates.push_back({b, j});
       }
     }

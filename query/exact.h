@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,10 +39,12 @@ struct ConfigResult {
 // configuration has this run only, Sim_e is then computed exactly only for the slots whose scan
 // value is within the scan's error of the maximum (the only ones that can be or tie with
 // e_max); the result is the same as without it.
-std::optional<ConfigResult> EvaluateConfiguration(const Snapshot& snapshot,
-                                                  const PreparedQuery& query,
-                                                  std::uint32_t block, std::size_t position,
-                                                  const float* scan = nullptr);
+// `block_bound` (optional) gives an upper bound of the Sim_e of a block's slots (as
+// BoxUpperBounds computes them); without it the bound comes from the block's box.
+std::optional<ConfigResult> EvaluateConfiguration(
+    const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t block,
+    std::size_t position, const float* scan = nullptr,
+    const std::function<float(std::uint32_t)>* block_bound = nullptr);
 
 // Sim_e of one slot: 1 - sum_i w_i (q_i - x_i)^2 / sum_i w_i, a missing feature counting as the
 // policy's error; 1 when no state feature counts.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -97,6 +98,8 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   // changes the work, never the answer. (Holding candidates across all blocks, to evaluate only
   // those above every block not scanned yet, evaluated fewer but let the threshold rise later:
   // more blocks and lanes were read, 3.5-3.9x instead of 4.5x on near queries.)
+  // A block's bound for the exact phase (set once the bound arrays exist, below).
+  std::function<float(std::uint32_t)> bound_of_block;
   struct Candidate {
     float bound;
     std::uint32_t block, run;
@@ -109,6 +112,10 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   // evaluated[c] == epoch: configuration c was evaluated by this query (per thread, so that a
   // query costs no O(configurations) clearing).
   thread_local std::vector<std::uint32_t> evaluated;
+  // Once every configuration is evaluated, no block can add anything (a library of a few
+  // configurations tried in many contexts gets there at its seeds).
+  std::size_t evaluated_count = 0;
+  auto all_evaluated = [&] { return evaluated_count == snapshot.configuration_count(); };
   thread_local std::uint32_t epoch = 0;
   if (evaluated.size() < snapshot.configuration_count()) {
     evaluated.resize(snapshot.configuration_count(), 0);
@@ -117,6 +124,22 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     std::fill(evaluated.begin(), evaluated.end(), 0);
     epoch = 1;
   }
+  // pending_stamp[c] == batch: configuration c is pending, at pending_index[c]; one candidate
+  // per configuration (its best run) waits, however many of its runs pass.
+  thread_local std::vector<std::uint32_t> pending_stamp, pending_index;
+  thread_local std::uint32_t batch = 0;
+  if (pending_stamp.size() < snapshot.configuration_count()) {
+    pending_stamp.resize(snapshot.configuration_count(), 0);
+    pending_index.resize(snapshot.configuration_count(), 0);
+  }
+  auto next_batch = [&] {
+    if (++batch == 0) {
+      std::fill(pending_stamp.begin(), pending_stamp.end(), 0);
+      batch = 1;
+    }
+  };
+  next_batch();
+
   // `block_sims`: the scan of the block every pending candidate belongs to, or null
   // (EvaluateConfiguration gives the same result either way).
   auto evaluate_pending = [&](const float* block_sims) {
@@ -136,12 +159,14 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       const std::uint32_t config = blocks[candidate.block]->configs[candidate.run];
       if (evaluated[config] == epoch) continue;
       evaluated[config] = epoch;
+      ++evaluated_count;
       ++counters.configurations_evaluated;
       if (auto result = EvaluateConfiguration(snapshot, query, candidate.block, candidate.run,
-                                              block_sims)) {
+                                              block_sims, &bound_of_block)) {
         pool.Add(*result);
       }
     }
+    next_batch();
   };
   // Scans one block: fp32 Sim_e of every slot (Sim <= Sim^State prunes the block), then the
   // product bound per slot, then per configuration the exact phase when its bound can reach
@@ -181,37 +206,40 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         pool.threshold() - kRankTie) {
       return;
     }
-    // Runs are mostly a slot or a few (a configuration's evaluations of nearby contexts), a
-    // hundred in a block: only lanes holding a slot at or above the cut are looked at, and
-    // in them the runs that overlap the lane (each run once, its bound over all its slots).
+    // Candidates slot by slot: only lanes holding a slot at or above the cut are looked at,
+    // and in them only slots at or above it, of configurations not evaluated yet; the run of
+    // a slot is looked up (binary search) only when it becomes its configuration's candidate.
+    // (A block holds about a hundred runs, mostly of a slot or a few, and in a library of a
+    // few configurations tried in many contexts most of them belong to evaluated ones.)
     const std::uint32_t* offsets = ref.offsets;
     const float* product = products.data();
+    const std::uint32_t* slot_config = blocks[b]->slot_configs.data();
+    const std::uint32_t size = blocks[b]->size;
     const float slot_cut = std::nextafter(static_cast<float>(pool.threshold() - kRankTie),
                                           -std::numeric_limits<float>::infinity());
-    std::uint32_t next_run = 0;  // runs before it are done
-    for (std::uint32_t lane = 0; lane < ref.capacity / kLane; ++lane) {
-      const float* p = product + lane * kLane;
+    auto run_of = [&](std::uint32_t j) {
+      return static_cast<std::uint32_t>(
+          std::upper_bound(offsets + 1, offsets + ref.runs + 1, j) - (offsets + 1));
+    };
+    for (std::uint32_t lane_begin = 0; lane_begin < size; lane_begin += kLane) {
+      const float* p = product + lane_begin;
       float lane_max = p[0];
       for (std::uint32_t k = 1; k < kLane; ++k) lane_max = std::max(lane_max, p[k]);
-      if (!(lane_max >= slot_cut)) continue;
-      const std::uint32_t lane_begin = lane * kLane, lane_end = lane_begin + kLane;
-      // The first run ending after the lane's start.
-      std::uint32_t c = static_cast<std::uint32_t>(
-          std::upper_bound(offsets + next_run + 1, offsets + ref.runs + 1, lane_begin) -
-          (offsets + 1));
-      for (; c < ref.runs && offsets[c] < lane_end; ++c) {
-        const std::uint32_t begin = offsets[c], end = offsets[c + 1];
-        float bound = -2.0f;
-        if (end - begin < kLane) {
-          for (std::uint32_t j = begin; j < end; ++j) bound = std::max(bound, product[j]);
-        } else {
-          bound = MaxOf(product + begin, end - begin);
+      if (!(lane_max >= slot_cut) || lane_max < 0) continue;
+      for (std::uint32_t j = lane_begin; j < std::min(size, lane_begin + kLane); ++j) {
+        const float bound = product[j];
+        if (!(bound >= slot_cut) || bound < 0) continue;
+        const std::uint32_t config = slot_config[j];
+        if (evaluated[config] == epoch) continue;
+        if (pending_stamp[config] == batch) {
+          Candidate& waiting = pending[pending_index[config]];
+          if (bound > waiting.bound) waiting = {bound, b, run_of(j)};
+          continue;
         }
-        if (bound < 0 || bound < pool.threshold() - kRankTie) continue;
-        pending.push_back({bound, b, c});
+        pending_stamp[config] = batch;
+        pending_index[config] = static_cast<std::uint32_t>(pending.size());
+        pending.push_back({bound, b, run_of(j)});
       }
-      next_run = c;  // a run reaching into the next lane was looked at here
-      if (next_run >= ref.runs) break;
     }
     if (!defer) evaluate_pending(sims.data());
   };
@@ -236,6 +264,12 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     expanded[g] = 1;
     BoxUpperBounds(snapshot.boxes().data() + g * 3 * features * kBoxGroup, 1, features, query,
                    bounds.data() + g * kBoxGroup);
+  };
+  bound_of_block = [&](std::uint32_t b) {
+    expand(b / kBoxGroup);
+    // A seed's bound is NaN (visited): its group's bound bounds it as well.
+    const float bound = bounds[b];
+    return std::isnan(bound) ? group_bounds[b / kBoxGroup] : bound;
   };
   constexpr std::size_t kSeeds = 8;
   std::uint32_t seeds[kSeeds];
@@ -275,6 +309,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         PrefetchBlock(refs[b + kPrefetchDistance], query);
       }
       if (std::find(seeds, seeds + seed_count, b) != seeds + seed_count) continue;
+      if (all_evaluated()) break;
       scan(b, nullptr);
     }
   } else {
@@ -346,7 +381,8 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     if (!list.empty()) lanes_of(list[0], ring[0]);
     for (std::size_t i = 0; i < list.size(); ++i) {
       // When no block of this band or a later one can reach the threshold, the scan ends.
-      if (!reachable(list[i]) && rest[band(list[i])] < pool.threshold() - kRankTie) {
+      if (all_evaluated() ||
+          (!reachable(list[i]) && rest[band(list[i])] < pool.threshold() - kRankTie)) {
         counters.blocks_skipped += list.size() - i;
         break;
       }
