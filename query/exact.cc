@@ -234,7 +234,11 @@ std::optional<ConfigResult> EvaluateConfiguration(
       const auto [runs, runs_end] = block.Runs(config);
       for (const std::uint32_t* run = runs; run != runs_end; ++run) {
         const std::uint32_t r = *run;
-        ScanRun(block, block.offsets[r], block.offsets[r + 1], query, run_scan.data());
+        const std::uint32_t begin = block.offsets[r], end = block.offsets[r + 1];
+        ScanRun(block, begin, end, query, run_scan.data());
+        // No slot of the run can come within the margin of the best: admission not needed.
+        const float run_max = *std::max_element(run_scan.begin() + begin, run_scan.begin() + end);
+        if (run_max < best - kCandidateMargin) continue;
         run_candidates.clear();
         const float run_best = CollectCandidates(block, block.offsets[r], block.offsets[r + 1],
                                                  query, run_scan.data(), run_candidates);
