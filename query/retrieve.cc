@@ -271,7 +271,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     const float bound = bounds[b];
     return std::isnan(bound) ? group_bounds[b / kBoxGroup] : bound;
   };
-  constexpr std::size_t kSeeds = 8;
+  constexpr std::size_t kSeeds = 4;
   std::uint32_t seeds[kSeeds];
   std::size_t seed_count = 0;
   {
