@@ -167,30 +167,12 @@ void ScanRun(const Block& block, std::uint32_t begin, std::uint32_t end,
   }
 }
 
-// An upper bound of the exact Sim_e of every slot of `block`, from its bounding box (double,
-// plus kScanSlack for the fp32 box values).
-double BlockBound(const Block& block, const PreparedQuery& query) {
-  if (query.state_features.empty()) return 1.0 + kScanSlack;
-  double sum = 0;
-  for (std::size_t a = 0; a < query.state_features.size(); ++a) {
-    const std::size_t f = query.state_features[a];
-    const double q = query.state_targets[a];
-    double error = query.missing_error;
-    if (block.lo[f] <= block.hi[f]) {
-      const double d = std::max({0.0, block.lo[f] - q, q - block.hi[f]});
-      error = block.has_missing[f] ? std::min(error, d * d) : d * d;
-    }
-    sum += query.state_weights[a] * error;
-  }
-  return 1.0 - sum / query.state_weight_sum + kScanSlack;
-}
-
 }  // namespace
 
 std::optional<ConfigResult> EvaluateConfiguration(
     const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t block_index,
     std::size_t position, const float* scan,
-    const std::function<float(std::uint32_t)>* block_bound) {
+    const std::function<float(std::uint32_t)>& block_bound) {
   const Block& first = *snapshot.blocks()[block_index];
   const std::uint32_t config = first.configs[position];
   // Step 1 over every run of the configuration: usually this one alone, with `scan`; when its
@@ -218,11 +200,7 @@ std::optional<ConfigResult> EvaluateConfiguration(
     thread_local std::vector<std::pair<double, std::uint32_t>> order;
     thread_local std::vector<float> run_scan;
     order.clear();
-    for (std::uint32_t b : holders) {
-      order.emplace_back(block_bound != nullptr ? static_cast<double>((*block_bound)(b))
-                                                : BlockBound(*snapshot.blocks()[b], query),
-                         b);
-    }
+    for (std::uint32_t b : holders) order.emplace_back(block_bound(b), b);
     std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) {
       return x.first != y.first ? x.first > y.first : x.second < y.second;
     });

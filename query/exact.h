@@ -39,12 +39,12 @@ struct ConfigResult {
 // configuration has this run only, Sim_e is then computed exactly only for the slots whose scan
 // value is within the scan's error of the maximum (the only ones that can be or tie with
 // e_max); the result is the same as without it.
-// `block_bound` (optional) gives an upper bound of the Sim_e of a block's slots (as
-// BoxUpperBounds computes them); without it the bound comes from the block's box.
+// `block_bound(b)` is an upper bound of the Sim_e of block b's slots (as BoxUpperBounds
+// computes them): a configuration with several runs visits its blocks best bound first.
 std::optional<ConfigResult> EvaluateConfiguration(
     const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t block,
-    std::size_t position, const float* scan = nullptr,
-    const std::function<float(std::uint32_t)>* block_bound = nullptr);
+    std::size_t position, const float* scan,
+    const std::function<float(std::uint32_t)>& block_bound);
 
 // Sim_e of one slot: 1 - sum_i w_i (q_i - x_i)^2 / sum_i w_i, a missing feature counting as the
 // policy's error; 1 when no state feature counts.

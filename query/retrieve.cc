@@ -162,7 +162,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       ++evaluated_count;
       ++counters.configurations_evaluated;
       if (auto result = EvaluateConfiguration(snapshot, query, candidate.block, candidate.run,
-                                              block_sims, &bound_of_block)) {
+                                              block_sims, bound_of_block)) {
         pool.Add(*result);
       }
     }
