@@ -110,10 +110,11 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   };
   std::vector<Candidate> pending;  // made a max-heap under `weaker` when evaluated
   // evaluated[c] == epoch: configuration c was evaluated by this query (per thread, so that a
-  // query costs no O(configurations) clearing).
+  // query costs no O(configurations) clearing; with pending_stamp and pending_index below, 12
+  // bytes per configuration per querying thread: 3 MB a thread at 250 000 configurations).
   thread_local std::vector<std::uint32_t> evaluated;
-  // Once every configuration is evaluated, no block can add anything (a library of a few
-  // configurations tried in many contexts gets there at its seeds).
+  // Once every configuration is evaluated, no block can add anything (k at or above the
+  // number of configurations of a small library).
   std::size_t evaluated_count = 0;
   auto all_evaluated = [&] { return evaluated_count == snapshot.configuration_count(); };
   thread_local std::uint32_t epoch = 0;

@@ -15,13 +15,6 @@
 
 namespace bblib::testing {
 
-inline constexpr const char* kPatternJson =
-    R"({"name": "pattern", "type": "parameter",
-        "parameters": {"walking_speed": {"SpeedX": 50, "LengthFactor": 0.5},
-                       "posture": {"BodyHeight": 0.25}}})";
-inline constexpr const char* kWalkJson =
-    R"({"name": "walk", "merge_type": "wta", "behaviors": {"pattern": 1}})";
-
 inline Behavior PatternBehavior() { return DecodeBehaviorJson(kPatternJson).value(); }
 inline ConfigurationSpec WalkConfiguration() { return DecodeConfigurationJson(kWalkJson).value(); }
 

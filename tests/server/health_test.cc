@@ -18,12 +18,10 @@ namespace {
 
 using nlohmann::json;
 using testing::ExperienceJson;
+using testing::kPatternJson;
+using testing::kWalkJson;
 using testing::TestServer;
 
-const char* kPattern =
-    R"({"name": "pattern", "type": "parameter",
-        "parameters": {"walking_speed": {"SpeedX": 50, "LengthFactor": 0.5}, "posture": {"BodyHeight": 0.25}}})";
-const char* kWalk = R"({"name": "walk", "merge_type": "wta", "behaviors": {"pattern": 1}})";
 const char* kQuad = R"({"name": "quad",
     "state_features": [{"name": "slope", "unit": "deg", "min": -30, "max": 30, "step": 5}],
     "performance_features": [{"name": "speed", "unit": "m/s", "min": 0, "max": 2, "kind": "action"}]})";
@@ -71,10 +69,10 @@ TEST(HealthTest, CountsEqualTheStoreAfterEveryWrite) {
   const std::string experiences = "/v1/casebases/hexapod/experiences";
   ExpectHealthIsExact(server, client, {"hexapod"}, "a new library");
   ExpectHealthIsExact(server, client, {"hexapod"}, "a second call (cached)");
-  ASSERT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json")->status,
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPatternJson, "application/json")->status,
             201);
   ExpectHealthIsExact(server, client, {"hexapod"}, "a behavior");
-  ASSERT_EQ(client.Post("/v1/casebases/hexapod/configurations", kWalk, "application/json")->status,
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/configurations", kWalkJson, "application/json")->status,
             201);
   ExpectHealthIsExact(server, client, {"hexapod"}, "a configuration");
   ASSERT_EQ(client.Post(experiences, ExperienceJson("e1", 40), "application/json")->status, 201);
@@ -125,10 +123,10 @@ TEST(HealthTest, CountsIncludeEveryAcknowledgedWriteUnderConcurrency) {
   TestServer server;
   {
     auto client = server.Client();
-    ASSERT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json")->status,
+    ASSERT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPatternJson, "application/json")->status,
               201);
     ASSERT_EQ(
-        client.Post("/v1/casebases/hexapod/configurations", kWalk, "application/json")->status,
+        client.Post("/v1/casebases/hexapod/configurations", kWalkJson, "application/json")->status,
         201);
   }
   constexpr int kWriters = 4;

@@ -11,12 +11,9 @@ namespace {
 
 using nlohmann::json;
 using testing::ExperienceJson;
+using testing::kPatternJson;
+using testing::kWalkJson;
 using testing::TestServer;
-
-const char* kPattern =
-    R"({"name": "pattern", "type": "parameter",
-        "parameters": {"walking_speed": {"SpeedX": 50, "LengthFactor": 0.5}, "posture": {"BodyHeight": 0.25}}})";
-const char* kWalk = R"({"name": "walk", "merge_type": "wta", "behaviors": {"pattern": 1}})";
 
 json Body(const httplib::Result& r) { return json::parse(r->body); }
 
@@ -39,9 +36,9 @@ std::int64_t Experiences(TestServer& server) {
 
 void Seed(TestServer& server) {
   auto client = server.Client();
-  ASSERT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json")->status,
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPatternJson, "application/json")->status,
             201);
-  ASSERT_EQ(client.Post("/v1/casebases/hexapod/configurations", kWalk, "application/json")->status,
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/configurations", kWalkJson, "application/json")->status,
             201);
 }
 
@@ -113,11 +110,11 @@ TEST(HttpTest, SchemaGrowsByAFeature) {
 TEST(HttpTest, BehaviorsAreIdempotentAndConflictsAre409) {
   TestServer server;
   auto client = server.Client();
-  EXPECT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json")->status,
+  EXPECT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPatternJson, "application/json")->status,
             201);
-  EXPECT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json")->status,
+  EXPECT_EQ(client.Post("/v1/casebases/hexapod/behaviors", kPatternJson, "application/json")->status,
             200);
-  std::string other = kPattern;
+  std::string other = kPatternJson;
   other.replace(other.find("50"), 2, "60");
   ExpectError(client.Post("/v1/casebases/hexapod/behaviors", other, "application/json"), 409,
               "conflict");
@@ -204,7 +201,7 @@ TEST(HttpTest, InlineConfigurationIsStoredWithTheExperience) {
   std::string inline_config =
       std::string(R"({"name": "inline_walk", "merge_type": "wta", "behaviors": {"pattern": 1},
                       "definitions": [)") +
-      kPattern + "]}";
+      kPatternJson + "]}";
   body.replace(body.find("\"inline_walk\""), 13, inline_config);
   auto r = client.Post("/v1/casebases/hexapod/experiences", body, "application/json");
   ASSERT_EQ(r->status, 201) << r->body;
@@ -283,12 +280,12 @@ TEST(HttpTest, TokensGuardWritesAndReads) {
   EXPECT_EQ(client.Get("/v1/health", read)->status, 200);
   EXPECT_EQ(client.Get("/v1/health", write)->status, 200);
   ExpectError(client.Get("/v1/health", wrong), 403, "forbidden");
-  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", read, kPattern, "application/json"),
+  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", read, kPatternJson, "application/json"),
               403, "forbidden");
-  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json"), 401,
+  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", kPatternJson, "application/json"), 401,
               "unauthorized");
   EXPECT_EQ(
-      client.Post("/v1/casebases/hexapod/behaviors", write, kPattern, "application/json")->status,
+      client.Post("/v1/casebases/hexapod/behaviors", write, kPatternJson, "application/json")->status,
       201);
 }
 
@@ -329,7 +326,7 @@ TEST(HttpTest, ReadOnlyServerRefusesWrites) {
   read_only.read_only = true;
   TestServer server({}, read_only, db);
   auto client = server.Client();
-  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", kPattern, "application/json"), 403,
+  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", kPatternJson, "application/json"), 403,
               "read_only");
   EXPECT_EQ(client.Get("/v1/casebases/hexapod/configurations/walk")->status, 200);
   EXPECT_EQ(Body(client.Get("/v1/casebases/hexapod/behaviors"))["behaviors"].size(), 1u);

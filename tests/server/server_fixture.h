@@ -41,6 +41,14 @@ class TestServer {
   int port_ = 0;
 };
 
+// The parameter behavior "pattern" and the configuration "walk" that uses it, as JSON bodies.
+inline constexpr const char* kPatternJson =
+    R"({"name": "pattern", "type": "parameter",
+        "parameters": {"walking_speed": {"SpeedX": 50, "LengthFactor": 0.5},
+                       "posture": {"BodyHeight": 0.25}}})";
+inline constexpr const char* kWalkJson =
+    R"({"name": "walk", "merge_type": "wta", "behaviors": {"pattern": 1}})";
+
 // A complete hexapod experience body with the given id and velocity.
 std::string ExperienceJson(const std::string& id, double velocity_x,
                            const std::string& configuration = "walk",

@@ -78,6 +78,15 @@ class WriteQueueTest : public ::testing::Test {
     };
   }
 
+  // Records `e` on a new thread: `status` is its answer, `commits_seen` the commits made by
+  // then (an operation is answered only after its batch's commit hook ran).
+  std::thread SubmitInThread(const Experience& e, Status& status, int& commits_seen) {
+    return std::thread([this, &e, &status, &commits_seen] {
+      status = queue_->Submit(Record(e));
+      commits_seen = commits_.load();
+    });
+  }
+
   std::int64_t StoredExperiences() {
     queue_.reset();  // closes the write connection
     auto store = MustOpen(path_);
@@ -105,12 +114,8 @@ TEST_F(WriteQueueTest, OneBatchAnswersEveryOperationWithItsOwnStatus) {
   std::vector<Status> statuses(kOps);
   std::vector<int> commits_seen(kOps, 0);
   std::vector<std::thread> threads;
-  for (int i = 0; i < kOps; ++i) {
-    threads.emplace_back([&, i] {
-      auto k = static_cast<std::size_t>(i);
-      statuses[k] = queue_->Submit(Record(experiences[k]));
-      commits_seen[k] = commits_.load();  // answered only after its batch's commit hook ran
-    });
+  for (std::size_t k = 0; k < kOps; ++k) {
+    threads.push_back(SubmitInThread(experiences[k], statuses[k], commits_seen[k]));
   }
   WaitQueued(kOps);
   Release();
@@ -144,13 +149,9 @@ TEST_F(WriteQueueTest, MaxBatchSplitsTheQueueAndEachBatchIsAnsweredAfterItsCommi
   std::vector<int> commits_seen(kOps, 0);
   std::vector<std::thread> threads;
   // One at a time, so the queue order (and with it each operation's batch) is known.
-  for (int i = 0; i < kOps; ++i) {
-    threads.emplace_back([&, i] {
-      auto k = static_cast<std::size_t>(i);
-      statuses[k] = queue_->Submit(Record(experiences[k]));
-      commits_seen[k] = commits_.load();
-    });
-    WaitQueued(static_cast<std::size_t>(i + 1));
+  for (std::size_t k = 0; k < kOps; ++k) {
+    threads.push_back(SubmitInThread(experiences[k], statuses[k], commits_seen[k]));
+    WaitQueued(k + 1);
   }
   Release();
   for (auto& t : threads) t.join();
@@ -171,12 +172,10 @@ TEST_F(WriteQueueTest, StopDrainsTheQueueAndRefusesLaterWrites) {
   constexpr int kOps = 8;
   std::vector<Experience> experiences = RandomExperiences(13, kOps, "s", "test");
   std::vector<Status> statuses(kOps);
+  std::vector<int> commits_seen(kOps, 0);
   std::vector<std::thread> threads;
-  for (int i = 0; i < kOps; ++i) {
-    threads.emplace_back([&, i] {
-      auto k = static_cast<std::size_t>(i);
-      statuses[k] = queue_->Submit(Record(experiences[k]));
-    });
+  for (std::size_t k = 0; k < kOps; ++k) {
+    threads.push_back(SubmitInThread(experiences[k], statuses[k], commits_seen[k]));
   }
   WaitQueued(kOps);
   std::thread stopper([&] { queue_->Stop(); });
