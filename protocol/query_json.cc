@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "core/experience.h"
 #include "protocol/codec_tree.h"
 #include "protocol/json_tree.h"
 #include "protocol/json_writer.h"
+#include "protocol/query_json_scan.h"
 
 namespace bblib {
 namespace {
@@ -154,7 +156,8 @@ Status DecodeOptions(const Json& body, QueryRequest* q) {
 
 }  // namespace
 
-Result<QueryRequest> DecodeQuery(std::string_view json, const Schema& schema) {
+// The reference decoder (protocol/query_json_scan.h): every error body comes from here.
+Result<QueryRequest> protocol::DecodeQueryTree(std::string_view json, const Schema& schema) {
   BBLIB_ASSIGN_OR_RETURN(Json body, protocol::ParseJson(json));
   BBLIB_RETURN_IF_ERROR(protocol::ExpectObject(body, ""));
   BBLIB_RETURN_IF_ERROR(protocol::CheckKeys(
@@ -169,6 +172,15 @@ Result<QueryRequest> DecodeQuery(std::string_view json, const Schema& schema) {
   }
   BBLIB_RETURN_IF_ERROR(DecodeOptions(body, &q));
   return q;
+}
+
+Result<QueryRequest> DecodeQuery(std::string_view json, const Schema& schema) {
+  // The one-pass scanner accepts what the tree decoder accepts, with the same result; it gives
+  // up on every error (and on rarer forms), and the tree decoder then answers.
+  if (std::optional<QueryRequest> scanned = protocol::ScanQuery(json, schema)) {
+    return std::move(*scanned);
+  }
+  return protocol::DecodeQueryTree(json, schema);
 }
 
 std::string EncodeQuery(const QueryRequest& q, const Schema& schema) {
