@@ -1,6 +1,5 @@
 #include "protocol/query_json.h"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -9,7 +8,6 @@
 #include "core/experience.h"
 #include "protocol/codec_tree.h"
 #include "protocol/json_tree.h"
-#include "protocol/json_writer.h"
 #include "protocol/query_json_scan.h"
 
 namespace bblib {
@@ -207,152 +205,6 @@ std::string EncodeQuery(const QueryRequest& q, const Schema& schema) {
   out["ballpark"] = BallparkMethodName(q.ballpark);
   out["seed"] = q.seed;
   return protocol::DumpJson(out);
-}
-
-namespace {
-
-// Indices of `features` in ascending order of their names (a JSON object's key order).
-template <typename Feature>
-std::vector<std::size_t> ByName(const std::vector<Feature>& features) {
-  std::vector<std::size_t> order(features.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return features[a].name < features[b].name;
-  });
-  return order;
-}
-
-template <typename Feature>
-void WriteTerms(protocol::JsonWriter& w, const std::vector<ExplainTerm>& terms,
-                const std::vector<std::size_t>& order, const std::vector<Feature>& features) {
-  // Keyed by feature name: the terms in name order (a feature appears at most once).
-  std::vector<const ExplainTerm*> by_feature(order.size(), nullptr);
-  for (const ExplainTerm& t : terms) {
-    if (t.feature < by_feature.size()) by_feature[t.feature] = &t;
-  }
-  w.BeginObject();
-  for (std::size_t i : order) {
-    const ExplainTerm* t = by_feature[i];
-    if (t == nullptr) continue;
-    w.Key(features[i].name).BeginObject();
-    w.Key("contribution").Value(t->contribution);
-    w.Key("squared_error").Value(t->squared_error);
-    w.Key("weight").Value(t->weight);
-    w.EndObject();
-  }
-  w.EndObject();
-}
-
-}  // namespace
-
-std::string EncodeAnswer(const Answer& answer, const Schema& schema) {
-  // Written directly (no JSON tree: this runs once per query), keys in ascending order.
-  const std::vector<std::size_t> state_order = ByName(schema.state);
-  const std::vector<std::size_t> performance_order = ByName(schema.performance);
-  protocol::JsonWriter w;
-  w.BeginObject();
-
-  w.Key("candidates").BeginArray();
-  for (const Candidate& c : answer.candidates) {
-    w.BeginObject();
-    w.Key("configuration").String(c.configuration);
-    w.Key("evaluation").BeginObject();
-    w.Key("context").BeginObject();
-    const Context context{c.evaluation.context};
-    for (std::size_t i : state_order) {
-      if (context.Has(i)) w.Key(schema.state[i].name).Value(context.Value(schema, i));
-    }
-    w.EndObject();
-    w.Key("failures").Int(c.evaluation.failures);
-    w.Key("n").Int(c.evaluation.n);
-    w.Key("setup").String(c.evaluation.setup);
-    w.EndObject();
-    w.Key("similarity").Value(c.similarity);
-    w.Key("state_similarity").Value(c.state_similarity);
-    w.Key("task_similarity").Value(c.task_similarity);
-    w.EndObject();
-  }
-  w.EndArray();
-
-  w.Key("choice");
-  if (!answer.choice) {
-    w.Null();
-  } else {
-    const Choice& choice = *answer.choice;
-    w.BeginObject();
-    if (choice.configuration) {
-      std::vector<std::pair<std::string, double>> behaviors(choice.behaviors);
-      std::stable_sort(behaviors.begin(), behaviors.end(),
-                       [](const auto& a, const auto& b) { return a.first < b.first; });
-      w.Key("behaviors").BeginObject();
-      for (std::size_t i = 0; i < behaviors.size(); ++i) {
-        // A repeated name keeps its last weight, as an object assignment would.
-        if (i + 1 < behaviors.size() && behaviors[i + 1].first == behaviors[i].first) continue;
-        w.Key(behaviors[i].first).Value(behaviors[i].second);
-      }
-      w.EndObject();
-      w.Key("configuration").String(*choice.configuration);
-    } else {
-      w.Key("configuration").Null();
-    }
-    if (!choice.derived_from.empty()) {
-      w.Key("derived_from").BeginArray();
-      for (const auto& [name, weight] : choice.derived_from) {
-        w.BeginObject().Key("configuration").String(name).Key("weight").Value(weight).EndObject();
-      }
-      w.EndArray();
-    }
-    if (!choice.merge_type.empty()) w.Key("merge_type").String(choice.merge_type);
-    // Parameters nest by their dotted paths; the tree encoder orders each level.
-    w.Key("parameters").Raw(protocol::DumpJson(protocol::EncodeParameters(choice.parameters)));
-    w.Key("topology");
-    if (choice.topology.empty()) {
-      w.Null();
-    } else {
-      w.String(choice.topology);
-    }
-    w.EndObject();
-  }
-
-  w.Key("explain").BeginObject();
-  w.Key("state");
-  WriteTerms(w, answer.explain_state, state_order, schema.state);
-  w.Key("task");
-  WriteTerms(w, answer.explain_task, performance_order, schema.performance);
-  w.EndObject();
-
-  w.Key("predicted").BeginObject();
-  {
-    std::vector<const Prediction*> by_feature(schema.performance.size(), nullptr);
-    for (const Prediction& p : answer.predicted) {
-      if (p.feature < by_feature.size()) by_feature[p.feature] = &p;
-    }
-    for (std::size_t i : performance_order) {
-      const Prediction* p = by_feature[i];
-      if (p == nullptr) continue;
-      w.Key(schema.performance[i].name).BeginObject();
-      w.Key("cycle_std").Value(p->cycle_std);
-      w.Key("mean").Value(p->mean);
-      w.Key("std").Value(p->std);
-      w.Key("unit").String(p->unit);
-      w.EndObject();
-    }
-  }
-  w.EndObject();
-
-  if (!answer.choice) w.Key("reason").String(answer.reason);
-  w.Key("rejected").BeginArray();
-  for (const Rejection& r : answer.rejected) {
-    w.BeginObject();
-    w.Key("configuration").String(r.configuration);
-    w.Key("reason").String(r.reason);
-    w.Key("similarity").Value(r.similarity);
-    w.EndObject();
-  }
-  w.EndArray();
-  w.Key("similarity").Value(answer.similarity);
-  w.EndObject();
-  return w.Take();
 }
 
 }  // namespace bblib

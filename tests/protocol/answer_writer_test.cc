@@ -1,0 +1,302 @@
+// EncodeAnswer (protocol/query_answer_writer.cc) against the JsonWriter encoder it replaced,
+// kept here verbatim as the reference: on the bench's answer shape and on random answers (every
+// optional part present or not, features missing, repeated or out of range, names that need
+// escaping or are not valid UTF-8, numbers of every magnitude) the bytes are equal.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/context.h"
+#include "protocol/codec_tree.h"
+#include "protocol/json_tree.h"
+#include "protocol/json_writer.h"
+#include "protocol/query_json.h"
+
+namespace bblib {
+namespace {
+
+// The reference: EncodeAnswer of protocol/query_json.cc as it was before session 5 (on
+// protocol::JsonWriter), verbatim but for its name.
+
+// Indices of `features` in ascending order of their names (a JSON object's key order).
+template <typename Feature>
+std::vector<std::size_t> ByName(const std::vector<Feature>& features) {
+  std::vector<std::size_t> order(features.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return features[a].name < features[b].name;
+  });
+  return order;
+}
+
+template <typename Feature>
+void WriteTerms(protocol::JsonWriter& w, const std::vector<ExplainTerm>& terms,
+                const std::vector<std::size_t>& order, const std::vector<Feature>& features) {
+  // Keyed by feature name: the terms in name order (a feature appears at most once).
+  std::vector<const ExplainTerm*> by_feature(order.size(), nullptr);
+  for (const ExplainTerm& t : terms) {
+    if (t.feature < by_feature.size()) by_feature[t.feature] = &t;
+  }
+  w.BeginObject();
+  for (std::size_t i : order) {
+    const ExplainTerm* t = by_feature[i];
+    if (t == nullptr) continue;
+    w.Key(features[i].name).BeginObject();
+    w.Key("contribution").Value(t->contribution);
+    w.Key("squared_error").Value(t->squared_error);
+    w.Key("weight").Value(t->weight);
+    w.EndObject();
+  }
+  w.EndObject();
+}
+
+std::string ReferenceEncodeAnswer(const Answer& answer, const Schema& schema) {
+  // Written directly (no JSON tree: this runs once per query), keys in ascending order.
+  const std::vector<std::size_t> state_order = ByName(schema.state);
+  const std::vector<std::size_t> performance_order = ByName(schema.performance);
+  protocol::JsonWriter w;
+  w.BeginObject();
+
+  w.Key("candidates").BeginArray();
+  for (const Candidate& c : answer.candidates) {
+    w.BeginObject();
+    w.Key("configuration").String(c.configuration);
+    w.Key("evaluation").BeginObject();
+    w.Key("context").BeginObject();
+    const Context context{c.evaluation.context};
+    for (std::size_t i : state_order) {
+      if (context.Has(i)) w.Key(schema.state[i].name).Value(context.Value(schema, i));
+    }
+    w.EndObject();
+    w.Key("failures").Int(c.evaluation.failures);
+    w.Key("n").Int(c.evaluation.n);
+    w.Key("setup").String(c.evaluation.setup);
+    w.EndObject();
+    w.Key("similarity").Value(c.similarity);
+    w.Key("state_similarity").Value(c.state_similarity);
+    w.Key("task_similarity").Value(c.task_similarity);
+    w.EndObject();
+  }
+  w.EndArray();
+
+  w.Key("choice");
+  if (!answer.choice) {
+    w.Null();
+  } else {
+    const Choice& choice = *answer.choice;
+    w.BeginObject();
+    if (choice.configuration) {
+      std::vector<std::pair<std::string, double>> behaviors(choice.behaviors);
+      std::stable_sort(behaviors.begin(), behaviors.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+      w.Key("behaviors").BeginObject();
+      for (std::size_t i = 0; i < behaviors.size(); ++i) {
+        // A repeated name keeps its last weight, as an object assignment would.
+        if (i + 1 < behaviors.size() && behaviors[i + 1].first == behaviors[i].first) continue;
+        w.Key(behaviors[i].first).Value(behaviors[i].second);
+      }
+      w.EndObject();
+      w.Key("configuration").String(*choice.configuration);
+    } else {
+      w.Key("configuration").Null();
+    }
+    if (!choice.derived_from.empty()) {
+      w.Key("derived_from").BeginArray();
+      for (const auto& [name, weight] : choice.derived_from) {
+        w.BeginObject().Key("configuration").String(name).Key("weight").Value(weight).EndObject();
+      }
+      w.EndArray();
+    }
+    if (!choice.merge_type.empty()) w.Key("merge_type").String(choice.merge_type);
+    // Parameters nest by their dotted paths; the tree encoder orders each level.
+    w.Key("parameters").Raw(protocol::DumpJson(protocol::EncodeParameters(choice.parameters)));
+    w.Key("topology");
+    if (choice.topology.empty()) {
+      w.Null();
+    } else {
+      w.String(choice.topology);
+    }
+    w.EndObject();
+  }
+
+  w.Key("explain").BeginObject();
+  w.Key("state");
+  WriteTerms(w, answer.explain_state, state_order, schema.state);
+  w.Key("task");
+  WriteTerms(w, answer.explain_task, performance_order, schema.performance);
+  w.EndObject();
+
+  w.Key("predicted").BeginObject();
+  {
+    std::vector<const Prediction*> by_feature(schema.performance.size(), nullptr);
+    for (const Prediction& p : answer.predicted) {
+      if (p.feature < by_feature.size()) by_feature[p.feature] = &p;
+    }
+    for (std::size_t i : performance_order) {
+      const Prediction* p = by_feature[i];
+      if (p == nullptr) continue;
+      w.Key(schema.performance[i].name).BeginObject();
+      w.Key("cycle_std").Value(p->cycle_std);
+      w.Key("mean").Value(p->mean);
+      w.Key("std").Value(p->std);
+      w.Key("unit").String(p->unit);
+      w.EndObject();
+    }
+  }
+  w.EndObject();
+
+  if (!answer.choice) w.Key("reason").String(answer.reason);
+  w.Key("rejected").BeginArray();
+  for (const Rejection& r : answer.rejected) {
+    w.BeginObject();
+    w.Key("configuration").String(r.configuration);
+    w.Key("reason").String(r.reason);
+    w.Key("similarity").Value(r.similarity);
+    w.EndObject();
+  }
+  w.EndArray();
+  w.Key("similarity").Value(answer.similarity);
+  w.EndObject();
+  return w.Take();
+}
+
+
+// Random answers over `schema`.
+class AnswerGenerator {
+ public:
+  AnswerGenerator(std::uint32_t seed, const Schema& schema) : rng_(seed), schema_(schema) {}
+
+  Answer Make() {
+    Answer a;
+    const int candidates = Int(0, 6);
+    for (int i = 0; i < candidates; ++i) {
+      Candidate c;
+      c.configuration = Name();
+      c.similarity = Number();
+      c.state_similarity = Number();
+      c.task_similarity = Number();
+      // Bins: a short, full or long vector, -1 where missing.
+      const std::size_t size = schema_.state.size() + static_cast<std::size_t>(Int(0, 2)) -
+                               static_cast<std::size_t>(Int(0, 2));
+      for (std::size_t f = 0; f < size; ++f) c.evaluation.context.push_back(Int(-1, 30));
+      c.evaluation.setup = Pick({"sim", "real", "sim:ode-v1"});
+      c.evaluation.n = Int(0, 1000);
+      c.evaluation.failures = Chance(10) ? std::numeric_limits<std::int64_t>::max() : Int(0, 9);
+      a.candidates.push_back(c);
+    }
+    if (Chance(80)) {
+      Choice choice;
+      if (Chance(80)) choice.configuration = Name();
+      const int behaviors = Int(0, 4);
+      for (int i = 0; i < behaviors; ++i) {
+        choice.behaviors.emplace_back(Pick({"walk", "trot", "walk", "b\"x", "z"}), Number());
+      }
+      if (Chance(40)) {
+        const int n = Int(1, 3);
+        for (int i = 0; i < n; ++i) choice.derived_from.emplace_back(Name(), Number());
+      }
+      if (Chance(60)) choice.merge_type = Pick({"wta", "weighted", "m\u00e9"});
+      const int parameters = Int(0, 5);
+      for (int i = 0; i < parameters; ++i) {
+        choice.parameters[Pick({"walking_speed.SpeedX", "walking_speed.LiftTime", "posture.a.b",
+                                "flat", "x.y"})] = Number();
+      }
+      if (Chance(50)) choice.topology = Pick({"tripod", "wave", "t\n"});
+      a.choice = choice;
+    } else {
+      a.reason = Pick({"", "no candidate", "every candidate fails: \"x\"", "\xff\xfe bad"});
+    }
+    a.similarity = Number();
+    const int predicted = Int(0, static_cast<int>(schema_.performance.size()) + 2);
+    for (int i = 0; i < predicted; ++i) {
+      Prediction p;
+      p.feature = static_cast<std::size_t>(Int(0, static_cast<int>(schema_.performance.size())));
+      p.mean = Number();
+      p.std = Number();
+      p.cycle_std = Number();
+      p.unit = Pick({"mm/s", "W", "deg/s", "\u00b0"});
+      a.predicted.push_back(p);
+    }
+    for (auto* terms : {&a.explain_state, &a.explain_task}) {
+      const std::size_t features =
+          terms == &a.explain_state ? schema_.state.size() : schema_.performance.size();
+      const int n = Int(0, static_cast<int>(features) + 2);
+      for (int i = 0; i < n; ++i) {
+        ExplainTerm t;
+        t.feature = static_cast<std::size_t>(Int(0, static_cast<int>(features)));
+        t.weight = Number();
+        t.squared_error = Number();
+        t.contribution = Number();
+        terms->push_back(t);
+      }
+    }
+    const int rejected = Int(0, 3);
+    for (int i = 0; i < rejected; ++i) {
+      a.rejected.push_back({Name(), Number(), Pick({"failure rate 0.40 > 0.20", "tab\there"})});
+    }
+    return a;
+  }
+
+ private:
+  int Int(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
+  bool Chance(int percent) { return Int(0, 99) < percent; }
+  std::string Pick(std::initializer_list<const char*> options) {
+    std::vector<const char*> v(options);
+    return v[static_cast<std::size_t>(Int(0, static_cast<int>(v.size()) - 1))];
+  }
+  std::string Name() {
+    if (Chance(10)) return Pick({"quote\"d", "back\\slash", "ctl\x01", "\xc3\xa9t\xc3\xa9", "\xc3"});
+    return "config_" + std::to_string(Int(0, 99));
+  }
+  double Number() {
+    switch (Int(0, 9)) {
+      case 0: return 0.0;
+      case 1: return -0.0;
+      case 2: return static_cast<double>(Int(-100, 100));
+      case 3: return std::ldexp(std::uniform_real_distribution<double>(0.5, 1)(rng_), Int(-80, 80));
+      case 4: return Chance(50) ? std::numeric_limits<double>::infinity()
+                                : std::numeric_limits<double>::quiet_NaN();
+      case 5: return 1e15 * Int(1, 20);
+      case 6: return 1e-5 * Int(1, 20);
+      default: return std::uniform_real_distribution<double>(0, 1)(rng_);
+    }
+  }
+
+  std::mt19937 rng_;
+  const Schema& schema_;
+};
+
+TEST(AnswerWriterTest, EqualsTheJsonWriterEncoderOnRandomAnswers) {
+  const Schema schema = ReferenceHexapodSchema();
+  AnswerGenerator generator(4242, schema);
+  int with_choice = 0;
+  for (int i = 0; i < 5000; ++i) {
+    const Answer answer = generator.Make();
+    const std::string reference = ReferenceEncodeAnswer(answer, schema);
+    ASSERT_EQ(EncodeAnswer(answer, schema), reference) << "answer " << i;
+    if (answer.choice) ++with_choice;
+  }
+  EXPECT_GT(with_choice, 1000);
+}
+
+TEST(AnswerWriterTest, EqualsTheJsonWriterEncoderOnAnEmptyAnswerAndAnotherSchema) {
+  Schema schema = ReferenceHexapodSchema();
+  EXPECT_EQ(EncodeAnswer(Answer{}, schema), ReferenceEncodeAnswer(Answer{}, schema));
+  // Feature names that sort differently from their schema order and need escaping.
+  schema.state[0].name = "z\"quoted";
+  schema.state[1].name = "A";
+  schema.performance[0].name = "\xc3\xa9";
+  AnswerGenerator generator(99, schema);
+  for (int i = 0; i < 500; ++i) {
+    const Answer answer = generator.Make();
+    ASSERT_EQ(EncodeAnswer(answer, schema), ReferenceEncodeAnswer(answer, schema)) << i;
+  }
+}
+
+}  // namespace
+}  // namespace bblib
