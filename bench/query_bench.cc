@@ -21,6 +21,7 @@
 #include <cstring>
 #include <memory>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -115,6 +116,49 @@ Library MakeLibrary(std::size_t evaluations, int state_features, std::uint64_t s
       record.stats.failures = rng() % 8 == 0 ? record.stats.n / 2 : 0;
       for (const auto& p : lib.schema.performance) {
         double mean = p.min + (p.max - p.min) * unit(rng);
+        record.stats.features.push_back(
+            FeatureStats::FromAggregate(record.stats.n, mean, 0.05 * (p.max - p.min), 1.0));
+      }
+      lib.evaluations.push_back(std::move(record));
+    }
+  }
+  return lib;
+}
+
+// A library of few configurations tried in many contexts (a robot's own library, and the one
+// http_bench serves): `configurations` configurations with evaluations / configurations
+// distinct random contexts each; configuration k walks at about -150 + 30 k mm/s.
+Library MakeWideLibrary(std::size_t evaluations, int configurations, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Library lib;
+  lib.schema = BenchSchema(4);
+  Behavior pattern;
+  pattern.name = "pattern";
+  pattern.parameters = {{"walking_speed.SpeedX", 50}, {"posture.BodyHeight", 0.25}};
+  lib.behaviors.push_back(pattern);
+  std::uniform_real_distribution<double> unit(0, 1);
+  const std::size_t per = evaluations / static_cast<std::size_t>(configurations);
+  for (int c = 0; c < configurations; ++c) {
+    ConfigurationSpec spec;
+    spec.name = "w" + std::to_string(c);
+    spec.behaviors = {{"pattern", 1}};
+    lib.configurations.push_back(spec);
+    std::set<std::vector<int>> seen;
+    while (seen.size() < per) {
+      EvaluationRecord record;
+      record.configuration = spec.name;
+      record.setup = rng() % 10 == 0 ? "real" : "sim";
+      for (const auto& f : lib.schema.state) {
+        record.context.bins.push_back(
+            static_cast<int>(rng() % static_cast<std::uint64_t>(f.MaxBin() + 1)));
+      }
+      if (!seen.insert(record.context.bins).second) continue;
+      record.stats.n = 1 + static_cast<std::int64_t>(rng() % 40);
+      record.stats.failures = rng() % 8 == 0 ? record.stats.n / 2 : 0;
+      for (std::size_t j = 0; j < lib.schema.performance.size(); ++j) {
+        const auto& p = lib.schema.performance[j];
+        double mean = j == 0 ? -150.0 + 30.0 * c + 10 * unit(rng)
+                             : p.min + (p.max - p.min) * unit(rng);
         record.stats.features.push_back(
             FeatureStats::FromAggregate(record.stats.n, mean, 0.05 * (p.max - p.min), 1.0));
       }
@@ -244,14 +288,19 @@ double MedianMs(const std::vector<QueryRequest>& queries, std::size_t evaluation
 }
 
 // Full and pruned on the same query, alternated five times so that both see the same load of
-// this shared machine: the medians of each and the median over queries of their ratio.
+// this shared machine: the medians of each and the median over queries of their ratio. Each
+// side runs at least kPairReps times in a row per round: a pruned query timed once right after
+// a full scan (which streams the whole snapshot through the caches) measures cold caches only,
+// while a server answers a stream of pruned queries; the first of the run is still cold.
+constexpr std::size_t kPairReps = 8;
 struct PairTimes {
   double a_ms = 0, b_ms = 0, ratio = 0;
 };
 template <typename A, typename B>
 PairTimes MedianPair(const std::vector<QueryRequest>& queries, std::size_t evaluations, A&& a,
                      B&& b) {
-  int reps = static_cast<int>(std::max<std::size_t>(1, 200000 / std::max<std::size_t>(1, evaluations)));
+  int reps = static_cast<int>(
+      std::max<std::size_t>(kPairReps, 200000 / std::max<std::size_t>(1, evaluations)));
   std::vector<double> ta, tb, ratios;
   for (const auto& q : queries) {
     std::vector<double> ra, rb;
@@ -385,17 +434,58 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   std::fflush(stdout);
 }
 
+// The wide library (MakeWideLibrary): full scan and pruned, random and near queries, k = 5.
+void RunWide(std::size_t evaluations, int configurations, int query_count) {
+  Library lib = MakeWideLibrary(evaluations, configurations, 99 + evaluations);
+  auto built = query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+  if (!built.ok()) {
+    std::fprintf(stderr, "build failed: %s\n", built.status().ToString().c_str());
+    std::exit(1);
+  }
+  std::shared_ptr<const query::Snapshot> snapshot = *built;
+  std::mt19937_64 rng(11);
+  std::vector<QueryRequest> random_queries, near_queries;
+  for (int i = 0; i < query_count; ++i) random_queries.push_back(RandomQuery(lib.schema, rng));
+  for (int i = 0; i < query_count; ++i) near_queries.push_back(NearQuery(lib, rng));
+  for (auto* set : {&random_queries, &near_queries}) {
+    for (auto& q : *set) q.k = 5;
+  }
+  query::RetrieveOptions full, pruned;
+  full.block_pruning = false;
+  auto engine = [&](const query::RetrieveOptions& options) {
+    return [&snapshot, options](const QueryRequest& q) {
+      auto answer = query::Retrieve(*snapshot, q, options);
+      benchmark::DoNotOptimize(answer);
+    };
+  };
+  const PairTimes random = MedianPair(random_queries, evaluations, engine(full), engine(pruned));
+  const PairTimes near = MedianPair(near_queries, evaluations, engine(full), engine(pruned));
+  int same = 0;
+  for (const auto* set : {&random_queries, &near_queries}) {
+    for (const auto& q : *set) {
+      same += SameTopK(*query::Retrieve(*snapshot, q, full), *query::Retrieve(*snapshot, q, pruned));
+    }
+  }
+  std::printf("| %zu | %d | %zu | %.4f | %.4f | %.4f | %.4f | %d/%d |\n", evaluations,
+              configurations, snapshot->block_count(), random.a_ms, random.b_ms, near.a_ms,
+              near.b_ms, same, 2 * query_count);
+  std::fflush(stdout);
+}
+
 }  // namespace
 }  // namespace bblib
 
 int main(int argc, char** argv) {
   bool large = false;
+  bool wide = false;  // the few-configurations library instead (RunWide)
   std::vector<int> features;
   int queries = 21;
   std::vector<std::size_t> sizes = {10000, 100000, 1000000};
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--large") == 0) {
       large = true;
+    } else if (std::strcmp(argv[i], "--wide") == 0) {
+      wide = true;
     } else if (std::strcmp(argv[i], "--queries") == 0 && i + 1 < argc) {
       queries = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--features") == 0 && i + 1 < argc) {
@@ -406,13 +496,20 @@ int main(int argc, char** argv) {
         sizes.push_back(std::strtoull(token, nullptr, 10));
       }
     } else {
-      std::fprintf(stderr, "usage: %s [--large] [--queries N] [--sizes A,B,...] [--features 4|8]\n",
+      std::fprintf(stderr, "usage: %s [--large] [--wide] [--queries N] [--sizes A,B,...] [--features 4|8]\n",
                    argv[0]);
       return 2;
     }
   }
   if (large) sizes.push_back(4000000);
   if (features.empty() || features[0] < 1 || features[0] > 16) features = {4, 8};
+  if (wide) {
+    std::printf("Few configurations tried in many contexts (4 state features, k = 5), medians:\n\n");
+    std::printf("| evaluations | configurations | blocks | random: full ms | random: pruned ms | near: full ms | near: pruned ms | pruned top-k = full |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
+    for (std::size_t n : sizes) bblib::RunWide(n, 10, queries);
+    return 0;
+  }
   std::printf("read bandwidth: a sum over 512 MiB, median of 7, measured before each library\n\n");
   std::printf("| evaluations | state features | build s | read GB/s | floor ms | engine ms | engine GB/s | engine/floor | naive ms | naive/engine | pruned ms | near: full ms | near: pruned ms | near speedup | pruned top-k = full | naive top-k = engine | near: blocks skipped |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");

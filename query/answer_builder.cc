@@ -86,6 +86,7 @@ Answer BuildAnswer(const Snapshot& snapshot, const PreparedQuery& query,
   const QueryRequest& request = *query.request;
   Answer answer;
 
+  for (ConfigResult& result : pool) result.name = &snapshot.config(result.config).spec.name;
   // Step 5: rank (from name order, so the order never depends on the scan's).
   std::sort(pool.begin(), pool.end(),
             [](const ConfigResult& a, const ConfigResult& b) { return *a.name < *b.name; });

@@ -102,6 +102,15 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
             [&](std::uint32_t a, std::uint32_t b) {
               return std::tie(block->configs[a], a) < std::tie(block->configs[b], b);
             });
+  block->run_keys.resize(block->runs_by_config.size());
+  for (std::size_t i = 0; i < block->run_keys.size(); ++i) {
+    block->run_keys[i] = block->configs[block->runs_by_config[i]];
+  }
+  block->slot_bins.resize(std::size_t{size} * features);
+  for (std::uint32_t j = 0; j < size; ++j) {
+    std::copy(slots[j].bins.begin(), slots[j].bins.end(),
+              block->slot_bins.begin() + static_cast<std::ptrdiff_t>(j * features));
+  }
   block->same_context.assign(size, 0);
   for (std::uint32_t j = 1; j < size; ++j) {
     block->same_context[j] =
@@ -125,13 +134,11 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
 }
 
 std::pair<const std::uint32_t*, const std::uint32_t*> Block::Runs(std::uint32_t config) const {
-  const std::uint32_t* begin = runs_by_config.data();
-  const std::uint32_t* end = begin + runs_by_config.size();
-  const std::uint32_t* first = std::partition_point(
-      begin, end, [&](std::uint32_t r) { return configs[r] < config; });
-  const std::uint32_t* last = std::partition_point(
-      first, end, [&](std::uint32_t r) { return configs[r] == config; });
-  return {first, last};
+  const std::uint32_t* keys = run_keys.data();
+  const std::uint32_t* first = std::lower_bound(keys, keys + run_keys.size(), config);
+  const std::uint32_t* last = first;
+  while (last != keys + run_keys.size() && *last == config) ++last;
+  return {runs_by_config.data() + (first - keys), runs_by_config.data() + (last - keys)};
 }
 
 }  // namespace bblib::query

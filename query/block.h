@@ -81,6 +81,7 @@ struct Block {
   // The run indices sorted by (configuration, run): a configuration's runs in this block by
   // binary search (Runs()).
   std::vector<std::uint32_t> runs_by_config;
+  std::vector<std::uint32_t> run_keys;      // configs[runs_by_config[i]]: Runs() reads one array
   std::vector<std::uint32_t> slot_configs;  // the configuration of each slot (size entries)
   // [first, last) into runs_by_config of the runs of `config`.
   std::pair<const std::uint32_t*, const std::uint32_t*> Runs(std::uint32_t config) const;
@@ -90,6 +91,9 @@ struct Block {
   // Per slot: bit min(setup, 63) of every slot of its context run (its configuration's slots
   // with the same bins), so that prefer_real finds a real twin without walking the run.
   std::vector<std::uint64_t> context_setups;
+  // Per slot its bins, slot-major (state_features each, -1 where missing): the exact phase's
+  // Sim_e reads one line of the block instead of the slot's own vector.
+  std::vector<std::int32_t> slot_bins;
   std::vector<Slot> slots;                // cold data, `size` entries
 
   // Builds a block from slots in the snapshot's slot order (a configuration's slots of one

@@ -8,14 +8,18 @@
 
 namespace bblib::query {
 
-double StateSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Slot& slot) {
-  // SPEC section 4 eq. 1: Sim_e = 1 - sum_i w_i (s_i - s_i^e)^2 / sum_i w_i.
+namespace {
+
+// SPEC section 4 eq. 1 on a slot's bins (schema state order, -1 where missing).
+double StateSimilarityOfBins(const Snapshot& snapshot, const PreparedQuery& query,
+                             const std::int32_t* bins) {
+  // Sim_e = 1 - sum_i w_i (s_i - s_i^e)^2 / sum_i w_i.
   if (query.state_features.empty()) return 1.0;
   const auto& normalized = snapshot.normalized();
   double sum = 0;
   for (std::size_t a = 0; a < query.state_features.size(); ++a) {
     std::size_t f = query.state_features[a];
-    int bin = slot.bins[f];
+    int bin = bins[f];
     double error = query.missing_error;
     if (bin >= 0) {
       double d = query.state_targets[a] - normalized[f][static_cast<std::size_t>(bin)];
@@ -24,6 +28,17 @@ double StateSimilarity(const Snapshot& snapshot, const PreparedQuery& query, con
     sum += query.state_weights[a] * error;
   }
   return 1.0 - sum / query.state_weight_sum;
+}
+
+}  // namespace
+
+double StateSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Slot& slot) {
+  return StateSimilarityOfBins(snapshot, query, slot.bins.data());
+}
+
+double StateSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Block& block,
+                       std::uint32_t j) {
+  return StateSimilarityOfBins(snapshot, query, block.slot_bins.data() + j * block.state_features);
 }
 
 double TaskSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Slot& slot) {
@@ -236,7 +251,8 @@ std::optional<ConfigResult> EvaluateConfiguration(
   sims.resize(candidates.size());
   double best = -1;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    sims[i] = StateSimilarity(snapshot, query, slot_of(candidates[i]));
+    sims[i] = StateSimilarity(snapshot, query, *snapshot.blocks()[candidates[i].block],
+                              candidates[i].slot);
     best = std::max(best, sims[i]);
   }
   const auto& setups = snapshot.setups();
@@ -270,7 +286,6 @@ std::optional<ConfigResult> EvaluateConfiguration(
                                            static_cast<double>(chosen.n)
                                      : 0.0;
   result.rejected = query.request->criticize && result.failure_rate > query.request->max_failure_rate;
-  result.name = &snapshot.config(result.config).spec.name;
   return result;
 }
 

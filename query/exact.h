@@ -30,7 +30,9 @@ struct ConfigResult {
   double task_similarity = 0;
   double failure_rate = 0;
   bool rejected = false;
-  const std::string* name = nullptr;  // the configuration's name (owned by the snapshot)
+  // The configuration's name (owned by the snapshot): set by BuildAnswer for the results it
+  // ranks (RanksBefore needs it), not by the exact phase (one cache miss per configuration).
+  const std::string* name = nullptr;
 };
 
 // Evaluates the configuration of the `position`-th run of block `block`, over all its runs
@@ -49,6 +51,9 @@ std::optional<ConfigResult> EvaluateConfiguration(
 // Sim_e of one slot: 1 - sum_i w_i (q_i - x_i)^2 / sum_i w_i, a missing feature counting as the
 // policy's error; 1 when no state feature counts.
 double StateSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Slot& slot);
+// The same for slot `j` of `block`, from the block's slot-major bins (Block::slot_bins).
+double StateSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Block& block,
+                       std::uint32_t j);
 // Sim^Task on a slot's means (SPEC section 4 step 4).
 double TaskSimilarity(const Snapshot& snapshot, const PreparedQuery& query, const Slot& slot);
 

@@ -34,6 +34,7 @@
 #include "core/schema.h"
 #include "core/status.h"
 #include "query/block.h"
+#include "query/block_list.h"
 #include "query/chunked_vector.h"
 #include "query/parameters.h"
 
@@ -94,7 +95,7 @@ class Snapshot {
   std::size_t group_count() const { return (blocks_.size() + kBoxGroup - 1) / kBoxGroup; }
   const ConfigInfo& config(std::uint32_t id) const { return configs_[id]; }
   // The blocks holding the evaluations of configuration `id` (each once, in no order).
-  const std::vector<std::uint32_t>& config_blocks(std::uint32_t id) const {
+  const BlockList& config_blocks(std::uint32_t id) const {
     return config_blocks_[id];
   }
   const std::vector<std::string>& setups() const { return *setups_; }
@@ -112,7 +113,7 @@ class Snapshot {
   std::shared_ptr<const std::unordered_map<std::string, std::uint32_t>> config_ids_;
   std::shared_ptr<const std::vector<std::string>> setups_;
   ChunkedVector<ConfigInfo, 256> configs_;
-  ChunkedVector<std::vector<std::uint32_t>, 64> config_blocks_;  // blocks of each configuration
+  ChunkedVector<BlockList, 64> config_blocks_;  // blocks of each configuration
   std::vector<std::shared_ptr<const Block>> blocks_;
   std::vector<BlockRef> refs_;
   std::vector<float> boxes_;

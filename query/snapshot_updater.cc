@@ -203,11 +203,11 @@ void Snapshot::Updater::Publish(std::uint32_t index, std::vector<Slot> slots) {
   std::set_symmetric_difference(now.begin(), now.end(), before.begin(), before.end(),
                                 std::back_inserter(changed));
   for (std::uint32_t config : changed) {
-    std::vector<std::uint32_t> list = next_->config_blocks_[config];
+    BlockList list = next_->config_blocks_[config];
     if (std::binary_search(now.begin(), now.end(), config)) {
       list.push_back(index);
     } else {
-      std::erase(list, index);
+      list.Erase(index);
     }
     next_->config_blocks_.Set(config, std::move(list));
   }

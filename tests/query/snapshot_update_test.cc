@@ -10,6 +10,7 @@
 
 #include "answer_matchers.h"
 #include "oracle.h"
+#include "query/block_list.h"
 #include "query/engine.h"
 #include "random_library.h"
 
@@ -237,6 +238,28 @@ TEST(SnapshotUpdateTest, BadUpdatesAreRefusedAndChangeNothing) {
   EXPECT_EQ(holder.Update({}, {missing_behavior}).code(), StatusCode::kUnprocessable);
   EXPECT_EQ(holder.Get(), *snapshot);
   EXPECT_EQ(holder.Get()->configuration_count(), lib.configurations.size());
+}
+
+// The per-configuration block list keeps up to kInline entries in place and the rest on the
+// heap; both sides keep order through growth and removal, and copies are independent.
+TEST(SnapshotUpdateTest, BlockListsKeepTheirBlocksInOrderAcrossTheInlineLimit) {
+  query::BlockList list;
+  std::vector<std::uint32_t> expected;
+  for (std::uint32_t b = 0; b < 2 * query::BlockList::kInline + 1; ++b) {
+    list.push_back(10 * b);
+    expected.push_back(10 * b);
+    ASSERT_EQ(std::vector<std::uint32_t>(list.begin(), list.end()), expected) << b;
+  }
+  query::BlockList copy = list;
+  while (!expected.empty()) {
+    const std::uint32_t gone = expected[expected.size() / 2];
+    list.Erase(gone);
+    std::erase(expected, gone);
+    ASSERT_EQ(std::vector<std::uint32_t>(list.begin(), list.end()), expected) << gone;
+  }
+  EXPECT_TRUE(list.empty());
+  EXPECT_EQ(copy.size(), 2 * query::BlockList::kInline + 1);
+  EXPECT_EQ(*(copy.end() - 1), 10 * 2 * query::BlockList::kInline);
 }
 
 }  // namespace
