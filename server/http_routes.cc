@@ -84,25 +84,25 @@ RouteReply CaseBases(Service& service, const std::string& method, const std::str
 }
 
 RouteReply CaseBase(Service& service, const std::string& casebase) {
-  auto schema = service.GetCaseBase(casebase);
+  auto schema = service.SchemaOf(casebase);
   if (!schema.ok()) return Error(schema.status());
   auto counts = service.Count(casebase);
   if (!counts.ok()) return Error(counts.status());
   return Json(ComposeJsonObject(
-      {{"schema", EncodeSchemaJson(*schema)}, {"counts", EncodeCountsJson(*counts)}}));
+      {{"schema", EncodeSchemaJson(**schema)}, {"counts", EncodeCountsJson(*counts)}}));
 }
 
 RouteReply Features(Service& service, const std::string& casebase, const std::string& body) {
-  if (!service.GetCaseBase(casebase).ok()) return Error(NotFound("no case base '" + casebase + "'"));
+  if (!service.SchemaOf(casebase).ok()) return Error(NotFound("no case base '" + casebase + "'"));
   auto addition = DecodeFeatureAdditionJson(body);
   if (!addition.ok()) return Error(addition.status());
   Status added = addition->state
                      ? service.AddStateFeature(casebase, addition->state_feature)
                      : service.AddPerformanceFeature(casebase, addition->performance_feature);
   if (!added.ok()) return Error(added);
-  auto schema = service.GetCaseBase(casebase);
+  auto schema = service.SchemaOf(casebase);
   if (!schema.ok()) return Error(schema.status());
-  return Json(EncodeSchemaJson(*schema), 201);
+  return Json(EncodeSchemaJson(**schema), 201);
 }
 
 RouteReply PutReply(const PutReport& report) {
@@ -115,7 +115,7 @@ RouteReply PutReply(const PutReport& report) {
 RouteReply Behaviors(Service& service, const RouteMatch& m, const std::string& method,
                      const std::string& body) {
   const std::string& casebase = m.params[0];
-  if (!service.GetCaseBase(casebase).ok()) return Error(NotFound("no case base '" + casebase + "'"));
+  if (!service.SchemaOf(casebase).ok()) return Error(NotFound("no case base '" + casebase + "'"));
   if (method == "POST") {
     auto behavior = DecodeBehaviorJson(body);
     if (!behavior.ok()) return Error(behavior.status());
@@ -136,7 +136,7 @@ RouteReply Behaviors(Service& service, const RouteMatch& m, const std::string& m
 RouteReply Configurations(Service& service, const RouteMatch& m, const std::string& method,
                           const std::string& body) {
   const std::string& casebase = m.params[0];
-  if (!service.GetCaseBase(casebase).ok()) return Error(NotFound("no case base '" + casebase + "'"));
+  if (!service.SchemaOf(casebase).ok()) return Error(NotFound("no case base '" + casebase + "'"));
   if (method == "POST") {
     auto spec = DecodeConfigurationJson(body);
     if (!spec.ok()) return Error(spec.status());
@@ -157,7 +157,7 @@ RouteReply Configurations(Service& service, const RouteMatch& m, const std::stri
 RouteReply Experiences(Service& service, const RouteMatch& m, const std::string& method,
                        const std::string& body, const ParamGetter& param) {
   const std::string& casebase = m.params[0];
-  auto schema = service.GetCaseBase(casebase);
+  auto schema = service.SchemaOf(casebase);
   if (!schema.ok()) return Error(schema.status());
   if (method == "DELETE") {
     auto source = param("source");
@@ -166,9 +166,9 @@ RouteReply Experiences(Service& service, const RouteMatch& m, const std::string&
     }
     auto report = service.Forget(casebase, *source);
     if (!report.ok()) return Error(report.status());
-    return Json(EncodeForgetReport(*report, *schema));
+    return Json(EncodeForgetReport(*report, **schema));
   }
-  auto batch = DecodeExperiencesJson(body, *schema);
+  auto batch = DecodeExperiencesJson(body, **schema);
   if (!batch.ok()) return Error(batch.status());
   std::vector<ExperienceWrite> writes;
   writes.reserve(batch->items.size());
@@ -184,11 +184,11 @@ RouteReply Experiences(Service& service, const RouteMatch& m, const std::string&
   }
   auto report = service.RecordExperiences(casebase, std::move(writes));
   if (!report.ok()) return Error(report.status());
-  return Json(EncodeRecordReport(*report, *schema), report->stored > 0 ? 201 : 200);
+  return Json(EncodeRecordReport(*report, **schema), report->stored > 0 ? 201 : 200);
 }
 
 RouteReply Evaluations(Service& service, const std::string& casebase, const ParamGetter& param) {
-  auto schema = service.GetCaseBase(casebase);
+  auto schema = service.SchemaOf(casebase);
   if (!schema.ok()) return Error(schema.status());
   EvaluationFilter filter;
   filter.setup = param("setup").value_or("");
@@ -202,7 +202,7 @@ RouteReply Evaluations(Service& service, const std::string& casebase, const Para
   auto records = service.ListEvaluations(casebase, filter);
   if (!records.ok()) return Error(records.status());
   std::vector<std::pair<std::string, std::string>> members = {
-      {"evaluations", EncodeEvaluationsJson(*records, *schema)},
+      {"evaluations", EncodeEvaluationsJson(*records, **schema)},
       {"offset", std::to_string(*offset)},
       {"limit", std::to_string(*limit)}};
   if (static_cast<std::int64_t>(records->size()) == *limit) {
@@ -223,9 +223,9 @@ RouteReply Import(Service& service, const std::string& casebase, const std::stri
   }
   auto report = service.Import(*content);
   if (!report.ok()) return Error(report.status());
-  auto schema = service.GetCaseBase(casebase);
+  auto schema = service.SchemaOf(casebase);
   if (!schema.ok()) return Error(schema.status());
-  return Json(EncodeApplyReport(*report, *schema));
+  return Json(EncodeApplyReport(*report, **schema));
 }
 
 RouteReply Export(Service& service, const std::string& casebase, const ParamGetter& param) {
@@ -233,7 +233,7 @@ RouteReply Export(Service& service, const std::string& casebase, const ParamGett
   if (format != "json" && format != "yaml") {
     return Error(InvalidArgument("format must be json or yaml", "format"));
   }
-  if (!service.GetCaseBase(casebase).ok()) return Error(NotFound("no case base '" + casebase + "'"));
+  if (!service.SchemaOf(casebase).ok()) return Error(NotFound("no case base '" + casebase + "'"));
   auto content = service.Export(casebase);
   if (!content.ok()) return Error(content.status());
   RouteReply reply = Json(EncodeLibraryDocument(

@@ -43,7 +43,7 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   service->snapshots_ = std::make_unique<SnapshotRegistry>();
   service->batch_deltas_ = std::make_unique<SnapshotDeltas>();
   for (const auto& schema : service->schemas_) {
-    BBLIB_RETURN_IF_ERROR(service->snapshots_->Build(*store, schema));
+    BBLIB_RETURN_IF_ERROR(service->snapshots_->Build(*store, *schema));
   }
   BBLIB_ASSIGN_OR_RETURN(service->readers_,
                          ReadPool::Open(options.db, std::max<std::size_t>(1, options.read_connections)));
@@ -78,9 +78,17 @@ Status Service::CheckWritable() const {
 
 Status Service::RefreshSchemas(Store& store) {
   BBLIB_ASSIGN_OR_RETURN(std::vector<Schema> schemas, store.ListCaseBases());
+  std::vector<std::shared_ptr<const Schema>> shared;
+  shared.reserve(schemas.size());
+  for (auto& schema : schemas) shared.push_back(std::make_shared<const Schema>(std::move(schema)));
   std::unique_lock lock(schemas_mutex_);
-  schemas_ = std::move(schemas);
+  schemas_ = std::move(shared);
   return Status::Ok();
+}
+
+std::vector<std::shared_ptr<const Schema>> Service::Schemas() const {
+  std::shared_lock lock(schemas_mutex_);
+  return schemas_;
 }
 
 Status Service::Write(const std::function<Status(Store&, SnapshotDeltas*)>& op) {
@@ -113,13 +121,8 @@ void Service::RebuildAll(Store& store) {
   Result<std::int64_t> counter = store.ChangeCounter();
   Status status = counter.status();
   if (status.ok()) status = RefreshSchemas(store);
-  std::vector<Schema> schemas;
-  {
-    std::shared_lock lock(schemas_mutex_);
-    schemas = schemas_;
-  }
-  for (const auto& schema : schemas) {
-    if (status.ok()) status = snapshots_->Build(store, schema);
+  for (const auto& schema : Schemas()) {
+    if (status.ok()) status = snapshots_->Build(store, *schema);
   }
   if (status.ok()) {
     store.MarkSynced(*counter);
@@ -144,19 +147,14 @@ void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
   bool schemas_changed = false;
   for (const auto& [casebase, delta] : deltas) schemas_changed = schemas_changed || delta.rebuild;
   if (schemas_changed) (void)RefreshSchemas(store);
-  std::vector<Schema> schemas;
-  {
-    std::shared_lock lock(schemas_mutex_);
-    schemas = schemas_;
-  }
   SnapshotDeltas incremental;
   for (auto& [casebase, delta] : deltas) {
     if (!delta.rebuild) {
       incremental.emplace(casebase, std::move(delta));
       continue;
     }
-    for (const auto& schema : schemas) {
-      if (schema.name == casebase) (void)snapshots_->Build(store, schema);
+    for (const auto& schema : Schemas()) {
+      if (schema->name == casebase) (void)snapshots_->Build(store, *schema);
     }
   }
   snapshots_->Apply(store, incremental);
@@ -205,16 +203,22 @@ Result<Health> Service::GetHealth() {
 }
 
 Result<std::vector<Schema>> Service::ListCaseBases() {
+  std::vector<Schema> out;
+  for (const auto& schema : Schemas()) out.push_back(*schema);
+  return out;
+}
+
+Result<std::shared_ptr<const Schema>> Service::SchemaOf(const std::string& casebase) {
   std::shared_lock lock(schemas_mutex_);
-  return schemas_;
+  for (const auto& schema : schemas_) {
+    if (schema->name == casebase) return schema;
+  }
+  return NotFound("no case base '" + casebase + "'");
 }
 
 Result<Schema> Service::GetCaseBase(const std::string& casebase) {
-  std::shared_lock lock(schemas_mutex_);
-  for (const auto& schema : schemas_) {
-    if (schema.name == casebase) return schema;
-  }
-  return NotFound("no case base '" + casebase + "'");
+  BBLIB_ASSIGN_OR_RETURN(std::shared_ptr<const Schema> schema, SchemaOf(casebase));
+  return *schema;
 }
 
 Result<Counts> Service::Count(const std::string& casebase) {

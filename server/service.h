@@ -72,7 +72,10 @@ class Service {
   // database is down.
   Result<Health> GetHealth();
   Result<std::vector<Schema>> ListCaseBases();
-  Result<Schema> GetCaseBase(const std::string& casebase);  // from the cache; kNotFound
+  Result<Schema> GetCaseBase(const std::string& casebase);  // a copy from the cache; kNotFound
+  // The cached schema itself, shared and immutable (no copy: what every request uses);
+  // kNotFound. A schema change replaces the cached pointer; holders keep the old one.
+  Result<std::shared_ptr<const Schema>> SchemaOf(const std::string& casebase);
   Result<Counts> Count(const std::string& casebase);
   Status CreateCaseBase(const Schema& schema);
   Status AddStateFeature(const std::string& casebase, const StateFeature& feature);
@@ -99,10 +102,17 @@ class Service {
   const std::string& uuid() const { return uuid_; }
   int schema_version() const { return schema_version_; }
 
+  // The writer thread's CPU time, operations committed, and its estimate of a commit's fixed
+  // cost (WriteQueue; for benchmarks and metrics).
+  std::chrono::nanoseconds WriterCpu() const { return writer_->writer_cpu(); }
+  std::uint64_t WriterOperations() const { return writer_->operations(); }
+  std::chrono::nanoseconds WriterFixedCost() const { return writer_->fixed_cost(); }
+
  private:
   Service() = default;
   Status CheckWritable() const;
   Status RefreshSchemas(Store& store);
+  std::vector<std::shared_ptr<const Schema>> Schemas() const;  // a copy of schemas_
   // Runs `op` on the writer; `delta` collects what to apply to the snapshots after the commit
   // (kept only when the op succeeds).
   Status Write(const std::function<Status(Store&, SnapshotDeltas*)>& op);
@@ -123,7 +133,7 @@ class Service {
   std::unique_ptr<SnapshotRegistry> snapshots_;
 
   mutable std::shared_mutex schemas_mutex_;
-  std::vector<Schema> schemas_;  // every case base, in name order
+  std::vector<std::shared_ptr<const Schema>> schemas_;  // every case base, in name order
 
   // Writer-thread only: what the successful ops of the batch being committed changed.
   std::unique_ptr<SnapshotDeltas> batch_deltas_;

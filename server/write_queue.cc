@@ -1,9 +1,26 @@
 #include "server/write_queue.h"
 
+#include <pthread.h>
+#include <time.h>
+
 #include <algorithm>
 #include <utility>
 
 namespace bblib {
+
+void GatherPolicy::Committed(std::size_t size, Duration batch_time, Duration ops_time,
+                             std::size_t queued) {
+  expected_ = size + queued;  // the writers answered now are expected back, with the queued ones
+  Duration sample = std::max<Duration>(Duration{0}, batch_time - ops_time);
+  // An exponential average with weight 1/4: a few batches follow a change of the disk's fsync.
+  fixed_ = measured_ ? fixed_ + (sample - fixed_) / 4 : sample;
+  measured_ = true;
+}
+
+GatherPolicy::Duration GatherPolicy::Wait(std::size_t queued) const {
+  if (cap_.count() <= 0 || queued >= expected_) return Duration{0};
+  return std::min<Duration>(fixed_, cap_);
+}
 
 WriteQueue::WriteQueue(std::unique_ptr<Store> store, WriteQueueOptions options,
                        CommitHook on_commit, IdleHook on_idle)
@@ -63,12 +80,29 @@ std::size_t WriteQueue::queued() const {
   return queued_;
 }
 
+std::chrono::nanoseconds WriteQueue::writer_cpu() const {
+  clockid_t clock{};
+  timespec now{};
+  if (pthread_getcpuclockid(const_cast<std::thread&>(thread_).native_handle(), &clock) != 0 ||
+      clock_gettime(clock, &now) != 0) {
+    return std::chrono::nanoseconds{0};
+  }
+  return std::chrono::seconds(now.tv_sec) + std::chrono::nanoseconds(now.tv_nsec);
+}
+
+std::chrono::nanoseconds WriteQueue::fixed_cost() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return fixed_cost_;
+}
+
 void WriteQueue::Run() {
   using Clock = std::chrono::steady_clock;
   const std::size_t cap = std::max<std::size_t>(1, options_.max_batch);
   bool idle_done = true;  // nothing written yet: nothing to checkpoint
-  std::size_t expected = 0;        // operations expected in the next batch (adaptive wait)
-  Clock::duration last_commit{0};  // how long the last batch's WriteBatch took
+  GatherPolicy policy(options_.adaptive_wait_cap);
+  // The operations' own time in the batch being written (the rest of it is the fixed cost).
+  Clock::duration ops_time{0};
+  std::vector<Operation> timed;
   while (true) {
     Segment batch;
     {
@@ -80,7 +114,7 @@ void WriteQueue::Run() {
         lock.unlock();
         if (on_idle_) on_idle_(*store_);
         idle_done = true;
-        expected = 0;  // after a quiet period nobody is known to be coming back
+        policy.Idle();  // after a quiet period nobody is known to be coming back
         continue;
       }
       if (queued_ == 0 && stopping_) break;
@@ -88,12 +122,12 @@ void WriteQueue::Run() {
       if (options_.max_wait.count() > 0 && queued_ < cap) {
         auto deadline = Clock::now() + options_.max_wait;
         wake_.wait_until(lock, deadline, [&] { return stopping_ || queued_ >= cap; });
-      } else if (options_.adaptive_wait_cap.count() > 0) {
-        const std::size_t target = std::min(expected, cap);
-        if (queued_ < target) {
-          auto deadline =
-              Clock::now() + std::min<Clock::duration>(last_commit, options_.adaptive_wait_cap);
-          wake_.wait_until(lock, deadline, [&] { return stopping_ || queued_ >= target; });
+      } else {
+        Clock::duration wait = policy.Wait(queued_);
+        if (wait.count() > 0) {
+          const std::size_t target = std::min(policy.expected(), cap);
+          wake_.wait_until(lock, Clock::now() + wait,
+                           [&] { return stopping_ || queued_ >= target; });
         }
       }
       // The first segment is the batch: every segment but the last holds max_batch operations.
@@ -102,9 +136,21 @@ void WriteQueue::Run() {
       queued_ -= batch.ops.size();
     }
     const std::size_t size = batch.ops.size();
+    // Each operation timed, so that the policy sees what the batch cost beyond them.
+    ops_time = Clock::duration{0};
+    timed.clear();
+    timed.reserve(size);
+    for (Operation& op : batch.ops) {
+      timed.emplace_back([&ops_time, &op](Store& store) {
+        auto start = Clock::now();
+        Status status = op(store);
+        ops_time += Clock::now() - start;
+        return status;
+      });
+    }
     auto commit_start = Clock::now();
-    Result<std::vector<Status>> results = store_->WriteBatch(batch.ops);
-    last_commit = Clock::now() - commit_start;
+    Result<std::vector<Status>> results = store_->WriteBatch(timed);
+    Clock::duration batch_time = Clock::now() - commit_start;
     bool committed = results.ok();
     if (on_commit_) on_commit_(*store_, committed, size);
     {
@@ -113,8 +159,8 @@ void WriteQueue::Run() {
         ++batches_;
         operations_ += size;
       }
-      // The writers answered now are expected back, with those already queued.
-      expected = size + queued_;
+      policy.Committed(size, batch_time, ops_time, queued_);
+      fixed_cost_ = std::chrono::duration_cast<std::chrono::nanoseconds>(policy.fixed_cost());
     }
     Completion& completion = *batch.completion;
     if (committed && results->size() == size) {

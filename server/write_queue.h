@@ -2,13 +2,14 @@
 // write operations and block until the batch holding theirs is committed (group commit: every
 // operation queued while the previous batch committed goes into the next transaction, up to
 // `max_batch` operations or `max_wait` of gathering, or until the writers answered last are
-// back: WriteQueueOptions::adaptive_wait_cap). Each operation runs in its own savepoint,
-// so one failing request does not fail the others. After a commit and before any submitter is
-// answered, `on_commit` runs on the writer thread (the server updates its query snapshot there),
-// so an acknowledged write is visible to the next query. A batch's submitters are answered
-// together: the writer stores every operation's Status in the batch's completion and wakes all of
-// them with one notify_all (one futex wake for the batch, not one per operation). When idle, the
-// queue calls `on_idle` once per idle period (WAL checkpoints).
+// back, within what a commit's fixed cost makes worth waiting for: GatherPolicy). Each operation
+// runs in its own savepoint, so one failing request does not fail the others. After a commit
+// and before any submitter is answered, `on_commit` runs on the writer thread (the server
+// updates its query snapshot there), so an acknowledged write is visible to the next query. A
+// batch's submitters are answered together: the writer stores every operation's Status in the
+// batch's completion and wakes all of them with one notify_all (one futex wake for the batch,
+// not one per operation). When idle, the queue calls `on_idle` once per idle period (WAL
+// checkpoints).
 //
 // Thread-safe: Submit may be called from any thread. Stop() drains what is queued, commits it,
 // and joins the thread; Submit after Stop fails with kUnavailable.
@@ -35,15 +36,47 @@ struct WriteQueueOptions {
   // batch committed, which already groups concurrent writers without adding latency.
   std::chrono::microseconds max_wait{0};
   std::chrono::milliseconds idle_after{500};         // quiet time before on_idle runs
-  // Waiting for the answered writers to come back: after a batch of b operations, with q more
-  // queued when it was answered, the next batch waits until b + q operations are queued, at
-  // most as long as the last commit took and at most `adaptive_wait_cap`. Writers that each
-  // wait for their commit (HTTP clients) otherwise split into two groups that alternate,
-  // each paying a whole commit (fsync) per half of them; one batch of all pays it once, which
-  // is better whenever the fsync takes longer than a writer's round trip. A lone writer is not
-  // delayed (its batch is complete when it arrives); one that does not come back costs the
-  // others at most the cap once. 0 disables it.
-  std::chrono::microseconds adaptive_wait_cap{2000};
+  // The longest GatherPolicy waits for writers to come back (0 disables waiting).
+  std::chrono::microseconds adaptive_wait_cap{5000};
+};
+
+// How long the writer waits for the writers it answered last before it commits what is queued.
+//
+// After a batch of b operations, with q more queued when it was answered, b + q operations are
+// expected next. The writer waits until they are queued, but at most the commit's fixed cost F:
+// what a batch costs beyond its operations (BEGIN, COMMIT with its fsync, the wake-ups), an
+// exponential average (weight 1/4) of each batch's WriteBatch time minus its operations' time,
+// and at most `cap`. Why F: with N writers that each wait for their commit and come back R after
+// their answer, one batch of all costs a cycle of F + N w + R (w: one operation's writer time),
+// while two alternating halves keep the writer busy, a cycle of 2 F + N w; so waiting for
+// everyone pays exactly when F > R. Waiting up to F gathers the writers that come back within F
+// and leaves the later ones to the next batch, which overlaps with their round trip. With this
+// machine's fsync at 4 ms that makes one batch of all 32 HTTP clients; at 0.2 ms, two overlapping
+// groups (docs/perf-s5-ingest.md). A lone writer is never delayed (its batch is complete when it
+// arrives); one that does not come back costs the others at most min(F, cap) once.
+//
+// Thread-compatible: the writer thread owns it.
+class GatherPolicy {
+ public:
+  using Duration = std::chrono::steady_clock::duration;
+  explicit GatherPolicy(std::chrono::microseconds cap) : cap_(cap) {}
+
+  // A batch of `size` operations was committed (or failed) in `batch_time`, of which its
+  // operations took `ops_time`; `queued` more were waiting when it was answered.
+  void Committed(std::size_t size, Duration batch_time, Duration ops_time, std::size_t queued);
+  // A quiet period: nobody is known to be coming back.
+  void Idle() { expected_ = 0; }
+
+  std::size_t expected() const { return expected_; }  // operations to wait for
+  Duration fixed_cost() const { return fixed_; }       // the estimate of F
+  // How long to wait for `expected()` operations when `queued` are waiting (0: commit now).
+  Duration Wait(std::size_t queued) const;
+
+ private:
+  std::chrono::microseconds cap_;
+  std::size_t expected_ = 0;
+  Duration fixed_{0};
+  bool measured_ = false;
 };
 
 class WriteQueue {
@@ -73,6 +106,10 @@ class WriteQueue {
   std::uint64_t operations() const;
   // Operations queued and not yet taken into a batch.
   std::size_t queued() const;
+  // CPU time of the writer thread so far (0 where the clock is not available).
+  std::chrono::nanoseconds writer_cpu() const;
+  // GatherPolicy's current estimate of a commit's fixed cost (for tests and benchmarks).
+  std::chrono::nanoseconds fixed_cost() const;
 
  private:
   // The outcome of one batch: a Status per operation, published by `done`. The writer sets it
@@ -104,6 +141,7 @@ class WriteQueue {
   bool stopping_ = false;
   std::uint64_t batches_ = 0;
   std::uint64_t operations_ = 0;
+  std::chrono::nanoseconds fixed_cost_{0};  // a copy of GatherPolicy's, under mutex_
   std::thread thread_;
 };
 

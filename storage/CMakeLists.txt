@@ -29,6 +29,7 @@ add_library(bblib_storage
   sqlite_store_write.cc
   transaction.cc
   uuid.cc
+  wal_write_buffer.cc
   writer_lock.cc
   ${BBLIB_EMBEDDED_MIGRATIONS}
 )

@@ -105,12 +105,13 @@ std::string Statement::Text(int column) const {
 }
 
 Result<std::unique_ptr<Connection>> Connection::Open(const std::string& path, int flags,
-                                                     const std::string& display) {
+                                                     const std::string& display,
+                                                     const char* vfs) {
   sqlite3* raw = nullptr;
   // One thread uses a connection at a time (thread-compatible), so SQLite's per-connection
   // mutex is not needed: SQLITE_OPEN_NOMUTEX.
   int rc = sqlite3_open_v2(path.c_str(), &raw, flags | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX,
-                           nullptr);
+                           vfs);
   SqliteHandle db(raw);  // owns the handle even when opening failed
   if (rc != SQLITE_OK) {
     std::string message = db ? sqlite3_errmsg(db.get()) : sqlite3_errstr(rc);

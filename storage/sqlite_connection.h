@@ -71,10 +71,11 @@ class Statement {
 
 class Connection {
  public:
-  // Opens `path` with sqlite3_open_v2 `flags` (SQLITE_OPEN_URI is added); `display` names the
-  // file in messages.
+  // Opens `path` with sqlite3_open_v2 `flags` (SQLITE_OPEN_URI is added) and the VFS named
+  // `vfs` (null: the default); `display` names the file in messages.
   static Result<std::unique_ptr<Connection>> Open(const std::string& path, int flags,
-                                                  const std::string& display);
+                                                  const std::string& display,
+                                                  const char* vfs = nullptr);
 
   sqlite3* get() const { return db_.get(); }
   const std::string& display() const { return display_; }

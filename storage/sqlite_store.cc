@@ -11,6 +11,7 @@
 #include "storage/migrator.h"
 #include "storage/transaction.h"
 #include "storage/uuid.h"
+#include "storage/wal_write_buffer.h"
 
 namespace bblib {
 
@@ -82,7 +83,9 @@ Status SqliteStore::Initialize(const std::string& path, const OpenOptions& optio
     BBLIB_ASSIGN_OR_RETURN(connection_, Connection::Open(uri, SQLITE_OPEN_READONLY, path));
   } else {
     int flags = SQLITE_OPEN_READWRITE | (options.create ? SQLITE_OPEN_CREATE : 0);
-    BBLIB_ASSIGN_OR_RETURN(connection_, Connection::Open(path, flags, path));
+    // A transaction's WAL frames in one write instead of two per frame (wal_write_buffer.h).
+    BBLIB_ASSIGN_OR_RETURN(connection_, Connection::Open(path, flags, path,
+                                                         memory ? nullptr : WalWriteBufferVfs()));
   }
   sqlite3_busy_timeout(connection_->get(), options.busy_timeout_ms);
   bool is_new = false;

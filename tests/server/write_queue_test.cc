@@ -1,7 +1,8 @@
 // WriteQueue on a real SQLite library file: the operations of one batch are answered together
 // (one completion per batch) yet each with its own Status; a failing operation is rolled back
 // alone; max_batch splits a long queue into batches, each answered after its own commit; Stop
-// drains what is queued; what was acknowledged is there after close and reopen.
+// drains what is queued; what was acknowledged is there after close and reopen. GatherPolicy
+// waits for the writers answered last at most a commit's measured fixed cost.
 #include "server/write_queue.h"
 
 #include <atomic>
@@ -189,6 +190,76 @@ TEST_F(WriteQueueTest, StopDrainsTheQueueAndRefusesLaterWrites) {
   Status late = queue_->Submit([](Store&) { return Status::Ok(); });
   EXPECT_EQ(late.code(), StatusCode::kUnavailable);
   EXPECT_EQ(StoredExperiences(), kOps);
+}
+
+// GatherPolicy (write_queue.h) with measured batches: how long the writer waits for the writers
+// it answered last.
+using std::chrono::microseconds;
+using std::chrono::milliseconds;
+
+TEST(GatherPolicyTest, WaitsForTheAnsweredWritersAtMostTheCommitsFixedCost) {
+  GatherPolicy policy(microseconds(5000));
+  // 32 operations: 5 ms in WriteBatch, 1 ms of it the operations: F = 4 ms (a slow fsync).
+  policy.Committed(32, milliseconds(5), milliseconds(1), 0);
+  EXPECT_EQ(policy.expected(), 32u);
+  EXPECT_EQ(policy.fixed_cost(), milliseconds(4));
+  EXPECT_EQ(policy.Wait(10), milliseconds(4));
+  EXPECT_EQ(policy.Wait(32), GatherPolicy::Duration{0});  // everyone is back: commit now
+  // Two more were queued when the batch was answered: 34 are expected.
+  policy.Committed(32, milliseconds(5), milliseconds(1), 2);
+  EXPECT_EQ(policy.expected(), 34u);
+  EXPECT_EQ(policy.Wait(33), milliseconds(4));
+}
+
+TEST(GatherPolicyTest, AFastCommitWaitsLittleAndTheCapBoundsASlowOne) {
+  GatherPolicy fast(microseconds(5000));
+  // F = 0.2 ms (a fast fsync): the writers that are not back within it go to the next batch.
+  fast.Committed(32, microseconds(2200), microseconds(2000), 0);
+  EXPECT_EQ(fast.Wait(16), microseconds(200));
+  GatherPolicy slow(microseconds(5000));
+  slow.Committed(32, milliseconds(40), milliseconds(2), 0);  // a 38 ms commit
+  EXPECT_EQ(slow.Wait(16), microseconds(5000));
+  GatherPolicy off(microseconds(0));  // the cap 0 disables waiting
+  off.Committed(32, milliseconds(5), milliseconds(1), 0);
+  EXPECT_EQ(off.Wait(1), GatherPolicy::Duration{0});
+}
+
+TEST(GatherPolicyTest, ALoneWriterIsNeverDelayedAndAQuietPeriodForgetsTheWriters) {
+  GatherPolicy policy(microseconds(5000));
+  EXPECT_EQ(policy.Wait(1), GatherPolicy::Duration{0});  // nothing measured, nobody expected
+  policy.Committed(1, milliseconds(5), milliseconds(1), 0);
+  EXPECT_EQ(policy.Wait(1), GatherPolicy::Duration{0});  // its batch is complete when it is back
+  policy.Committed(8, milliseconds(5), milliseconds(1), 0);
+  EXPECT_GT(policy.Wait(1), GatherPolicy::Duration{0});
+  policy.Idle();
+  EXPECT_EQ(policy.expected(), 0u);
+  EXPECT_EQ(policy.Wait(1), GatherPolicy::Duration{0});
+}
+
+TEST(GatherPolicyTest, TheFixedCostFollowsTheDiskWithinAFewBatches) {
+  GatherPolicy policy(microseconds(5000));
+  for (int i = 0; i < 20; ++i) policy.Committed(32, milliseconds(6), milliseconds(2), 0);
+  EXPECT_EQ(policy.fixed_cost(), milliseconds(4));
+  // The fsync drops from 4 ms to 0.2 ms: after 12 batches the estimate is within 0.2 ms of it
+  // (each batch keeps 3/4 of the difference: 3.8 ms x 0.75^12 = 0.12 ms).
+  for (int i = 0; i < 12; ++i) policy.Committed(32, microseconds(2200), milliseconds(2), 0);
+  EXPECT_LT(policy.fixed_cost(), microseconds(400));
+  EXPECT_GT(policy.fixed_cost(), microseconds(200));
+  // A batch whose operations took longer than the measured batch (clock granularity) counts 0.
+  GatherPolicy odd(microseconds(5000));
+  odd.Committed(4, microseconds(100), microseconds(150), 0);
+  EXPECT_EQ(odd.fixed_cost(), GatherPolicy::Duration{0});
+}
+
+TEST_F(WriteQueueTest, TheWriterMeasuresTheFixedCostOfItsCommits) {
+  StartQueue(WriteQueueOptions{});
+  std::vector<Experience> experiences = RandomExperiences(17, 6, "f", "test");
+  for (const auto& e : experiences) ASSERT_TRUE(queue_->Submit(Record(e)).ok());
+  // Every commit of a library file costs something beyond its operation (BEGIN, COMMIT, fsync).
+  EXPECT_GT(queue_->fixed_cost().count(), 0);
+  EXPECT_LT(queue_->fixed_cost(), std::chrono::seconds(5));
+  EXPECT_GT(queue_->writer_cpu().count(), 0);
+  EXPECT_EQ(StoredExperiences(), 6);
 }
 
 }  // namespace

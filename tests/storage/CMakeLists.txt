@@ -9,7 +9,8 @@ bblib_add_test(NAME storage_test SOURCES ${storage_test_sources} LIBS bblib_stor
 # The SQLite writer's batch shortcuts and WAL bound (sqlite_store.cc, contribution ids,
 # wal_autocheckpoint).
 bblib_add_test(NAME storage_writer_test
-               SOURCES store_fixtures.cc wal_bound_test.cc batch_ids_test.cc LIBS bblib_storage)
+               SOURCES store_fixtures.cc wal_bound_test.cc batch_ids_test.cc
+                       wal_write_buffer_test.cc LIBS bblib_storage)
 
 # The PostgreSQL server restarted under a writing store; alone, since it cuts every connection.
 if(BBLIB_POSTGRES)
