@@ -216,11 +216,16 @@ std::optional<ConfigResult> EvaluateConfiguration(
     thread_local std::vector<float> run_scan;
     order.clear();
     for (std::uint32_t b : holders) order.emplace_back(block_bound(b), b);
-    std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) {
-      return x.first != y.first ? x.first > y.first : x.second < y.second;
-    });
+    // A heap, not a sort: most holders of a large configuration are never visited.
+    auto weaker = [](const auto& x, const auto& y) {
+      return x.first != y.first ? x.first < y.first : x.second > y.second;
+    };
+    std::make_heap(order.begin(), order.end(), weaker);
     float best = -2.0f;
-    for (const auto& [bound, b] : order) {
+    while (!order.empty()) {
+      std::pop_heap(order.begin(), order.end(), weaker);
+      const auto [bound, b] = order.back();
+      order.pop_back();
       if (bound < static_cast<double>(best) - static_cast<double>(kCandidateMargin)) break;
       const Block& block = *snapshot.blocks()[b];
       if (run_scan.size() < block.capacity) run_scan.resize(block.capacity);
