@@ -355,6 +355,9 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
 
   query::RetrieveOptions full, pruned;
   full.block_pruning = false;
+  if (const char* min_blocks = std::getenv("BENCH_MIN_BLOCKS")) {
+    pruned.min_blocks_to_prune_per_feature = std::strtoull(min_blocks, nullptr, 10);
+  }
   auto engine = [&](const query::RetrieveOptions& options) {
     return [&snapshot, options](const QueryRequest& q) {
       auto answer = query::Retrieve(*snapshot, q, options);

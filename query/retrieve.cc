@@ -301,7 +301,10 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       }
     }
   }
-  if (!options.block_pruning) {
+  // (Without a state feature every box bound is 1: nothing to prune.)
+  const bool prune = options.block_pruning && !query.state_features.empty() &&
+                     count >= options.min_blocks_to_prune_per_feature * query.state_features.size();
+  if (!prune) {
     // Every block is read: the seeds, then the others in memory order.
     for (std::size_t i = 0; i < seed_count; ++i) scan(seeds[i], nullptr, /*defer=*/true);
     evaluate_pending(nullptr);

@@ -23,6 +23,11 @@ namespace bblib::query {
 
 struct RetrieveOptions {
   bool block_pruning = true;  // skip blocks by bounding box (off: scan every block)
+  // Below this many blocks per queried state feature the full scan is used even with
+  // block_pruning: bounding boxes, seeds and lanes cost more than reading a small snapshot,
+  // and more so the more features the boxes have (docs/query.md "Small snapshots"). 0 prunes
+  // at any size (the tests of the pruned path).
+  std::size_t min_blocks_to_prune_per_feature = 24;
 };
 
 // What a query did, for benchmarks and tests.

@@ -34,6 +34,7 @@ void RunVariant(const Variant& variant, int libraries, int queries) {
       for (bool pruning : {true, false}) {
         query::RetrieveOptions options;
         options.block_pruning = pruning;
+        options.min_blocks_to_prune_per_feature = 0;  // the pruned path however small
         auto answer = query::Retrieve(**snapshot, request, options);
         ASSERT_TRUE(answer.ok()) << answer.status().ToString();
         if (!ExpectSameAnswer(*answer, oracle, label + (pruning ? " pruned" : " full"))) return;
@@ -95,7 +96,9 @@ TEST(EngineOracleTest, ThresholdThatNeverRisesVisitsEachBlockOnce) {
     }
     OracleResult oracle =
         OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, lib.evaluations, request);
-    auto answer = query::Retrieve(**snapshot, request);
+    query::RetrieveOptions pruned;  // the pruned scan, where the seeds were visited twice
+    pruned.min_blocks_to_prune_per_feature = 0;
+    auto answer = query::Retrieve(**snapshot, request, pruned);
     ASSERT_TRUE(answer.ok()) << answer.status().ToString();
     if (!ExpectSameAnswer(*answer, oracle, "k 10000 query " + std::to_string(i))) return;
     std::set<std::string> names;
@@ -134,7 +137,9 @@ TEST(EngineOracleTest, LanePruningOnQueriesNearStoredContexts) {
       OracleResult oracle =
           OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, lib.evaluations, request);
       query::RetrieveStats stats;
-      auto answer = query::Retrieve(**snapshot, request, {}, &stats);
+      query::RetrieveOptions pruned;
+      pruned.min_blocks_to_prune_per_feature = 0;
+      auto answer = query::Retrieve(**snapshot, request, pruned, &stats);
       ASSERT_TRUE(answer.ok()) << answer.status().ToString();
       if (!ExpectSameAnswer(*answer, oracle, "near query " + std::to_string(i))) return;
       lanes_skipped += stats.lanes_skipped;
