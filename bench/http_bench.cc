@@ -8,12 +8,14 @@
 // by time (--seconds) and count. Figures are medians over --repeats.
 //
 //   build-bench/bin/http_bench [--seconds 1.5] [--repeats 3] [--connections 32] [--dir DIR]
-//                              [--only ingest|group|echo|writer|query]
+//                              [--only ingest|group|echo|writer|query] [--client httplib|raw]
 // --only ingest runs (a), (b) and (c) with the experience body (no query library); --only group
 // runs (a) alone and --only echo (c) alone, for a profiler; --only writer posts pre-decoded
 // experiences to the Service from --connections threads, without HTTP, with synchronous FULL
 // and NORMAL (NORMAL has no fsync per commit: the writer thread's CPU bounds it); --only query
-// runs (d) with N connections and the echo of the query body alone, for a profiler.
+// runs (d) with N connections and the echo of the query body alone, for a profiler. --client
+// raw loads the query rows (and the echo of the query body) with bench/http_load.h's plain-
+// socket client instead of cpp-httplib's (LoadSpec::Client).
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -38,6 +40,8 @@ struct Args {
   int connections = 32;
   std::string dir;
   std::string only;  // "", "ingest", "group", "echo", "writer" or "query"
+  // The load generator of the query rows (the echo of the query body and the queries).
+  LoadSpec::Client client = LoadSpec::Client::kHttplib;
 };
 
 Args ParseArgs(int argc, char** argv) {
@@ -53,9 +57,12 @@ Args ParseArgs(int argc, char** argv) {
     else if (flag == "--connections") args.connections = std::max(1, std::atoi(value.c_str()));
     else if (flag == "--dir") args.dir = value;
     else if (flag == "--only" && IsOnlyMode(value)) args.only = value;
+    else if (flag == "--client" && (value == "httplib" || value == "raw")) {
+      args.client = value == "raw" ? LoadSpec::Client::kRaw : LoadSpec::Client::kHttplib;
+    }
     else {
       std::fprintf(stderr, "usage: http_bench [--seconds S] [--repeats N] [--connections C] "
-                           "[--dir DIR] [--only ingest|group|echo|writer|query]\n");
+                           "[--dir DIR] [--only ingest|group|echo|writer|query] [--client httplib|raw]\n");
       std::exit(2);
     }
   }
@@ -270,6 +277,14 @@ int Run(const Args& args) {
   const std::string query_body = QueryBody();
   const std::string queries = "/v1/casebases/hexapod/query";
   auto query_of = [&query_body](int, std::uint64_t) { return query_body; };
+  // A query row's load: `args.client` for the echo of the query body and the queries alike.
+  auto query_load = [&args](int port, const std::string& path, int connections,
+                            std::chrono::milliseconds time,
+                            std::function<std::string(int, std::uint64_t)> body) {
+    LoadSpec spec{port, path, connections, time, 1'000'000, std::move(body)};
+    spec.client = args.client;
+    return RunLoad(spec);
+  };
   {
     BenchServer building(query_db, SyncMode::kNormal, 256, threads);
     if (!building.ok() || !BuildQueryLibrary(building, 10, 1000)) {
@@ -302,10 +317,8 @@ int Run(const Args& args) {
   const std::string experiences = "/v1/casebases/hexapod/experiences";
   if (args.only == "query") {
     for (int r = 0; r < args.repeats; ++r) {
-      PrintRow("(c) echo, query body",
-               RunLoad({echo.port(), "/echo", n, duration, 1'000'000, query_of}));
-      PrintRow("(d) query, N connections",
-               RunLoad({query.port(), queries, n, duration, 1'000'000, query_of}));
+      PrintRow("(c) echo, query body", query_load(echo.port(), "/echo", n, duration, query_of));
+      PrintRow("(d) query, N connections", query_load(query.port(), queries, n, duration, query_of));
     }
     return 0;
   }
@@ -321,19 +334,19 @@ int Run(const Args& args) {
     LoadResult c = RunLoad({echo.port(), "/echo", n, duration, 1'000'000, ingest_body});
     PrintRow("(c) echo, experience body", c);
     s_echo_ingest.Add(c);
-    LoadResult cq = RunLoad({echo.port(), "/echo", n, duration, 1'000'000, query_of});
+    LoadResult cq = query_load(echo.port(), "/echo", n, duration, query_of);
     PrintRow("(c) echo, query body", cq);
     s_echo_query.Add(cq);
-    LoadResult d1 = RunLoad({query.port(), queries, 1, duration, 1'000'000, query_of});
+    LoadResult d1 = query_load(query.port(), queries, 1, duration, query_of);
     PrintRow("(d) query, 1 connection", d1);
     s_query1.Add(d1);
-    LoadResult dn = RunLoad({query.port(), queries, n, duration, 1'000'000, query_of});
+    LoadResult dn = query_load(query.port(), queries, n, duration, query_of);
     PrintRow("(d) query, N connections", dn);
     s_query32.Add(dn);
     PrintRow("query, prefer_real false, 1",
-             RunLoad({query.port(), queries, 1, duration / 2, 1'000'000, no_prefer_of}));
+             query_load(query.port(), queries, 1, duration / 2, no_prefer_of));
     PrintRow("query, prefer_real false, N",
-             RunLoad({query.port(), queries, n, duration / 2, 1'000'000, no_prefer_of}));
+             query_load(query.port(), queries, n, duration / 2, no_prefer_of));
   }
 
   std::printf("medians over %d repeats\n", args.repeats);

@@ -1,6 +1,10 @@
 #include "bench/http_load.h"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <strings.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -28,6 +32,103 @@ double Quantile(std::vector<double>& samples, double q) {
   return samples[std::clamp<std::size_t>(rank, 1, samples.size()) - 1];
 }
 
+namespace {
+
+// LoadSpec::Client::kRaw: one keep-alive connection on a plain socket. Exchange() sends a
+// complete request in one send() and reads one response (status line, headers up to the blank
+// line, Content-Length bytes of body); it reconnects after "Connection: close" or a failure.
+class RawConnection {
+ public:
+  explicit RawConnection(int port) : port_(port) {}
+  ~RawConnection() { Close(); }
+  RawConnection(const RawConnection&) = delete;
+  RawConnection& operator=(const RawConnection&) = delete;
+
+  // The response's status, or 0 with `*error` on a transport failure; `*close` when the server
+  // ends the connection after it.
+  int Exchange(const std::string& request, bool* close, std::string* error) {
+    *close = false;
+    if (fd_ < 0 && !Connect(error)) return 0;
+    for (std::size_t sent = 0; sent < request.size();) {
+      ssize_t n = ::send(fd_, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) return Fail("send", error);
+      sent += static_cast<std::size_t>(n);
+    }
+    buffer_.clear();
+    std::size_t header_end = std::string::npos;
+    while ((header_end = buffer_.find("\r\n\r\n")) == std::string::npos) {
+      if (!Receive()) return Fail("recv (headers)", error);
+    }
+    if (buffer_.size() < 12 || buffer_.compare(0, 5, "HTTP/") != 0) return Fail("status line", error);
+    const int status = std::atoi(buffer_.c_str() + 9);
+    std::size_t length = 0;
+    for (std::size_t line = buffer_.find("\r\n") + 2; line < header_end;) {
+      std::size_t eol = buffer_.find("\r\n", line);
+      const char* text = buffer_.c_str() + line;
+      if (::strncasecmp(text, "Content-Length:", 15) == 0) {
+        length = static_cast<std::size_t>(std::strtoull(text + 15, nullptr, 10));
+      } else if (::strncasecmp(text, "Connection:", 11) == 0) {
+        *close = std::string_view(text + 11, eol - line - 11).find("close") != std::string::npos;
+      }
+      line = eol + 2;
+    }
+    while (buffer_.size() < header_end + 4 + length) {
+      if (!Receive()) return Fail("recv (body)", error);
+    }
+    if (*close) Close();
+    return status;
+  }
+
+ private:
+  bool Connect(std::string* error) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    if (fd_ < 0) return Fail("socket", error) != 0;
+    int one = 1;
+    ::setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
+    timeval timeout{10, 0};  // the httplib client's read timeout
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<std::uint16_t>(port_));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0) {
+      return Fail("connect", error) != 0;
+    }
+    return true;
+  }
+  bool Receive() {
+    char chunk[16384];
+    ssize_t n = ::recv(fd_, chunk, sizeof(chunk), 0);
+    if (n <= 0) return false;
+    buffer_.append(chunk, static_cast<std::size_t>(n));
+    return true;
+  }
+  int Fail(const char* what, std::string* error) {
+    *error = std::string("transport error ") + what;
+    Close();
+    return 0;
+  }
+  void Close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+  int port_;
+  int fd_ = -1;
+  std::string buffer_;
+};
+
+// The bytes of one request for RawConnection: the headers a server needs, then the body.
+std::string RawRequest(const LoadSpec& spec, const std::string& body) {
+  std::string host = "127.0.0.1:" + std::to_string(spec.port);
+  if (!spec.body) return "GET " + spec.path + " HTTP/1.1\r\nHost: " + host + "\r\n\r\n";
+  return "POST " + spec.path + " HTTP/1.1\r\nHost: " + host +
+         "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+         "\r\n\r\n" + body;
+}
+
+}  // namespace
+
 LoadResult RunLoad(const LoadSpec& spec) {
   using Clock = std::chrono::steady_clock;
   std::mutex mutex;
@@ -39,6 +140,8 @@ LoadResult RunLoad(const LoadSpec& spec) {
   std::vector<std::thread> threads;
   for (int c = 0; c < spec.connections; ++c) {
     threads.emplace_back([&, c] {
+      const bool raw = spec.client == LoadSpec::Client::kRaw;
+      RawConnection connection(spec.port);
       httplib::Client client("127.0.0.1", spec.port);
       client.set_keep_alive(true);
       client.set_tcp_nodelay(true);
@@ -53,6 +156,21 @@ LoadResult RunLoad(const LoadSpec& spec) {
       for (std::uint64_t seq = 0; seq < spec.max_requests_per_connection; ++seq) {
         if (Clock::now() >= deadline) break;
         std::string body = spec.body ? spec.body(c, seq) : std::string();
+        if (raw) {
+          const std::string request = RawRequest(spec, body);
+          bool close = false;
+          std::string error;
+          Clock::time_point sent = Clock::now();
+          const int status = connection.Exchange(request, &close, &error);
+          end = Clock::now();
+          if (status < 200 || status >= 300) {
+            ++errors;
+            if (first_error.empty()) first_error = status == 0 ? error : std::to_string(status);
+            continue;
+          }
+          mine.push_back(std::chrono::duration<double, std::milli>(end - sent).count());
+          continue;
+        }
         Clock::time_point sent = Clock::now();
         auto response = spec.body ? client.Post(spec.path.c_str(), body, "application/json")
                                   : client.Get(spec.path.c_str());

@@ -1,7 +1,8 @@
 // A small HTTP load generator and the baselines of bench/http_bench.cc: `connections` threads,
-// each with its own keep-alive cpp-httplib Client (TCP_NODELAY), post bodies (or send GETs) for
-// a bounded time and request count and record every request's latency; a bare cpp-httplib echo
-// server with the bblib server's settings; and the file system's measured fsync time.
+// each with its own keep-alive connection (a cpp-httplib Client or a plain socket, TCP_NODELAY),
+// post bodies (or send GETs) for a bounded time and request count and record every request's
+// latency; a bare cpp-httplib echo server with the bblib server's settings; and the file
+// system's measured fsync time.
 // Thread-safety: RunLoad blocks until its threads finish; EchoServer serves on its own thread
 // and stops in its destructor. Failures are counted (and the first one described), not thrown.
 #pragma once
@@ -26,6 +27,12 @@ struct LoadSpec {
   // The body of request `seq` on connection `connection` (called on that connection's thread),
   // POSTed as application/json; empty: GET requests.
   std::function<std::string(int connection, std::uint64_t seq)> body;
+  // kHttplib: a cpp-httplib Client per connection (two send()s per request, a poll and a
+  // liveness probe before each, headers parsed into a map). kRaw: a plain socket per
+  // connection that sends each request in one send() and reads the status line,
+  // Content-Length and Connection headers and the body, as wrk does: less client CPU on the
+  // cores the server shares. Both are the same for every server they load.
+  enum class Client { kHttplib, kRaw } client = Client::kHttplib;
 };
 
 struct LoadResult {
