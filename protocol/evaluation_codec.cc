@@ -75,12 +75,14 @@ std::string EncodeCountsJson(const Counts& counts) {
 namespace protocol {
 namespace {
 
-// Feature indexes in the byte order of their names (the tree encoder's sorted keys).
-std::vector<std::size_t> ByName(const std::vector<std::string>& names) {
-  std::vector<std::size_t> order(names.size());
+// Feature indexes in the byte order of their names (the tree encoder's sorted keys); the names
+// are compared where they are (no copies: this runs on every ingest answer).
+template <typename Feature>
+std::vector<std::size_t> ByName(const std::vector<Feature>& features) {
+  std::vector<std::size_t> order(features.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return names[a] < names[b]; });
+            [&](std::size_t a, std::size_t b) { return features[a].name < features[b].name; });
   return order;
 }
 
@@ -123,11 +125,8 @@ void WriteEvaluation(JsonWriter& out, const EvaluationRecord& record, const Sche
 std::string EncodeRecordReportJson(std::int64_t stored, std::int64_t duplicates,
                                    const std::vector<EvaluationRecord>& evaluations,
                                    const Schema& schema) {
-  std::vector<std::string> state_names, performance_names;
-  for (const auto& f : schema.state) state_names.push_back(f.name);
-  for (const auto& f : schema.performance) performance_names.push_back(f.name);
-  const auto state_order = protocol::ByName(state_names);
-  const auto performance_order = protocol::ByName(performance_names);
+  const auto state_order = protocol::ByName(schema.state);
+  const auto performance_order = protocol::ByName(schema.performance);
   protocol::JsonWriter out(512 + 768 * evaluations.size());
   out.BeginObject().Key("duplicates").Int(duplicates).Key("evaluations").BeginArray();
   for (const auto& record : evaluations) {

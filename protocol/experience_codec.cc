@@ -173,6 +173,12 @@ Json EncodeExperience(const Experience& e, const Schema& schema, ExperienceForm 
 }  // namespace protocol
 
 Result<ExperienceBatch> DecodeExperiencesJson(std::string_view text, const Schema& schema) {
+  std::optional<ExperienceBatch> fast = DecodeExperiencesFast(text, schema);
+  if (fast) return std::move(*fast);
+  return DecodeExperiencesJsonTree(text, schema);
+}
+
+Result<ExperienceBatch> DecodeExperiencesJsonTree(std::string_view text, const Schema& schema) {
   using protocol::Json;
   BBLIB_ASSIGN_OR_RETURN(Json body, protocol::ParseJson(text));
   BBLIB_RETURN_IF_ERROR(protocol::ExpectObject(body, ""));

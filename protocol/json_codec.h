@@ -63,7 +63,13 @@ struct ExperienceBatch {
 // POST .../experiences: one experience or {"experiences": [...]} (1..kMaxExperienceBatch).
 // Every schema feature is required; state values are numbers or {"value": x}; performance values
 // numbers (std 0) or {"mean": x, "std": s} (std optional); outcome "ok" (default) or "failure".
+// Plain bodies (ASCII strings without escapes, named configurations) are read straight from the
+// text; every other body, and every error, goes through the JSON tree (same results either way).
 Result<ExperienceBatch> DecodeExperiencesJson(std::string_view text, const Schema& schema);
+// The two ways of DecodeExperiencesJson, for tests: the direct reading (experience_codec_fast.cc;
+// nullopt when the body is not one it takes, valid or not), and the tree decoder alone.
+std::optional<ExperienceBatch> DecodeExperiencesFast(std::string_view text, const Schema& schema);
+Result<ExperienceBatch> DecodeExperiencesJsonTree(std::string_view text, const Schema& schema);
 // One experience in the request form (what a client posts).
 std::string EncodeExperienceJson(const Experience& experience, const Schema& schema);
 // Experiences as {"experiences": [...]}.
