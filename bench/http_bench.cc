@@ -16,6 +16,8 @@
 // runs (d) with N connections and the echo of the query body alone, for a profiler. --client
 // raw loads the query rows (and the echo of the query body) with bench/http_load.h's plain-
 // socket client instead of cpp-httplib's (LoadSpec::Client).
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -86,6 +88,40 @@ struct Series {
 };
 
 void PrintRow(const char* name, const LoadResult& r) { PrintLoadRow(name, r); }
+
+// The process's CPU time (user + system, every thread: server, writer and load generator).
+double ProcessCpuSeconds() {
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+// RunLoad plus the CPU the whole process spent per answered request during it: on a machine
+// shared with other work a steadier figure than requests/s (they compete for the same cores).
+// With `service`, also its writer thread's CPU per operation and its estimate of a commit's
+// fixed cost (WriteQueue's GatherPolicy).
+LoadResult RunLoadCpu(const LoadSpec& spec, std::vector<double>* cpu_us,
+                      Service* service = nullptr) {
+  double before = ProcessCpuSeconds();
+  auto writer_before = service != nullptr ? service->WriterCpu() : std::chrono::nanoseconds{0};
+  std::uint64_t ops_before = service != nullptr ? service->WriterOperations() : 0;
+  LoadResult r = RunLoad(spec);
+  double us = 1e6 * (ProcessCpuSeconds() - before) /
+              static_cast<double>(std::max<std::uint64_t>(1, r.requests));
+  std::printf("  %-26s cpu %6.1f us per request (all threads)", "", us);
+  if (service != nullptr) {
+    double writer_us = std::chrono::duration<double, std::micro>(service->WriterCpu() -
+                                                                 writer_before).count();
+    std::uint64_t ops = service->WriterOperations() - ops_before;
+    std::printf(", writer %5.1f us per operation, commit fixed cost %.2f ms",
+                writer_us / static_cast<double>(std::max<std::uint64_t>(1, ops)),
+                std::chrono::duration<double, std::milli>(service->WriterFixedCost()).count());
+  }
+  std::printf("\n");
+  cpu_us->push_back(us);
+  return r;
+}
 
 // Experience bodies of repeat `r`: ids r<r>-c<connection>-<sequence>, new in every repeat.
 std::function<std::string(int, std::uint64_t)> IngestBodies(int r) {
@@ -193,36 +229,42 @@ int RunIngestOnly(const Args& args, const std::string& dir, bool own_dir, BenchS
   const bool echo_only = args.only == "echo";
   const std::string experiences = "/v1/casebases/hexapod/experiences";
   Series s_ingest, s_naive, s_echo;
+  std::vector<double> cpu_ingest, cpu_echo, cpu_naive;
   for (int r = 0; r < args.repeats; ++r) {
     std::printf("repeat %d\n", r + 1);
     auto ingest_body = IngestBodies(r);
     if (echo_only) {
-      PrintRow("(c) echo, experience body",
-               RunLoad({echo.port(), "/echo", n, duration, 1'000'000, ingest_body}));
+      LoadResult c =
+          RunLoadCpu({echo.port(), "/echo", n, duration, 1'000'000, ingest_body}, &cpu_echo);
+      PrintRow("(c) echo, experience body", c);
       continue;
     }
-    LoadResult a = RunLoad({ingest.port(), experiences, n, duration, 1'000'000, ingest_body});
+    LoadResult a = RunLoadCpu({ingest.port(), experiences, n, duration, 1'000'000, ingest_body},
+                              &cpu_ingest, &ingest.service());
     PrintRow("(a) ingest, group commit", a);
     s_ingest.Add(a);
     if (group_only) continue;
-    LoadResult b = RunLoad({naive.port(), experiences, n, duration, 1'000'000, ingest_body});
+    LoadResult b = RunLoadCpu({naive.port(), experiences, n, duration, 1'000'000, ingest_body},
+                              &cpu_naive, &naive.service());
     PrintRow("(b) ingest, naive", b);
     s_naive.Add(b);
-    LoadResult c = RunLoad({echo.port(), "/echo", n, duration, 1'000'000, ingest_body});
+    LoadResult c =
+        RunLoadCpu({echo.port(), "/echo", n, duration, 1'000'000, ingest_body}, &cpu_echo);
     PrintRow("(c) echo, experience body", c);
     s_echo.Add(c);
   }
   if (echo_only) return 0;
   std::printf("medians over %d repeats\n", args.repeats);
-  std::printf("  (a) ingest, group commit   %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms\n",
-              Median(s_ingest.rps), Median(s_ingest.p50), Median(s_ingest.p99));
+  std::printf("  (a) ingest, group commit   %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms  cpu %.1f us\n",
+              Median(s_ingest.rps), Median(s_ingest.p50), Median(s_ingest.p99),
+              Median(cpu_ingest));
   std::printf("  mean group-commit batch: %.1f operations\n", ingest.MeanBatch());
   std::uint64_t errors = s_ingest.errors;
   if (!group_only) {
     std::printf("  (b) ingest, naive          %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms\n",
                 Median(s_naive.rps), Median(s_naive.p50), Median(s_naive.p99));
-    std::printf("  (c) echo, experience body  %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms\n",
-                Median(s_echo.rps), Median(s_echo.p50), Median(s_echo.p99));
+    std::printf("  (c) echo, experience body  %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms  cpu %.1f us\n",
+                Median(s_echo.rps), Median(s_echo.p50), Median(s_echo.p99), Median(cpu_echo));
     std::printf("targets\n");
     PrintTarget("ingest / naive", Median(s_ingest.rps) / Median(s_naive.rps), ">=", 3);
     PrintTarget("ingest / echo", Median(s_ingest.rps) / Median(s_echo.rps), ">=", 0.5);
@@ -314,6 +356,7 @@ int Run(const Args& args) {
   }
 
   Series s_ingest, s_naive, s_echo_ingest, s_echo_query, s_query1, s_query32;
+  std::vector<double> cpu_ingest, cpu_naive, cpu_echo;
   const std::string experiences = "/v1/casebases/hexapod/experiences";
   if (args.only == "query") {
     for (int r = 0; r < args.repeats; ++r) {
@@ -325,13 +368,16 @@ int Run(const Args& args) {
   for (int r = 0; r < args.repeats; ++r) {
     std::printf("repeat %d\n", r + 1);
     auto ingest_body = IngestBodies(r);
-    LoadResult a = RunLoad({ingest.port(), experiences, n, duration, 1'000'000, ingest_body});
+    LoadResult a = RunLoadCpu({ingest.port(), experiences, n, duration, 1'000'000, ingest_body},
+                              &cpu_ingest, &ingest.service());
     PrintRow("(a) ingest, group commit", a);
     s_ingest.Add(a);
-    LoadResult b = RunLoad({naive.port(), experiences, n, duration, 1'000'000, ingest_body});
+    LoadResult b = RunLoadCpu({naive.port(), experiences, n, duration, 1'000'000, ingest_body},
+                              &cpu_naive, &naive.service());
     PrintRow("(b) ingest, naive", b);
     s_naive.Add(b);
-    LoadResult c = RunLoad({echo.port(), "/echo", n, duration, 1'000'000, ingest_body});
+    LoadResult c =
+        RunLoadCpu({echo.port(), "/echo", n, duration, 1'000'000, ingest_body}, &cpu_echo);
     PrintRow("(c) echo, experience body", c);
     s_echo_ingest.Add(c);
     LoadResult cq = query_load(echo.port(), "/echo", n, duration, query_of);
@@ -363,6 +409,8 @@ int Run(const Args& args) {
   row("(d) query, N connections", s_query32);
   std::printf("  mean group-commit batch: %.1f operations (naive %.1f)\n", ingest.MeanBatch(),
               naive.MeanBatch());
+  std::printf("  cpu per request (all threads): ingest %.1f us, naive %.1f us, echo %.1f us\n",
+              Median(cpu_ingest), Median(cpu_naive), Median(cpu_echo));
   std::printf("targets\n");
   PrintTarget("ingest / naive", Median(s_ingest.rps) / Median(s_naive.rps), ">=", 3);
   PrintTarget("ingest / echo", Median(s_ingest.rps) / Median(s_echo_ingest.rps), ">=", 0.5);
