@@ -84,6 +84,19 @@ void AppendJsonNumber(std::string& out, double value) {
 }
 
 void AppendJsonString(std::string& out, std::string_view text) {
+  // Most keys and names are printable ASCII: copied as they are, in one pass.
+  std::size_t plain = 0;
+  while (plain < text.size()) {
+    const auto c = static_cast<unsigned char>(text[plain]);
+    if (c < 0x20 || c >= 0x80 || c == '"' || c == '\\') break;
+    ++plain;
+  }
+  if (plain == text.size()) {
+    out.push_back('"');
+    out.append(text);
+    out.push_back('"');
+    return;
+  }
   const bool valid = IsValidUtf8(text, nullptr);
   out.push_back('"');
   std::size_t i = 0;

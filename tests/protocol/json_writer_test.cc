@@ -70,7 +70,10 @@ TEST(JsonWriterTest, NumbersHaveTheTreeEncodersNotation) {
 }
 
 TEST(JsonWriterTest, StringsAreEscapedLikeTheTreeEncoder) {
-  for (std::string text : {std::string("plain"), std::string("quote \" and \\ backslash"),
+  std::string ascii;  // every printable ASCII byte (the copied-as-is path stops at " and \)
+  for (char c = 0x20; c < 0x7f; ++c) ascii.push_back(c);
+  for (std::string text : {std::string(""), std::string("plain"), ascii, ascii.substr(3, 10),
+                           std::string("\x7f"), std::string("quote \" and \\ backslash"),
                            std::string("\b\f\n\r\t"), std::string("\x01\x1f\x7f", 3),
                            std::string("gr\xc3\xbc\xc3\x9f \xe2\x82\xac \xf0\x9f\xa6\xbf")}) {
     std::string ours;
