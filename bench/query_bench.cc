@@ -466,7 +466,15 @@ void RunWide(std::size_t evaluations, int configurations, int query_count) {
   int same = 0;
   for (const auto* set : {&random_queries, &near_queries}) {
     for (const auto& q : *set) {
-      same += SameTopK(*query::Retrieve(*snapshot, q, full), *query::Retrieve(*snapshot, q, pruned));
+      query::RetrieveStats stats;
+      same += SameTopK(*query::Retrieve(*snapshot, q, full),
+                       *query::Retrieve(*snapshot, q, pruned, &stats));
+      if (std::getenv("BENCH_DEBUG")) {
+        std::fprintf(stderr, "wide %s: evaluated %zu of %zu configs; blocks %zu of %zu\n",
+                     set == &near_queries ? "near" : "random", stats.configurations_evaluated,
+                     lib.configurations.size(), stats.blocks_scanned,
+                     stats.blocks_scanned + stats.blocks_skipped);
+      }
     }
   }
   std::printf("| %zu | %d | %zu | %.4f | %.4f | %.4f | %.4f | %d/%d |\n", evaluations,

@@ -182,12 +182,42 @@ void ScanRun(const Block& block, std::uint32_t begin, std::uint32_t end,
   }
 }
 
+// From this many runs of a configuration in one block, the exact phase reads the block's whole
+// scan (BlockScans) rather than scanning each run: one vectorized pass over 128 slots costs
+// about as much as four runs of one or two slots scanned one by one.
+constexpr std::size_t kScannedRuns = 4;
+
 }  // namespace
+
+void BlockScans::Begin(const Snapshot& snapshot) {
+  if (stamp_.size() < snapshot.block_count()) {
+    stamp_.resize(snapshot.block_count(), 0);
+    slice_.resize(snapshot.block_count(), 0);
+  }
+  if (++epoch_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    epoch_ = 1;
+  }
+  used_ = 0;
+}
+
+const float* BlockScans::Get(const Snapshot& snapshot, const PreparedQuery& query,
+                             std::uint32_t b) {
+  if (stamp_[b] == epoch_) return slices_[slice_[b]].data();
+  if (used_ == slices_.size()) slices_.emplace_back();
+  std::vector<float>& slice = slices_[used_];
+  const BlockRef& ref = snapshot.refs()[b];
+  if (slice.size() < ref.capacity) slice.resize(ref.capacity);
+  ScanBlock(ref, *snapshot.blocks()[b], query, slice.data());
+  stamp_[b] = epoch_;
+  slice_[b] = static_cast<std::uint32_t>(used_++);
+  return slice.data();
+}
 
 std::optional<ConfigResult> EvaluateConfiguration(
     const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t block_index,
     std::size_t position, const float* scan,
-    const std::function<float(std::uint32_t)>& block_bound) {
+    const std::function<float(std::uint32_t)>& block_bound, BlockScans& block_scans) {
   const Block& first = *snapshot.blocks()[block_index];
   const std::uint32_t config = first.configs[position];
   // Step 1 over every run of the configuration: usually this one alone, with `scan`; when its
@@ -230,16 +260,19 @@ std::optional<ConfigResult> EvaluateConfiguration(
       const Block& block = *snapshot.blocks()[b];
       if (run_scan.size() < block.capacity) run_scan.resize(block.capacity);
       const auto [runs, runs_end] = block.Runs(config);
+      const float* values = static_cast<std::size_t>(runs_end - runs) >= kScannedRuns
+                                ? block_scans.Get(snapshot, query, b)
+                                : run_scan.data();
       for (const std::uint32_t* run = runs; run != runs_end; ++run) {
         const std::uint32_t r = *run;
         const std::uint32_t begin = block.offsets[r], end = block.offsets[r + 1];
-        ScanRun(block, begin, end, query, run_scan.data());
+        if (values == run_scan.data()) ScanRun(block, begin, end, query, run_scan.data());
         // No slot of the run can come within the margin of the best: admission not needed.
-        const float run_max = *std::max_element(run_scan.begin() + begin, run_scan.begin() + end);
+        const float run_max = *std::max_element(values + begin, values + end);
         if (run_max < best - kCandidateMargin) continue;
         run_candidates.clear();
         const float run_best = CollectCandidates(block, block.offsets[r], block.offsets[r + 1],
-                                                 query, run_scan.data(), run_candidates);
+                                                 query, values, run_candidates);
         if (run_best < best - kCandidateMargin) continue;  // nothing here can be e_max
         best = std::max(best, run_best);
         for (std::uint32_t j : run_candidates) candidates.push_back({b, j});

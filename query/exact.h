@@ -35,6 +35,24 @@ struct ConfigResult {
   const std::string* name = nullptr;
 };
 
+// Whole-block fp32 scans (ScanBlock) for the exact phase, kept for one query on one thread: a
+// configuration tried in many contexts has several runs in most blocks it is in, and the
+// configurations of such a library share those blocks, so each block is scanned once per query
+// with the vectorized kernel instead of run by run. Not thread-safe: one per querying thread.
+class BlockScans {
+ public:
+  // Forgets the previous query's scans.
+  void Begin(const Snapshot& snapshot);
+  // The scan values of block `b`'s slots under `query` (ScanBlock without lanes).
+  const float* Get(const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t b);
+
+ private:
+  std::uint32_t epoch_ = 0;
+  std::vector<std::uint32_t> stamp_, slice_;  // per block: scanned in this epoch, into slice
+  std::vector<std::vector<float>> slices_;    // reused across queries; never reallocated
+  std::size_t used_ = 0;
+};
+
 // Evaluates the configuration of the `position`-th run of block `block`, over all its runs
 // (Snapshot::config_blocks); nullopt when none of its evaluations is admitted (setups,
 // prefer_real). `scan` (optional) holds the block's fp32 Sim_e from ScanBlock: when the
@@ -42,11 +60,12 @@ struct ConfigResult {
 // value is within the scan's error of the maximum (the only ones that can be or tie with
 // e_max); the result is the same as without it.
 // `block_bound(b)` is an upper bound of the Sim_e of block b's slots (as BoxUpperBounds
-// computes them): a configuration with several runs visits its blocks best bound first.
+// computes them): a configuration with several runs visits its blocks best bound first, and
+// reads a block where it has kScannedRuns runs or more from `block_scans`.
 std::optional<ConfigResult> EvaluateConfiguration(
     const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t block,
     std::size_t position, const float* scan,
-    const std::function<float(std::uint32_t)>& block_bound);
+    const std::function<float(std::uint32_t)>& block_bound, BlockScans& block_scans);
 
 // Sim_e of one slot: 1 - sum_i w_i (q_i - x_i)^2 / sum_i w_i, a missing feature counting as the
 // policy's error; 1 when no state feature counts.

@@ -17,6 +17,11 @@ namespace {
 // behind: measured in docs/performance.md).
 constexpr std::uint32_t kPrefetchDistance = 2;
 
+// Up to this many configurations, those whose task box cannot reach the threshold are settled
+// after the seeds (one TaskUpperBound each); kTaskBoundSlack covers its double rounding.
+constexpr std::size_t kFewConfigurations = 256;
+constexpr double kTaskBoundSlack = 1e-12;
+
 // The configurations evaluated exactly, and the pruning threshold they imply.
 class Pool {
  public:
@@ -140,6 +145,8 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
   };
   next_batch();
+  thread_local BlockScans block_scans;
+  block_scans.Begin(snapshot);
 
   // `block_sims`: the scan of the block every pending candidate belongs to, or null
   // (EvaluateConfiguration gives the same result either way).
@@ -163,7 +170,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       ++evaluated_count;
       ++counters.configurations_evaluated;
       if (auto result = EvaluateConfiguration(snapshot, query, candidate.block, candidate.run,
-                                              block_sims, bound_of_block)) {
+                                              block_sims, bound_of_block, block_scans)) {
         pool.Add(*result);
       }
     }
@@ -302,12 +309,32 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
   }
   // (Without a state feature every box bound is 1: nothing to prune.)
+  // A library of few configurations: once the seeds have set the threshold, every
+  // configuration whose task box cannot reach it is settled (Sim <= Sim^Task, bounded by
+  // Snapshot::TaskUpperBound), so that the scan ends as soon as the others are evaluated. (A
+  // robot's own library: a few gaits tried in a thousand contexts each, told apart by the
+  // velocities they walk at.)
+  auto settle_by_task = [&] {
+    if (snapshot.configuration_count() > kFewConfigurations) return;
+    // (Without a threshold yet, -infinity: only those without an admitted evaluation, which
+    // are never candidates.)
+    const double cut = pool.threshold() - kRankTie;
+    for (std::uint32_t c = 0; c < snapshot.configuration_count(); ++c) {
+      if (evaluated[c] == epoch) continue;
+      if ((!query.all_admitted && !(snapshot.ConfigSetupBits(c) & query.admitted_bits)) ||
+          snapshot.TaskUpperBound(c, query) + kTaskBoundSlack < cut) {
+        evaluated[c] = epoch;
+        ++evaluated_count;
+      }
+    }
+  };
   const bool prune = options.block_pruning && !query.state_features.empty() &&
                      count >= options.min_blocks_to_prune_per_feature * query.state_features.size();
   if (!prune) {
     // Every block is read: the seeds, then the others in memory order.
     for (std::size_t i = 0; i < seed_count; ++i) scan(seeds[i], nullptr, /*defer=*/true);
     evaluate_pending(nullptr);
+    settle_by_task();
     for (std::uint32_t b = 0; b < count; ++b) {
       if (b + kPrefetchDistance < count) {
         PrefetchBlock(refs[b + kPrefetchDistance], query);
@@ -329,6 +356,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
     // The seeds' candidates, best first: their threshold decides which blocks are listed.
     evaluate_pending(nullptr);
+    settle_by_task();
     auto reachable = [&](std::uint32_t b) {
       return bounds[b] >= pool.threshold() - kRankTie;
     };

@@ -1,5 +1,9 @@
 #include "query/snapshot.h"
 
+#include <cmath>
+#include <limits>
+
+#include "query/prepared_query.h"
 #include "query/snapshot_updater.h"
 
 namespace bblib::query {
@@ -49,6 +53,35 @@ std::size_t Snapshot::SharedBlocks(const Snapshot& other) const {
     if (blocks_[b] == other.blocks_[b]) ++shared;
   }
   return shared;
+}
+
+double Snapshot::TaskUpperBound(std::uint32_t id, const PreparedQuery& query) const {
+  // SPEC section 4 eq. 4 with each mean replaced by the nearest point of the box, the missing
+  // error where some evaluation lacks the feature (whichever is smaller): at least the
+  // Sim^Task_e of every evaluation the box contains.
+  const std::size_t count = schema_->performance.size();
+  const std::size_t base = std::size_t{id} * 3 * count;
+  bool any = false;
+  for (std::size_t j = 0; j < count && !any; ++j) {
+    any = task_boxes_[base + j] <= task_boxes_[base + count + j] ||
+          task_boxes_[base + 2 * count + j] != 0.0f;
+  }
+  if (!any) return -std::numeric_limits<double>::infinity();  // no evaluation at all
+  if (query.task_features.empty()) return 1.0;
+  double sum = 0;
+  for (std::size_t a = 0; a < query.task_features.size(); ++a) {
+    const std::size_t j = query.task_features[a];
+    const double lo = task_boxes_[base + j], hi = task_boxes_[base + count + j];
+    const double target = query.task_targets[a];
+    double error = std::numeric_limits<double>::infinity();
+    if (lo <= hi) {
+      const double d = target < lo ? lo - target : target > hi ? target - hi : 0.0;
+      error = d * d;
+    }
+    if (task_boxes_[base + 2 * count + j] != 0.0f) error = std::min(error, query.missing_error);
+    sum += query.task_weights[a] * error;
+  }
+  return 1.0 - sum / query.task_weight_sum;
 }
 
 }  // namespace bblib::query

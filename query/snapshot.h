@@ -54,6 +54,8 @@ inline std::size_t BoxAt(std::size_t block, std::size_t kind, std::size_t featur
   return ((block / kBoxGroup * 3 + kind) * features + feature) * kBoxGroup + block % kBoxGroup;
 }
 
+struct PreparedQuery;  // query/prepared_query.h
+
 struct ConfigInfo {
   ConfigurationSpec spec;
   ParameterMap parameters;  // resolved (query/parameters.h)
@@ -98,6 +100,15 @@ class Snapshot {
   const BlockList& config_blocks(std::uint32_t id) const {
     return config_blocks_[id];
   }
+  // An upper bound of Sim^Task_e over every evaluation configuration `id` has had since the
+  // snapshot was built, from the box of their normalized means (kept wide on updates: a mean
+  // that moves widens it, a removal leaves it); -infinity for a configuration without
+  // evaluations. Since Sim = Sim^State * Sim^Task with both in [0, 1], it bounds the
+  // configuration's Sim as well.
+  double TaskUpperBound(std::uint32_t id, const PreparedQuery& query) const;
+  // Bit min(setup, 63) of every setup configuration `id` has had an evaluation in (kept like
+  // the task box: updates only add bits).
+  std::uint64_t ConfigSetupBits(std::uint32_t id) const { return config_setup_bits_[id]; }
   const std::vector<std::string>& setups() const { return *setups_; }
   // Normalized bin centers: normalized()[f][bin] = Normalize(BinCenter(bin)), in double.
   const std::vector<std::vector<double>>& normalized() const { return *normalized_; }
@@ -114,6 +125,10 @@ class Snapshot {
   std::shared_ptr<const std::vector<std::string>> setups_;
   ChunkedVector<ConfigInfo, 256> configs_;
   ChunkedVector<BlockList, 64> config_blocks_;  // blocks of each configuration
+  // Per configuration, 3 * performance features floats: the lo, hi (outward-rounded normalized
+  // means; lo > hi where none is present) and 1 where some evaluation lacks the feature.
+  ChunkedVector<float, 1024> task_boxes_;
+  ChunkedVector<std::uint64_t, 512> config_setup_bits_;
   std::vector<std::shared_ptr<const Block>> blocks_;
   std::vector<BlockRef> refs_;
   std::vector<float> boxes_;

@@ -50,6 +50,11 @@ Status Snapshot::Updater::AddConfigurations(
       auto id = static_cast<std::uint32_t>(next_->configs_.size());
       next_->configs_.PushBack(std::move(info));
       next_->config_blocks_.PushBack({});
+      const std::size_t performance = next_->schema_->performance.size();
+      for (std::size_t j = 0; j < performance; ++j) next_->task_boxes_.PushBack(2.0f);
+      for (std::size_t j = 0; j < performance; ++j) next_->task_boxes_.PushBack(-1.0f);
+      for (std::size_t j = 0; j < performance; ++j) next_->task_boxes_.PushBack(0.0f);
+      next_->config_setup_bits_.PushBack(0);
       (*ids)[spec.name] = id;
       for (const auto& alias : spec.aliases) ids->emplace(alias, id);
     }
@@ -149,9 +154,35 @@ Status Snapshot::Updater::AddEvaluations(const std::vector<EvaluationRecord>& ev
                            field + "/configuration");
     }
     BBLIB_ASSIGN_OR_RETURN(Slot slot, MakeSlot(record, id->second, field));
+    WidenTaskBox(slot);
     if (!UpsertIntoBlocks(slot)) pending_.push_back(std::move(slot));
   }
   return Status::Ok();
+}
+
+void Snapshot::Updater::WidenTaskBox(const Slot& slot) {
+  const auto& performance = next_->schema_->performance;
+  const std::size_t count = performance.size();
+  const std::size_t base = std::size_t{slot.config} * 3 * count;
+  const std::uint64_t bit = std::uint64_t{1} << std::min<std::uint16_t>(slot.setup, 63);
+  if (!(next_->config_setup_bits_[slot.config] & bit)) {
+    next_->config_setup_bits_.Set(slot.config, next_->config_setup_bits_[slot.config] | bit);
+  }
+  for (std::size_t j = 0; j < count; ++j) {
+    if (slot.stats[j].empty()) {
+      if (next_->task_boxes_[base + 2 * count + j] == 0.0f) {
+        next_->task_boxes_.Set(base + 2 * count + j, 1.0f);
+      }
+      continue;
+    }
+    // Rounded outward, so that the float box contains the double mean the exact phase uses.
+    const double mean = performance[j].Normalize(slot.stats[j].mean);
+    float lo = static_cast<float>(mean), hi = lo;
+    if (static_cast<double>(lo) > mean) lo = std::nextafter(lo, -3.0f);
+    if (static_cast<double>(hi) < mean) hi = std::nextafter(hi, 3.0f);
+    if (lo < next_->task_boxes_[base + j]) next_->task_boxes_.Set(base + j, lo);
+    if (hi > next_->task_boxes_[base + count + j]) next_->task_boxes_.Set(base + count + j, hi);
+  }
 }
 
 std::uint64_t Snapshot::Updater::MortonKey(const std::vector<int>& bins) const {
@@ -342,6 +373,8 @@ std::shared_ptr<const Snapshot> Snapshot::Updater::Finish() {
   PackFresh();
   next_->configs_.Seal();
   next_->config_blocks_.Seal();
+  next_->task_boxes_.Seal();
+  next_->config_setup_bits_.Seal();
   return next_;
 }
 

@@ -30,6 +30,8 @@ class Snapshot::Updater {
   // configuration and context): replaced, inserted beside its twins, or (n == 0) removed.
   // False when no block of the configuration has either (the slot is then new to the blocks).
   bool UpsertIntoBlocks(Slot& slot);
+  // Widens the task box of the slot's configuration (Snapshot::task_boxes_) to its means.
+  void WidenTaskBox(const Slot& slot);
   // Makes block `index` (an existing one, or blocks().size() for a new one) from `slots` (in
   // slot order) and updates config_blocks_ for the configurations that joined or left it.
   void Publish(std::uint32_t index, std::vector<Slot> slots);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <set>
 #include <string>
 
@@ -148,6 +149,86 @@ TEST(EngineOracleTest, LanePruningOnQueriesNearStoredContexts) {
     EXPECT_GT(lanes_skipped, 0u) << "missing rate " << missing_rate;
     EXPECT_GT(lanes_scanned, 0u) << "missing rate " << missing_rate;
   }
+}
+
+// A few configurations tried in many contexts, told apart by the velocity they walk at (each
+// its own band of velocity_x means): after the seeds, the configurations whose task box cannot
+// reach the threshold are settled and the scan ends early. Answers equal the oracle's, also
+// after updates that move a configuration's means into another band (its box must widen).
+TEST(EngineOracleTest, FewConfigurationsTriedInManyContextsSettleByTheirTaskBoxes) {
+  RandomLibraryOptions options;
+  options.configurations = 4;
+  options.max_evaluations_per_configuration = 400;
+  RandomLibrary lib = MakeRandomLibrary(55, options);
+  std::map<std::string, int> index;
+  for (std::size_t c = 0; c < lib.configurations.size(); ++c) {
+    index[lib.configurations[c].name] = static_cast<int>(c);
+  }
+  const PerformanceFeature& velocity = lib.schema.performance[0];
+  const double band = (velocity.max - velocity.min) / 4;
+  auto band_mean = [&](int k, std::size_t i) {
+    return velocity.min + band * (k + 0.2 + 0.5 * static_cast<double>(i % 7) / 7);
+  };
+  for (std::size_t i = 0; i < lib.evaluations.size(); ++i) {
+    FeatureStats& stats = lib.evaluations[i].stats.features[0];
+    if (!stats.empty()) stats.mean = band_mean(index[lib.evaluations[i].configuration], i);
+  }
+  auto query_at = [&](int i) {  // at a stored evaluation's context, asking for its means
+    QueryRequest request = MakeRandomQuery(700 + static_cast<std::uint64_t>(i), lib.schema);
+    const EvaluationRecord& e =
+        lib.evaluations[static_cast<std::size_t>(i) * 7919 % lib.evaluations.size()];
+    for (auto& term : request.state) {
+      if (e.context.bins[term.feature] != Context::kMissing) {
+        term.value = e.context.Value(lib.schema, term.feature);
+      }
+    }
+    std::erase_if(request.task, [](const TaskTerm& t) { return t.feature == 0; });
+    request.task.push_back({0, 0.0, 8.0});  // the velocity decides
+    for (auto& term : request.task) {
+      const FeatureStats& stats = e.stats.features[term.feature];
+      if (term.value && !stats.empty()) term.value = stats.mean;
+    }
+    request.k = 1 + i % 3;
+    return request;
+  };
+  auto compare = [&](const query::Snapshot& snapshot, const std::string& label,
+                     std::size_t& ended_early) {
+    for (int i = 0; i < 48; ++i) {
+      QueryRequest request = query_at(i);
+      OracleResult oracle =
+          OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, lib.evaluations, request);
+      for (bool pruning : {true, false}) {
+        query::RetrieveOptions retrieve;
+        retrieve.block_pruning = pruning;
+        query::RetrieveStats stats;
+        auto answer = query::Retrieve(snapshot, request, retrieve, &stats);
+        ASSERT_TRUE(answer.ok()) << answer.status().ToString();
+        if (!ExpectSameAnswer(*answer, oracle, label + " query " + std::to_string(i))) return;
+        if (stats.blocks_scanned < snapshot.block_count()) ++ended_early;
+      }
+    }
+  };
+  auto built =
+      query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
+  ASSERT_TRUE(built.ok()) << built.status().ToString();
+  ASSERT_GT((*built)->block_count(), 8u);
+  std::size_t ended_early = 0;
+  compare(**built, "built", ended_early);
+  EXPECT_GT(ended_early, 48u) << "the task boxes should end most scans after the seeds";
+
+  // Every third evaluation of configuration k moves into band (k + 2) % 4, in one update.
+  std::vector<EvaluationRecord> moved;
+  for (std::size_t i = 0; i < lib.evaluations.size(); i += 3) {
+    EvaluationRecord& e = lib.evaluations[i];
+    if (e.stats.features[0].empty()) continue;
+    e.stats.features[0].mean = band_mean((index[e.configuration] + 2) % 4, i);
+    moved.push_back(e);
+  }
+  auto updated = (*built)->Apply(moved);
+  ASSERT_TRUE(updated.ok()) << updated.status().ToString();
+  std::size_t ended_early_after = 0;
+  compare(**updated, "updated", ended_early_after);
+  EXPECT_GT(ended_early_after, 24u);
 }
 
 TEST(EngineOracleTest, EveryBallparkWithTheSameSeedIsRepeatable) {

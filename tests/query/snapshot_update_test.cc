@@ -12,6 +12,7 @@
 #include "oracle.h"
 #include "query/block_list.h"
 #include "query/engine.h"
+#include "query/prepared_query.h"
 #include "random_library.h"
 
 namespace bblib::testing {
@@ -238,6 +239,76 @@ TEST(SnapshotUpdateTest, BadUpdatesAreRefusedAndChangeNothing) {
   EXPECT_EQ(holder.Update({}, {missing_behavior}).code(), StatusCode::kUnprocessable);
   EXPECT_EQ(holder.Get(), *snapshot);
   EXPECT_EQ(holder.Get()->configuration_count(), lib.configurations.size());
+}
+
+// Snapshot::TaskUpperBound bounds the Sim^Task of every evaluation of its configuration, after
+// a build and after updates that move means anywhere (the box only widens), for random queries
+// with both missing policies.
+TEST(SnapshotUpdateTest, TaskBoundsCoverEveryEvaluationAfterUpdates) {
+  RandomLibraryOptions options;
+  options.configurations = 40;
+  options.missing_rate = 0.2;
+  RandomLibrary lib = MakeRandomLibrary(61, options);
+  auto built = query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors,
+                                      lib.evaluations);
+  ASSERT_TRUE(built.ok()) << built.status().ToString();
+  std::map<std::string, std::uint32_t> ids;
+  for (std::size_t c = 0; c < lib.configurations.size(); ++c) {
+    ids[lib.configurations[c].name] = static_cast<std::uint32_t>(c);
+  }
+  std::map<Key, EvaluationRecord> state;
+  for (const auto& e : lib.evaluations) state[KeyOf(e)] = e;
+  auto check = [&](const query::Snapshot& snapshot, const std::string& label) {
+    for (std::uint64_t seed = 0; seed < 30; ++seed) {
+      QueryRequest request = MakeRandomQuery(300 + seed, lib.schema);
+      auto prepared = query::PrepareQuery(request, snapshot.schema(), snapshot.setups());
+      ASSERT_TRUE(prepared.ok()) << prepared.status().ToString();
+      for (const auto& [key, e] : state) {
+        // SPEC section 4 eq. 4 on e's means.
+        double sum = 0, weights = 0;
+        for (const TaskTerm& term : request.task) {
+          if (!(term.weight > 0)) continue;
+          const auto& feature = lib.schema.performance[term.feature];
+          const FeatureStats& stats = e.stats.features[term.feature];
+          double target = term.value ? feature.Normalize(*term.value)
+                          : feature.optimum == Optimum::kMax ? 1.0 : 0.0;
+          double error = prepared->missing_error;
+          if (!stats.empty()) {
+            double d = target - feature.Normalize(stats.mean);
+            error = d * d;
+          }
+          sum += term.weight * error;
+          weights += term.weight;
+        }
+        const double task = weights > 0 ? 1 - sum / weights : 1.0;
+        const double bound = snapshot.TaskUpperBound(ids[e.configuration], *prepared);
+        ASSERT_GE(bound + 1e-12, task) << label << " seed " << seed << " " << e.configuration;
+      }
+    }
+  };
+  check(**built, "built");
+  // Means moved to random places, a few at a time.
+  std::mt19937_64 rng(9);
+  std::shared_ptr<const query::Snapshot> current = *built;
+  for (int round = 0; round < 20; ++round) {
+    std::vector<EvaluationRecord> batch;
+    for (int i = 0; i < 5; ++i) {
+      auto it = std::next(state.begin(), static_cast<long>(rng() % state.size()));
+      EvaluationRecord e = it->second;
+      for (std::size_t j = 0; j < e.stats.features.size(); ++j) {
+        const auto& feature = lib.schema.performance[j];
+        if (e.stats.features[j].empty()) continue;
+        e.stats.features[j].mean = feature.min + (feature.max - feature.min) *
+                                                     static_cast<double>(rng() % 1000) / 999.0;
+      }
+      it->second = e;
+      batch.push_back(e);
+    }
+    auto next = current->Apply(batch);
+    ASSERT_TRUE(next.ok()) << next.status().ToString();
+    current = *next;
+  }
+  check(*current, "updated");
 }
 
 // The per-configuration block list keeps up to kInline entries in place and the rest on the
