@@ -29,6 +29,7 @@ WriteQueue::WriteQueue(std::unique_ptr<Store> store, WriteQueueOptions options,
       on_commit_(std::move(on_commit)),
       on_idle_(std::move(on_idle)) {
   thread_ = std::thread([this] { Run(); });
+  has_cpu_clock_ = pthread_getcpuclockid(thread_.native_handle(), &cpu_clock_) == 0;
 }
 
 WriteQueue::~WriteQueue() { Stop(); }
@@ -80,14 +81,19 @@ std::size_t WriteQueue::queued() const {
   return queued_;
 }
 
-std::chrono::nanoseconds WriteQueue::writer_cpu() const {
-  clockid_t clock{};
+namespace {
+
+std::int64_t ThreadCpuNs(clockid_t clock) {
   timespec now{};
-  if (pthread_getcpuclockid(const_cast<std::thread&>(thread_).native_handle(), &clock) != 0 ||
-      clock_gettime(clock, &now) != 0) {
-    return std::chrono::nanoseconds{0};
-  }
-  return std::chrono::seconds(now.tv_sec) + std::chrono::nanoseconds(now.tv_nsec);
+  if (clock_gettime(clock, &now) != 0) return 0;
+  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+}
+
+}  // namespace
+
+std::chrono::nanoseconds WriteQueue::writer_cpu() const {
+  if (ended_.load(std::memory_order_acquire)) return std::chrono::nanoseconds(final_cpu_ns_.load());
+  return std::chrono::nanoseconds(has_cpu_clock_ ? ThreadCpuNs(cpu_clock_) : 0);
 }
 
 std::chrono::nanoseconds WriteQueue::fixed_cost() const {
@@ -178,6 +184,8 @@ void WriteQueue::Run() {
     idle_done = false;
   }
   if (!idle_done && on_idle_) on_idle_(*store_);
+  final_cpu_ns_.store(ThreadCpuNs(CLOCK_THREAD_CPUTIME_ID));
+  ended_.store(true, std::memory_order_release);
 }
 
 }  // namespace bblib

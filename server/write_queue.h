@@ -15,6 +15,9 @@
 // and joins the thread; Submit after Stop fails with kUnavailable.
 #pragma once
 
+#include <time.h>
+
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -106,7 +109,8 @@ class WriteQueue {
   std::uint64_t operations() const;
   // Operations queued and not yet taken into a batch.
   std::size_t queued() const;
-  // CPU time of the writer thread so far (0 where the clock is not available).
+  // CPU time of the writer thread so far (its total once it has ended; 0 where the clock is
+  // not available).
   std::chrono::nanoseconds writer_cpu() const;
   // GatherPolicy's current estimate of a commit's fixed cost (for tests and benchmarks).
   std::chrono::nanoseconds fixed_cost() const;
@@ -142,6 +146,11 @@ class WriteQueue {
   std::uint64_t batches_ = 0;
   std::uint64_t operations_ = 0;
   std::chrono::nanoseconds fixed_cost_{0};  // a copy of GatherPolicy's, under mutex_
+  // The writer thread's CPU clock, and its final reading (written by the thread as it ends).
+  clockid_t cpu_clock_{};
+  bool has_cpu_clock_ = false;
+  std::atomic<bool> ended_{false};
+  std::atomic<std::int64_t> final_cpu_ns_{0};
   std::thread thread_;
 };
 

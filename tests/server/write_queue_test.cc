@@ -258,7 +258,10 @@ TEST_F(WriteQueueTest, TheWriterMeasuresTheFixedCostOfItsCommits) {
   // Every commit of a library file costs something beyond its operation (BEGIN, COMMIT, fsync).
   EXPECT_GT(queue_->fixed_cost().count(), 0);
   EXPECT_LT(queue_->fixed_cost(), std::chrono::seconds(5));
-  EXPECT_GT(queue_->writer_cpu().count(), 0);
+  auto running = queue_->writer_cpu();
+  EXPECT_GT(running.count(), 0);
+  queue_->Stop();  // after the thread ended: its total
+  EXPECT_GE(queue_->writer_cpu(), running);
   EXPECT_EQ(StoredExperiences(), 6);
 }
 
