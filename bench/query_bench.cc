@@ -138,6 +138,13 @@ Library MakeWideLibrary(std::size_t evaluations, int configurations, std::uint64
   lib.behaviors.push_back(pattern);
   std::uniform_real_distribution<double> unit(0, 1);
   const std::size_t per = evaluations / static_cast<std::size_t>(configurations);
+  double contexts = 1;
+  for (const auto& f : lib.schema.state) contexts *= f.MaxBin() + 1;
+  if (static_cast<double>(per) > contexts / 2) {  // distinct contexts get slow to draw past that
+    std::fprintf(stderr, "--wide: at most %.0f evaluations per configuration (%.0f contexts)\n",
+                 contexts / 2, contexts);
+    std::exit(2);
+  }
   for (int c = 0; c < configurations; ++c) {
     ConfigurationSpec spec;
     spec.name = "w" + std::to_string(c);
