@@ -179,23 +179,50 @@ bool ToInteger(const Number& n, std::int64_t min, std::int64_t max, std::int64_t
   return *out >= min && *out <= max;
 }
 
+// Whether NormalizeFeatureName(name) == name: no byte it lowercases or turns into '_' (ASCII
+// only, so that tolower is the identity in any locale), no leading, trailing or doubled '_'.
+bool IsNormalized(std::string_view name) {
+  if (!name.empty() && (name.front() == '_' || name.back() == '_')) return false;
+  char previous = 0;
+  for (char c : name) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x80 || (c >= 'A' && c <= 'Z') || c == ' ' || c == '-' || c == '\t' ||
+        (c == '_' && previous == '_')) {
+      return false;
+    }
+    previous = c;
+  }
+  return true;
+}
+
 // Schema::FindState / FindPerformance with each name and alias normalized once per query
 // instead of once per looked-up key: the first feature (in schema order) whose normalized name
-// or alias equals the normalized key.
+// or alias equals the normalized key. Names that are already normalized (the usual case) are
+// compared in place, without a copy.
 class FeatureNames {
  public:
   template <typename Feature>
   explicit FeatureNames(const std::vector<Feature>& features) {
+    std::size_t count = 0;
+    for (const auto& f : features) count += 1 + f.aliases.size();
+    owned_.reserve(count);  // keys_ point into owned_: no reallocation
+    keys_.reserve(count);
     for (std::size_t i = 0; i < features.size(); ++i) {
-      keys_.emplace_back(NormalizeFeatureName(features[i].name), i);
-      for (const auto& alias : features[i].aliases) {
-        keys_.emplace_back(NormalizeFeatureName(alias), i);
-      }
+      Add(features[i].name, i);
+      for (const auto& alias : features[i].aliases) Add(alias, i);
     }
   }
+  FeatureNames(const FeatureNames&) = delete;
+  FeatureNames& operator=(const FeatureNames&) = delete;
+
   // Whether a feature matches `raw`; its index in `*index`.
   bool Find(std::string_view raw, std::size_t* index) const {
-    const std::string key = NormalizeFeatureName(raw);
+    std::string normalized;
+    std::string_view key = raw;
+    if (!IsNormalized(raw)) {
+      normalized = NormalizeFeatureName(raw);
+      key = normalized;
+    }
     for (const auto& [name, i] : keys_) {
       if (name == key) {
         *index = i;
@@ -206,7 +233,17 @@ class FeatureNames {
   }
 
  private:
-  std::vector<std::pair<std::string, std::size_t>> keys_;
+  void Add(const std::string& name, std::size_t index) {
+    if (IsNormalized(name)) {
+      keys_.emplace_back(name, index);
+    } else {
+      owned_.push_back(NormalizeFeatureName(name));
+      keys_.emplace_back(owned_.back(), index);
+    }
+  }
+
+  std::vector<std::string> owned_;
+  std::vector<std::pair<std::string_view, std::size_t>> keys_;
 };
 
 // A term object's members: {"value": x, "weight": w}, each at most once.

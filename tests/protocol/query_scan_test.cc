@@ -23,6 +23,7 @@ namespace {
 Schema TestSchema() {
   Schema schema = ReferenceHexapodSchema();
   schema.state[0].aliases.push_back("hazard");
+  schema.state[0].aliases.push_back("Step  Risk");  // an alias stored unnormalized
   return schema;
 }
 
@@ -167,10 +168,12 @@ class QueryGenerator {
     const std::vector<std::string> names =
         state ? std::vector<std::string>{"step_hazard", "slope_x", "slope_y", "roughness",
                                          "Slope X", "hazard", "STEP-HAZARD", "slope_z",
-                                         "slope\\u005fy", "r\xC3\xA9"}
+                                         "slope\\u005fy", "r\xC3\xA9", "slope__x", "_slope_y",
+                                         "roughness_", "step_risk", "step risk", "Step-Risk"}
               : std::vector<std::string>{"velocity_x", "velocity_y", "turn_rate", "dsa", "epd",
                                          "power", "Power Consumption", "body_height", "ssm",
-                                         "speed", "velocity x"};
+                                         "speed", "velocity x", "power_consumption",
+                                         "power--consumption", "Velocity_X", "dsa\t"};
     std::string out = "{";
     const int count = Int(0, 5);
     for (int i = 0; i < count; ++i) {
