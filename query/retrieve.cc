@@ -267,6 +267,12 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   expanded.assign(groups, 0);
   BoxUpperBounds(snapshot.group_boxes().data(), group_steps, features, query,
                  group_bounds.data());
+  // An upper bound of every evaluation's Sim_e (the best group's box), for settle_by_task.
+  double state_bound = 0;
+  for (std::size_t g = 0; g < groups; ++g) {
+    state_bound = std::max(state_bound, static_cast<double>(group_bounds[g]));
+  }
+  state_bound = std::min(state_bound, 1.0 + kScanSlack);
   auto expand = [&](std::size_t g) {
     if (expanded[g]) return;
     expanded[g] = 1;
@@ -310,19 +316,22 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   }
   // (Without a state feature every box bound is 1: nothing to prune.)
   // A library of few configurations: once the seeds have set the threshold, every
-  // configuration whose task box cannot reach it is settled (Sim <= Sim^Task, bounded by
-  // Snapshot::TaskUpperBound), so that the scan ends as soon as the others are evaluated. (A
+  // configuration whose task box cannot reach it is settled (Sim = Sim^State * Sim^Task, both
+  // in [0, 1], with Sim^Task bounded by Snapshot::TaskUpperBound and Sim^State by the best
+  // block box, `state_bound`), so that the scan ends as soon as the others are evaluated. (A
   // robot's own library: a few gaits tried in a thousand contexts each, told apart by the
   // velocities they walk at.)
   auto settle_by_task = [&] {
     if (snapshot.configuration_count() > kFewConfigurations) return;
-    // (Without a threshold yet, -infinity: only those without an admitted evaluation, which
-    // are never candidates.)
+    // (Without a threshold yet, -infinity: only those without any (admitted) evaluation,
+    // which are never candidates.)
     const double cut = pool.threshold() - kRankTie;
     for (std::uint32_t c = 0; c < snapshot.configuration_count(); ++c) {
       if (evaluated[c] == epoch) continue;
+      const double task_bound = snapshot.TaskUpperBound(c, query);  // -inf: no evaluation
       if ((!query.all_admitted && !(snapshot.ConfigSetupBits(c) & query.admitted_bits)) ||
-          snapshot.TaskUpperBound(c, query) + kTaskBoundSlack < cut) {
+          task_bound == -std::numeric_limits<double>::infinity() ||
+          state_bound * (std::max(task_bound, 0.0) + kTaskBoundSlack) < cut) {
         evaluated[c] = epoch;
         ++evaluated_count;
       }
