@@ -7,10 +7,11 @@ if(BBLIB_POSTGRES)
 endif()
 bblib_add_test(NAME storage_test SOURCES ${storage_test_sources} LIBS bblib_storage)
 # The SQLite writer's batch shortcuts and WAL bound (sqlite_store.cc, contribution ids,
-# wal_autocheckpoint).
+# wal_autocheckpoint), and its WAL write buffer (with failing writes and crashes).
 bblib_add_test(NAME storage_writer_test
                SOURCES store_fixtures.cc wal_bound_test.cc batch_ids_test.cc
-                       wal_write_buffer_test.cc LIBS bblib_storage)
+                       wal_write_buffer_test.cc wal_write_buffer_fault_test.cc
+               LIBS bblib_storage)
 
 # The PostgreSQL server restarted under a writing store; alone, since it cuts every connection.
 if(BBLIB_POSTGRES)
