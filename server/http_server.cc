@@ -186,7 +186,10 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
     return;
   }
   res.status = reply.http_status;
-  res.set_content(reply.body, reply.content_type);
+  // What Response::set_content does, without copying the body (a 3 KB answer per query).
+  res.body = std::move(reply.body);
+  res.headers.erase("Content-Type");
+  res.set_header("Content-Type", reply.content_type);
 }
 
 void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response& res) {
