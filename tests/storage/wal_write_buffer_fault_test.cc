@@ -2,8 +2,10 @@
 // that fails while a commit is written (the commit's frames, or a frame header SQLite rewrites
 // after the commit page under synchronous NORMAL) fails that COMMIT; a failure the shim cannot
 // report (at xShmBarrier) fails every later write and sync; a process that dies right after
-// COMMIT (synchronous NORMAL, no sync) keeps every commit. Failures are the unix VFS's own
-// pwrite64 replaced through xSetSystemCall, restored afterwards.
+// COMMIT (synchronous NORMAL, no sync) keeps every commit; the shim's out of memory is an SQLite
+// error, not an exception through SQLite, and its buffer's memory above 1 MiB is released after
+// a flush. Failures are the unix VFS's own pwrite64 replaced through xSetSystemCall, restored
+// afterwards, and this binary's operator new (which only the shim's buffer calls with 2+ MiB).
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
@@ -13,7 +15,9 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
+#include <new>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -21,6 +25,23 @@
 #include "storage/sqlite_connection.h"
 #include "storage/wal_write_buffer.h"
 #include "tests/testing/temp_dir.h"
+
+namespace bblib::testing_alloc {
+// Allocations of at least 2 MiB through operator new: counted, and refused while `fail_big`.
+constexpr std::size_t kBig = std::size_t{2} << 20;
+bool fail_big = false;
+long long big_allocations = 0;
+}  // namespace bblib::testing_alloc
+
+[[gnu::noinline]] void* operator new(std::size_t n) {
+  if (n >= bblib::testing_alloc::kBig) {
+    if (bblib::testing_alloc::fail_big) throw std::bad_alloc();
+    ++bblib::testing_alloc::big_allocations;
+  }
+  // malloc, as libstdc++'s own operator new: its operator delete (free) stays the matching one.
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
 
 namespace bblib {
 namespace {
@@ -234,6 +255,61 @@ TEST(WalWriteBufferFaultTest, FailedBarrierFlushFailsLaterWritesAndSyncs) {
   if (sqlite3_get_autocommit(writer->get()) == 0) (void)writer->Exec("ROLLBACK");
   writer.reset();  // its checkpoint fails (the WAL's sync): the WAL stays
   ExpectRecovered(path, 5);
+}
+
+// A transaction of 3.3 MB of frames grows the buffer past 2 MiB at its commit: refused, that is
+// the COMMIT's error (SQLITE_IOERR_NOMEM, reported as NOMEM), and the connection goes on. In a
+// child: an exception through SQLite's C frames would abort it.
+TEST(WalWriteBufferFaultTest, OutOfMemoryInTheBufferIsAnSqliteError) {
+  testing::TempDir dir;
+  const std::string path = dir.File("nomem.db");
+  {
+    auto writer = OpenWriter(path);
+    ASSERT_NE(writer, nullptr);
+    ASSERT_TRUE(Commit(*writer, 0, 10));
+  }
+  pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int code = 0;
+    try {
+      auto writer = OpenWriter(path);
+      if (writer == nullptr || !writer->Exec("BEGIN IMMEDIATE").ok() ||
+          !Insert(*writer, 1000, 800)) {
+        _exit(2);
+      }
+      testing_alloc::fail_big = true;
+      const bool committed = writer->Exec("COMMIT").ok();
+      testing_alloc::fail_big = false;
+      if (committed) _exit(3);
+      if (sqlite3_get_autocommit(writer->get()) == 0 && !writer->Exec("ROLLBACK").ok()) _exit(4);
+      if (!Commit(*writer, 5000, 3)) _exit(5);
+      writer.reset();
+    } catch (...) {
+      code = 6;  // an exception came out of SQLite
+    }
+    _exit(code);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "the child died: status " << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  ExpectRecovered(path, 13);
+}
+
+// After a flush the buffer keeps at most 1 MiB: a second large transaction grows it again.
+TEST(WalWriteBufferFaultTest, BufferMemoryAboveOneMebibyteIsReleasedAfterAFlush) {
+  testing::TempDir dir;
+  const std::string path = dir.File("capacity.db");
+  auto writer = OpenWriter(path);
+  ASSERT_NE(writer, nullptr);
+  const long long before = testing_alloc::big_allocations;
+  ASSERT_TRUE(Commit(*writer, 0, 800));
+  const long long first = testing_alloc::big_allocations;
+  EXPECT_GE(first - before, 1) << "the buffer never grew past 2 MiB";
+  ASSERT_TRUE(Commit(*writer, 1000, 800));
+  EXPECT_GE(testing_alloc::big_allocations - first, 1) << "the buffer kept its 4 MiB";
+  EXPECT_EQ(Rows(*writer), 1600);
 }
 
 // A child commits under NORMAL (no sync) and dies right after its last COMMIT, by _exit or by
