@@ -243,13 +243,14 @@ RouteReply Export(Service& service, const std::string& casebase, const ParamGett
 }
 
 RouteReply QueryRoute(Service& service, const std::string& casebase, const std::string& body) {
-  auto schema = service.GetCaseBase(casebase);
+  // The cached schema, shared (no copy per query).
+  auto schema = service.SchemaOf(casebase);
   if (!schema.ok()) return Error(schema.status());
-  auto request = DecodeQuery(body, *schema);
+  auto request = DecodeQuery(body, **schema);
   if (!request.ok()) return Error(request.status());
   auto answer = service.Query(casebase, *request);
   if (!answer.ok()) return Error(answer.status());
-  return Json(EncodeAnswer(*answer, *schema));
+  return Json(EncodeAnswer(*answer, **schema));
 }
 
 }  // namespace
