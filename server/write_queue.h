@@ -55,8 +55,9 @@ struct WriteQueueOptions {
 // everyone pays exactly when F > R. Waiting up to F gathers the writers that come back within F
 // and leaves the later ones to the next batch, which overlaps with their round trip. With this
 // machine's fsync at 4 ms that makes one batch of all 32 HTTP clients; at 0.2 ms, two overlapping
-// groups (docs/perf-s5-ingest.md). A lone writer is never delayed (its batch is complete when it
-// arrives); one that does not come back costs the others at most min(F, cap) once.
+// groups (docs/performance.md "Session 5: ingest pipeline"). A lone writer is never delayed
+// (its batch is complete when it arrives); one that does not come back costs the others at
+// most min(F, cap) once.
 //
 // Thread-compatible: the writer thread owns it.
 class GatherPolicy {

@@ -5,7 +5,7 @@
 // so a group commit of 32 experiences (about 90 frames) costs about 180 pwrite calls before its
 // fsync. On this machine's ext4 that was 0.64-0.84 ms of CPU per commit with its fdatasync (and
 // more wall time), against 0.21-0.35 ms for the same bytes in 64 KiB writes (a probe of 90
-// frames per commit; docs/perf-s5-ingest.md).
+// frames per commit; docs/performance.md "Session 5: ingest pipeline").
 //
 // What it does, for files SQLite opens as a WAL (SQLITE_OPEN_WAL) and nothing else:
 // - Writes that extend the WAL past every byte written since the transaction took
