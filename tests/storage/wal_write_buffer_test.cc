@@ -47,6 +47,26 @@ std::string First(Connection& c, const std::string& sql) {
   return rows->empty() ? "no rows" : rows->front();
 }
 
+// A writer through the shim on `uri` in WAL mode with `synchronous` ("" keeps the default), no
+// automatic checkpoint, and the table t; null (with a test failure) when any step fails.
+std::unique_ptr<Connection> OpenWalWriter(const std::string& uri, const std::string& synchronous) {
+  const char* vfs = WalWriteBufferVfs();
+  EXPECT_NE(vfs, nullptr);
+  if (vfs == nullptr) return nullptr;
+  auto writer = MustOpen(uri, vfs);
+  if (writer == nullptr) return nullptr;
+  EXPECT_EQ(First(*writer, "PRAGMA journal_mode = WAL"), "wal");
+  std::vector<std::string> steps = {"PRAGMA wal_autocheckpoint = 0",
+                                    "CREATE TABLE t (id INTEGER PRIMARY KEY, body BLOB)"};
+  if (!synchronous.empty()) steps.insert(steps.begin(), "PRAGMA synchronous = " + synchronous);
+  for (const std::string& sql : steps) {
+    Status done = writer->Exec(sql);
+    EXPECT_TRUE(done.ok()) << sql << ": " << done.ToString();
+    if (!done.ok()) return nullptr;
+  }
+  return writer;
+}
+
 // Inserts `n` rows with a 3 000-byte blob each (about one page per row) in one transaction.
 void InsertRows(Connection& c, int first, int n) {
   ASSERT_TRUE(c.Exec("BEGIN IMMEDIATE").ok());
@@ -62,16 +82,10 @@ void InsertRows(Connection& c, int first, int n) {
 class WalWriteBufferTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(WalWriteBufferTest, EveryCommitIsInTheFileAtOnceWithOneWrite) {
-  const char* vfs = WalWriteBufferVfs();
-  ASSERT_NE(vfs, nullptr);
   testing::TempDir dir;
   const std::string path = dir.File("wal.db");
-  auto writer = MustOpen(path, vfs);
+  auto writer = OpenWalWriter(path, GetParam());
   ASSERT_NE(writer, nullptr);
-  ASSERT_EQ(First(*writer, "PRAGMA journal_mode = WAL"), "wal");
-  ASSERT_TRUE(writer->Exec(std::string("PRAGMA synchronous = ") + GetParam()).ok());
-  ASSERT_TRUE(writer->Exec("PRAGMA wal_autocheckpoint = 0").ok());
-  ASSERT_TRUE(writer->Exec("CREATE TABLE t (id INTEGER PRIMARY KEY, body BLOB)").ok());
   auto reader = MustOpen(path, nullptr);  // the default VFS, as the server's readers
   ASSERT_NE(reader, nullptr);
 
@@ -142,15 +156,10 @@ INSTANTIATE_TEST_SUITE_P(Sync, WalWriteBufferTest, ::testing::Values("FULL", "NO
 // nothing) leaves nothing behind: another writer's commit at the same WAL offsets survives the
 // first writer's next read (whose xShmBarrier wrote the buffer out before the fix).
 TEST(WalWriteBufferRollbackTest, RolledBackSpillNeverOverwritesAnotherWritersCommit) {
-  const char* vfs = WalWriteBufferVfs();
-  ASSERT_NE(vfs, nullptr);
   testing::TempDir dir;
   const std::string path = dir.File("rollback.db");
-  auto writer = MustOpen(path, vfs);
+  auto writer = OpenWalWriter(path, "");
   ASSERT_NE(writer, nullptr);
-  ASSERT_EQ(First(*writer, "PRAGMA journal_mode = WAL"), "wal");
-  ASSERT_TRUE(writer->Exec("PRAGMA wal_autocheckpoint = 0").ok());
-  ASSERT_TRUE(writer->Exec("CREATE TABLE t (id INTEGER PRIMARY KEY, body BLOB)").ok());
   InsertRows(*writer, 0, 5);
   // An empty WAL: the rollback then reads the pages it restores from the database file, not
   // from the WAL (a WAL read would write the buffer out while the lock is still held).
@@ -194,16 +203,10 @@ TEST(WalWriteBufferRollbackTest, RolledBackSpillNeverOverwritesAnotherWritersCom
 class WalWriteBufferRestartTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(WalWriteBufferRestartTest, RestartedWalOverALongerOneRecovers) {
-  const char* vfs = WalWriteBufferVfs();
-  ASSERT_NE(vfs, nullptr);
   testing::TempDir dir;
   const std::string path = dir.File("restart.db");
-  auto writer = MustOpen(path, vfs);
+  auto writer = OpenWalWriter(path, "NORMAL");
   ASSERT_NE(writer, nullptr);
-  ASSERT_EQ(First(*writer, "PRAGMA journal_mode = WAL"), "wal");
-  ASSERT_TRUE(writer->Exec("PRAGMA synchronous = NORMAL").ok());
-  ASSERT_TRUE(writer->Exec("PRAGMA wal_autocheckpoint = 0").ok());
-  ASSERT_TRUE(writer->Exec("CREATE TABLE t (id INTEGER PRIMARY KEY, body BLOB)").ok());
   auto reader = MustOpen(path, nullptr);
   ASSERT_NE(reader, nullptr);
   int rows = 0;
@@ -240,16 +243,10 @@ INSTANTIATE_TEST_SUITE_P(Checkpoint, WalWriteBufferRestartTest,
 // Without SQLITE_IOCAP_POWERSAFE_OVERWRITE (URI psow=0) SQLite pads each commit to a sector and
 // syncs inside it: the shim buffers nothing, every SQLite write is one file write.
 TEST(WalWriteBufferPsowTest, WithoutPowersafeOverwriteEveryWriteGoesThrough) {
-  const char* vfs = WalWriteBufferVfs();
-  ASSERT_NE(vfs, nullptr);
   testing::TempDir dir;
   const std::string path = dir.File("psow.db");
-  auto writer = MustOpen("file:" + path + "?psow=0", vfs);
+  auto writer = OpenWalWriter("file:" + path + "?psow=0", "FULL");
   ASSERT_NE(writer, nullptr);
-  ASSERT_EQ(First(*writer, "PRAGMA journal_mode = WAL"), "wal");
-  ASSERT_TRUE(writer->Exec("PRAGMA synchronous = FULL").ok());
-  ASSERT_TRUE(writer->Exec("PRAGMA wal_autocheckpoint = 0").ok());
-  ASSERT_TRUE(writer->Exec("CREATE TABLE t (id INTEGER PRIMARY KEY, body BLOB)").ok());
   auto reader = MustOpen(path, nullptr);
   ASSERT_NE(reader, nullptr);
   int rows = 0;
