@@ -96,6 +96,9 @@ Status Graph::Validate() const {
     if (node.type == "SUBGRAPH" && node.subgraph.empty()) {
       return Unprocessable("a SUBGRAPH node names its graph", field + "/subgraph");
     }
+    if (!IsValidUtf8(node.subgraph)) {
+      return InvalidArgument("names must be valid UTF-8", field + "/subgraph");
+    }
     if (node.type != "INPUT" && node.type != "SUBGRAPH" && node.inputs.empty()) {
       return Unprocessable("a " + node.type + " node needs an input port", field + "/inputs");
     }
@@ -115,6 +118,10 @@ Status Graph::Validate() const {
     }
     std::set<std::string> outs;
     for (std::size_t p = 0; p < node.outputs.size(); ++p) {
+      if (!IsValidUtf8(node.outputs[p])) {
+        return InvalidArgument("port names must be valid UTF-8",
+                               field + "/outputs/" + std::to_string(p));
+      }
       if (!outs.insert(node.outputs[p]).second) {
         return Unprocessable("output port '" + node.outputs[p] + "' is listed twice",
                              field + "/outputs/" + std::to_string(p));

@@ -41,5 +41,13 @@ TEST(FuzzRegressionTest, NonUtf8NodeNamesAreRefused) {
       << graph.status().ToString();
 }
 
+TEST(FuzzRegressionTest, NonUtf8OutputPortNamesAreRefused) {
+  auto graph = ParseBagelGraph(Regression("fuzz_bagel_yaml/non_utf8_output_port.yml"), "g.yml");
+  ASSERT_FALSE(graph.ok());
+  EXPECT_NE(graph.status().message().find("UTF-8"), std::string::npos)
+      << graph.status().ToString();
+  EXPECT_EQ(graph.status().details().at("field"), "/nodes/0/outputs/0");
+}
+
 }  // namespace
 }  // namespace bblib

@@ -1,0 +1,5 @@
+nodes:
+  - type: INPUT
+    outputs:
+    - ±
+    id
