@@ -314,7 +314,6 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       }
     }
   }
-  // (Without a state feature every box bound is 1: nothing to prune.)
   // A library of few configurations: once the seeds have set the threshold, every
   // configuration whose task box cannot reach it is settled (Sim = Sim^State * Sim^Task, both
   // in [0, 1], with Sim^Task bounded by Snapshot::TaskUpperBound and Sim^State by the best
@@ -337,6 +336,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       }
     }
   };
+  // (Without a state feature every box bound is 1: nothing to prune.)
   const bool prune = options.block_pruning && !query.state_features.empty() &&
                      count >= options.min_blocks_to_prune_per_feature * query.state_features.size();
   if (!prune) {
