@@ -360,10 +360,12 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   const double floor_bytes = static_cast<double>(evaluations) * state_features * sizeof(float);
   const double floor_ms = floor_bytes / (bandwidth * 1e9) * 1e3;
 
-  query::RetrieveOptions full, pruned;
+  query::RetrieveOptions full, pruned, lanes;
   full.block_pruning = false;
+  lanes.cell_filter = false;  // the pruned scan without cell codes (session 5's)
   if (const char* min_blocks = std::getenv("BENCH_MIN_BLOCKS")) {
     pruned.min_blocks_to_prune_per_feature = std::strtoull(min_blocks, nullptr, 10);
+    lanes.min_blocks_to_prune_per_feature = pruned.min_blocks_to_prune_per_feature;
   }
   auto engine = [&](const query::RetrieveOptions& options) {
     return [&snapshot, options](const QueryRequest& q) {
@@ -383,6 +385,8 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   const PairTimes near = MedianPair(near_queries, evaluations, engine(full), engine(pruned));
   double near_full_ms = near.a_ms;
   double near_pruned_ms = near.b_ms;
+  // The same near queries pruned with and without the cell filter, paired likewise.
+  const PairTimes cells = MedianPair(near_queries, evaluations, engine(lanes), engine(pruned));
   std::vector<QueryRequest> naive_queries(random_queries.begin(),
                                           random_queries.begin() + std::min(query_count, 7));
   double naive_ms = MedianMs(naive_queries, evaluations, [&](const QueryRequest& q) {
@@ -398,17 +402,18 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
       query::RetrieveStats stats;
       auto a = query::Retrieve(*snapshot, q, full);
       auto b = query::Retrieve(*snapshot, q, pruned, &stats);
-      same_pruned += SameTopK(*a, *b) ? 1 : 0;
+      auto c = query::Retrieve(*snapshot, q, lanes);
+      same_pruned += SameTopK(*a, *b) && SameTopK(*a, *c) ? 1 : 0;
       if (std::getenv("BENCH_DEBUG")) {
         query::RetrieveStats fs;
         (void)query::Retrieve(*snapshot, q, full, &fs);
         std::fprintf(stderr, "%s: evaluated full %zu pruned %zu of %zu configs; blocks %zu of %zu, "
-                     "lanes %zu of %zu; kth sim %.4f best %.4f\n",
+                     "lanes %zu of %zu; cell blocks %zu, slots passed %zu; kth sim %.4f best %.4f\n",
                      set == &near_queries ? "near" : "random",
                      fs.configurations_evaluated, stats.configurations_evaluated, lib.configurations.size(),
                      stats.blocks_scanned, stats.blocks_scanned + stats.blocks_skipped,
                      stats.lanes_scanned, stats.lanes_scanned + stats.lanes_skipped,
-                     a->candidates.empty() ? 0.0 : a->candidates.back().similarity,
+                     stats.cell_blocks, stats.cell_candidates, a->candidates.empty() ? 0.0 : a->candidates.back().similarity,
                      a->candidates.empty() ? 0.0 : a->candidates.front().similarity);
       }
       if (set == &near_queries) {
@@ -436,11 +441,12 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
     }
   }
 
-  std::printf("| %zu | %d | %.1f | %.2f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% |\n",
+  std::printf("| %zu | %d | %.1f | %.2f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% | %.4f | %.2f |\n",
               evaluations, state_features, build_s, bandwidth, floor_ms, full_ms, floor_bytes / (full_ms * 1e6),
               full_ms / floor_ms, naive_ms, naive_ms / full_ms, pruned_ms, near_full_ms,
               near_pruned_ms, near.ratio, same_pruned, 2 * query_count,
-              same_naive, naive_queries.size(), blocks ? 100.0 * static_cast<double>(skipped) / static_cast<double>(blocks) : 0.0);
+              same_naive, naive_queries.size(), blocks ? 100.0 * static_cast<double>(skipped) / static_cast<double>(blocks) : 0.0,
+              cells.a_ms, cells.ratio);
   std::fflush(stdout);
 }
 
@@ -460,8 +466,9 @@ void RunWide(std::size_t evaluations, int configurations, int query_count) {
   for (auto* set : {&random_queries, &near_queries}) {
     for (auto& q : *set) q.k = 5;
   }
-  query::RetrieveOptions full, pruned;
+  query::RetrieveOptions full, pruned, lanes;
   full.block_pruning = false;
+  lanes.cell_filter = false;  // the pruned scan without cell codes (session 5's)
   auto engine = [&](const query::RetrieveOptions& options) {
     return [&snapshot, options](const QueryRequest& q) {
       auto answer = query::Retrieve(*snapshot, q, options);
@@ -529,8 +536,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::printf("read bandwidth: a sum over 512 MiB, median of 7, measured before each library\n\n");
-  std::printf("| evaluations | state features | build s | read GB/s | floor ms | engine ms | engine GB/s | engine/floor | naive ms | naive/engine | pruned ms | near: full ms | near: pruned ms | near speedup | pruned top-k = full | naive top-k = engine | near: blocks skipped |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| evaluations | state features | build s | read GB/s | floor ms | engine ms | engine GB/s | engine/floor | naive ms | naive/engine | pruned ms | near: full ms | near: pruned ms | near speedup | pruned top-k = full | naive top-k = engine | near: blocks skipped | near: lanes ms | near: lanes / cells |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t n : sizes) {
     for (int s : features) bblib::RunSize(n, s, queries);
   }

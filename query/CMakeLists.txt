@@ -3,6 +3,7 @@ add_library(bblib_query
   answer_builder.cc
   answer_table.cc
   block.cc
+  cell_codes.cc
   exact.cc
   parameters.cc
   prepared_query.cc

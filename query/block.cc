@@ -5,6 +5,7 @@
 #include <tuple>
 
 #include "core/check.h"
+#include "query/cell_codes.h"
 
 namespace bblib::query {
 
@@ -127,9 +128,11 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
     std::fill(block->context_setups.begin() + run, block->context_setups.begin() + run_end, bits);
     run = run_end;
   }
+  EncodeCells(slots, normalized, performance, *block);
   block->slots = std::move(slots);
   block->hot_state = block->state.data();
   block->hot_offsets = block->offsets.data();
+  block->hot_codes = block->codes.data();
   return block;
 }
 

@@ -32,6 +32,8 @@ struct BlockRef {
   const float* task = nullptr;        // Block::task (the pruned scan reads these two without
   const struct LaneBoxLine* lane_boxes = nullptr;  // touching the Block: one miss less)
   std::uint32_t lane_groups = 0;
+  const std::uint8_t* codes = nullptr;  // Block::codes (query/cell_codes.h)
+  std::uint32_t size = 0;               // used slots
 };
 
 // One evaluation as the snapshot holds it (the builder's and the updater's unit of work).
@@ -95,6 +97,11 @@ struct Block {
   // Sim_e reads one line of the block instead of the slot's own vector.
   std::vector<std::int32_t> slot_bins;
   std::vector<Slot> slots;                // cold data, `size` entries
+  // 4-bit cell codes of every slot and feature, for the pruned scan's cell filter
+  // (query/cell_codes.h has the layout): a header of each state feature's cells, then one
+  // column per state feature and one per performance feature.
+  std::vector<std::uint8_t> codes;
+  const std::uint8_t* hot_codes = nullptr;  // codes.data() or its packed copy
 
   // Builds a block from slots in the snapshot's slot order (a configuration's slots of one
   // context adjacent; its runs are the maximal stretches of its consecutive slots).

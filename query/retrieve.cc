@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "query/answer_builder.h"
+#include "query/cell_codes.h"
 #include "query/exact.h"
 #include "query/scan.h"
 
@@ -176,6 +177,29 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
     next_batch();
   };
+  // Slot j of block b, whose bound reaches the threshold, makes its configuration a
+  // candidate unless it is evaluated already; one candidate per configuration (its best run)
+  // waits, however many of its slots pass. The run of a slot is looked up (binary search)
+  // only when it becomes its configuration's candidate. (A block holds about a hundred runs,
+  // mostly of a slot or a few, and in a library of a few configurations tried in many
+  // contexts most of them belong to evaluated ones.)
+  auto offer = [&](std::uint32_t b, std::uint32_t j, float bound) {
+    const std::uint32_t config = blocks[b]->slot_configs[j];
+    if (evaluated[config] == epoch) return;
+    const BlockRef& ref = refs[b];
+    auto run_of = [&] {
+      return static_cast<std::uint32_t>(
+          std::upper_bound(ref.offsets + 1, ref.offsets + ref.runs + 1, j) - (ref.offsets + 1));
+    };
+    if (pending_stamp[config] == batch) {
+      Candidate& waiting = pending[pending_index[config]];
+      if (bound > waiting.bound) waiting = {bound, b, run_of()};
+      return;
+    }
+    pending_stamp[config] = batch;
+    pending_index[config] = static_cast<std::uint32_t>(pending.size());
+    pending.push_back({bound, b, run_of()});
+  };
   // Scans one block: fp32 Sim_e of every slot (Sim <= Sim^State prunes the block), then the
   // product bound per slot, then per configuration the exact phase when its bound can reach
   // the threshold. With `lanes` (pruning), lanes whose bound is below the cut are not read.
@@ -215,20 +239,11 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       return;
     }
     // Candidates slot by slot: only lanes holding a slot at or above the cut are looked at,
-    // and in them only slots at or above it, of configurations not evaluated yet; the run of
-    // a slot is looked up (binary search) only when it becomes its configuration's candidate.
-    // (A block holds about a hundred runs, mostly of a slot or a few, and in a library of a
-    // few configurations tried in many contexts most of them belong to evaluated ones.)
-    const std::uint32_t* offsets = ref.offsets;
+    // and in them only slots at or above it.
     const float* product = products.data();
-    const std::uint32_t* slot_config = blocks[b]->slot_configs.data();
     const std::uint32_t size = blocks[b]->size;
     const float slot_cut = std::nextafter(static_cast<float>(pool.threshold() - kRankTie),
                                           -std::numeric_limits<float>::infinity());
-    auto run_of = [&](std::uint32_t j) {
-      return static_cast<std::uint32_t>(
-          std::upper_bound(offsets + 1, offsets + ref.runs + 1, j) - (offsets + 1));
-    };
     for (std::uint32_t lane_begin = 0; lane_begin < size; lane_begin += kLane) {
       const float* p = product + lane_begin;
       float lane_max = p[0];
@@ -237,16 +252,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       for (std::uint32_t j = lane_begin; j < std::min(size, lane_begin + kLane); ++j) {
         const float bound = product[j];
         if (!(bound >= slot_cut) || bound < 0) continue;
-        const std::uint32_t config = slot_config[j];
-        if (evaluated[config] == epoch) continue;
-        if (pending_stamp[config] == batch) {
-          Candidate& waiting = pending[pending_index[config]];
-          if (bound > waiting.bound) waiting = {bound, b, run_of(j)};
-          continue;
-        }
-        pending_stamp[config] = batch;
-        pending_index[config] = static_cast<std::uint32_t>(pending.size());
-        pending.push_back({bound, b, run_of(j)});
+        offer(b, j, bound);
       }
     }
     if (!defer) evaluate_pending(sims.data());
@@ -415,30 +421,97 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       for (std::uint32_t b : list) ordered[starts[band(b)]++] = b;
       list.swap(ordered);
     }
-    constexpr std::size_t kBoxAhead = 4;
-    for (std::size_t i = 0; i < std::min(list.size(), kBoxAhead); ++i) {
-      PrefetchLaneBoxes(refs[list[i]], query, features);
-    }
-    if (!list.empty()) lanes_of(list[0], ring[0]);
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      // When no block of this band or a later one can reach the threshold, the scan ends.
-      if (all_evaluated() ||
-          (!reachable(list[i]) && rest[band(list[i])] < pool.threshold() - kRankTie)) {
-        counters.blocks_skipped += list.size() - i;
-        break;
+    // With a threshold from the seeds, the blocks listed are read as cell codes first
+    // (query/cell_codes.h): only the configurations of the slots whose cells can reach the
+    // threshold are evaluated (exactly, without the block's scan values), and the block's fp32
+    // state is not read. Without one (fewer than k survivors so far), lanes as below.
+    thread_local CellFilter cells;
+    thread_local std::vector<CellCandidate> passed;
+    double prepared_cut = pool.threshold() - kRankTie;
+    const bool use_cells =
+        options.cell_filter && cells.Prepare(query, snapshot.normalized(), features, prepared_cut);
+    if (use_cells) {
+      constexpr std::size_t kCellsAhead = 6;
+      // Candidates wait until kCellBatch configurations are pending, then the best are
+      // evaluated: fewer are evaluated than block by block, while the threshold still rises
+      // early enough to end the scan (and to remake the tables) soon.
+      constexpr std::size_t kCellBatch = 8;
+      for (std::size_t i = 0; i < std::min(list.size(), kCellsAhead); ++i) {
+        cells.Prefetch(refs[list[i]]);
       }
-      if (i + kBoxAhead < list.size() && reachable(list[i + kBoxAhead])) {
-        PrefetchLaneBoxes(refs[list[i + kBoxAhead]], query, features);
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        if (all_evaluated() ||
+            (!reachable(list[i]) && rest[band(list[i])] < pool.threshold() - kRankTie)) {
+          counters.blocks_skipped += list.size() - i;
+          break;
+        }
+        if (i + kCellsAhead < list.size()) cells.Prefetch(refs[list[i + kCellsAhead]]);
+        const std::uint32_t b = list[i];
+        const BlockRef& ref = refs[b];
+        if (!reachable(b) || (!query.all_admitted && !(ref.setup_bits & query.admitted_bits))) {
+          ++counters.blocks_skipped;
+          continue;
+        }
+        ++counters.blocks_scanned;
+        ++counters.cell_blocks;
+        passed.clear();
+        cells.Candidates(ref, ref.size, passed, options.portable_cells);
+        counters.cell_candidates += passed.size();
+        const float slot_cut = std::nextafter(static_cast<float>(pool.threshold() - kRankTie),
+                                              -std::numeric_limits<float>::infinity());
+        const auto slack = static_cast<float>(kScanSlack);
+        // A slot the cells let through is bounded again from its own values (Sim_e exactly
+        // from its bins, Sim^Task_e in fp32 from the block's means, as TaskScan does): the
+        // cells are coarse, and each candidate costs an exact evaluation.
+        const Block& block = *blocks[b];
+        for (const CellCandidate& c : passed) {
+          if (!(c.bound >= slot_cut)) continue;
+          if (!query.all_admitted && !query.admitted[block.setup[c.slot]]) continue;
+          const double state = StateSimilarity(snapshot, query, block, c.slot);
+          const float bound = (static_cast<float>(std::max(state, 0.0)) + slack) *
+                              (std::max(TaskScanValue(ref, query, c.slot), 0.0f) + slack);
+          if (!(bound >= slot_cut)) continue;
+          offer(b, c.slot, std::min(bound, c.bound));
+        }
+        if (pending.size() >= kCellBatch) evaluate_pending(nullptr);
+        // The tables were made for the threshold of their time; once it has risen enough,
+        // tables for the new one let fewer slots through.
+        const double cut = pool.threshold() - kRankTie;
+        if (1 - cut < 0.8 * (1 - prepared_cut)) {
+          cells.Prepare(query, snapshot.normalized(), features, cut);
+          prepared_cut = cut;
+        }
       }
-      if (i + 1 < list.size() && reachable(list[i + 1])) {
-        LaneSet& next = ring[(i + 1) % 2];
-        lanes_of(list[i + 1], next);
-        PrefetchLanes(refs[list[i + 1]], query, next.bounds.data(), lane_cut());
+      // Every block's candidates, best bound first: the threshold rises with each survivor,
+      // and the candidates below it are never evaluated. (Reading codes is cheap, so, unlike
+      // the lanes below, nothing is gained by raising the threshold between blocks.)
+      evaluate_pending(nullptr);
+    } else {
+      constexpr std::size_t kBoxAhead = 4;
+      for (std::size_t i = 0; i < std::min(list.size(), kBoxAhead); ++i) {
+        PrefetchLaneBoxes(refs[list[i]], query, features);
       }
-      if (reachable(list[i])) {
-        scan(list[i], &ring[i % 2]);
-      } else {
-        ++counters.blocks_skipped;
+      if (!list.empty()) lanes_of(list[0], ring[0]);
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        // When no block of this band or a later one can reach the threshold, the scan ends.
+        if (all_evaluated() ||
+            (!reachable(list[i]) && rest[band(list[i])] < pool.threshold() - kRankTie)) {
+          counters.blocks_skipped += list.size() - i;
+          break;
+        }
+        if (i + kBoxAhead < list.size() && reachable(list[i + kBoxAhead])) {
+          PrefetchLaneBoxes(refs[list[i + kBoxAhead]], query, features);
+        }
+        if (i + 1 < list.size() && reachable(list[i + 1])) {
+          LaneSet& next = ring[(i + 1) % 2];
+          lanes_of(list[i + 1], next);
+          PrefetchLanes(refs[list[i + 1]], query, next.bounds.data(), lane_cut());
+        }
+        if (reachable(list[i])) {
+          scan(list[i], &ring[i % 2]);
+        } else {
+          ++counters.blocks_skipped;
+        }
       }
     }
   }

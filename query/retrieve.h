@@ -28,6 +28,10 @@ struct RetrieveOptions {
   // and more so the more features the boxes have (docs/query.md "Small snapshots"). 0 prunes
   // at any size (the tests of the pruned path).
   std::size_t min_blocks_to_prune_per_feature = 24;
+  // With pruning, read the blocks the boxes cannot exclude as 4-bit cell codes first
+  // (query/cell_codes.h); off: their lanes' fp32 values (the pruning of session 4).
+  bool cell_filter = true;
+  bool portable_cells = false;  // the cell filter's scalar kernel even where AVX2 is present
 };
 
 // What a query did, for benchmarks and tests.
@@ -37,6 +41,8 @@ struct RetrieveStats {
   std::size_t lanes_scanned = 0;  // with pruning: lanes of kLane slots read in scanned blocks
   std::size_t lanes_skipped = 0;  // and those their lane box excluded
   std::size_t configurations_evaluated = 0;  // exactly, in double
+  std::size_t cell_blocks = 0;      // blocks read as cell codes (within blocks_scanned)
+  std::size_t cell_candidates = 0;  // slots of those that passed the cell filter
 };
 
 Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,

@@ -213,6 +213,18 @@ float TaskScan(const BlockRef& block, const PreparedQuery& query, const float* _
   return best;
 }
 
+float TaskScanValue(const BlockRef& block, const PreparedQuery& query, std::uint32_t j) {
+  const float missing = static_cast<float>(query.missing_error);
+  float acc = 0.0f;
+  for (std::size_t a = 0; a < query.task_features.size(); ++a) {
+    const float x = block.task[query.task_features[a] * block.capacity + j];
+    const float d = query.scan_task_targets[a] - x;
+    const float e = d * d;
+    acc += query.scan_task_weights[a] * (e > 4.0f ? missing : e);
+  }
+  return 1.0f - acc;
+}
+
 BBLIB_SCAN_CLONES
 float MaxOf(const float* values, std::uint32_t count) {
   V16 best_v = V16{} - 2.0f;

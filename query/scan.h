@@ -44,6 +44,9 @@ void BoxUpperBounds(const float* boxes, std::size_t groups, std::size_t features
 float TaskScan(const BlockRef& block, const PreparedQuery& query, const float* sims,
                float* bounds, const float* lane_bounds = nullptr, float cut = 0.0f);
 
+// Sim^Task_e of slot j in fp32 as TaskScan computes it (within kScanSlack of the exact one).
+float TaskScanValue(const BlockRef& block, const PreparedQuery& query, std::uint32_t j);
+
 // max(-2, values[0..count)), sixteen at a time (the per-configuration maxima of scan values and
 // product bounds, over configurations of up to thousands of slots).
 float MaxOf(const float* values, std::uint32_t count);

@@ -1,5 +1,9 @@
 #include "query/snapshot_updater.h"
 
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
 #include <algorithm>
 #include <iterator>
 #include <cmath>
@@ -247,27 +251,54 @@ void Snapshot::Updater::Publish(std::uint32_t index, std::vector<Slot> slots) {
   fresh_.emplace_back(index, std::move(block));
 }
 
+namespace {
+
+// Asks for transparent huge pages over the 2 MiB-aligned part of [data, data + bytes) (Linux,
+// THP in "madvise" mode; elsewhere, or when refused, nothing changes).
+void AdviseHugePages(void* data, std::size_t bytes) {
+#ifdef __linux__
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+}  // namespace
+
 void Snapshot::Updater::PackFresh() {
   struct Arena {
     std::vector<float> state;
     std::vector<std::uint32_t> offsets;
+    std::vector<std::uint8_t> codes;
   };
   std::sort(fresh_.begin(), fresh_.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   if (fresh_.size() > 1) {
     auto arena = std::make_shared<Arena>();
-    std::size_t floats = 0, offsets = 0;
+    std::size_t floats = 0, offsets = 0, codes = 0;
     for (const auto& [index, block] : fresh_) {
       floats += block->state.size();
       offsets += block->offsets.size();
+      codes += block->codes.size();
     }
     arena->state.reserve(floats);
     arena->offsets.reserve(offsets);
+    arena->codes.reserve(codes);
+    // The pruned scan reads scattered blocks: huge pages spare it a TLB miss per block.
+    AdviseHugePages(arena->state.data(), floats * sizeof(float));
+    AdviseHugePages(arena->codes.data(), codes);
     for (auto& [index, block] : fresh_) {
       block->hot_state = arena->state.data() + arena->state.size();
       arena->state.insert(arena->state.end(), block->state.begin(), block->state.end());
       block->hot_offsets = arena->offsets.data() + arena->offsets.size();
       arena->offsets.insert(arena->offsets.end(), block->offsets.begin(), block->offsets.end());
+      block->hot_codes = arena->codes.data() + arena->codes.size();
+      arena->codes.insert(arena->codes.end(), block->codes.begin(), block->codes.end());
+      block->codes = {};
       block->state = {};
       block->arena = arena;
     }
@@ -287,7 +318,8 @@ void Snapshot::Updater::PackFresh() {
     next_->refs_[index] = {block->hot_state,        block->hot_offsets,
                            block->capacity,         static_cast<std::uint32_t>(block->configs.size()),
                            block->setup_bits,       block->task.data(),
-                           block->lane_boxes.data(), block->lane_groups()};
+                           block->lane_boxes.data(), block->lane_groups(),
+                           block->hot_codes,        block->size};
     next_->blocks_[index] = std::move(block);
   }
   fresh_.clear();

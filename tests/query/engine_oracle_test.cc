@@ -19,8 +19,10 @@ struct Variant {
   RandomLibraryOptions options;
 };
 
-void RunVariant(const Variant& variant, int libraries, int queries) {
-  int compared = 0, with_choice = 0;
+// `filtered`: at least a quarter of the queries use the cell filter (libraries of more blocks
+// than the pruned scan's seeds).
+void RunVariant(const Variant& variant, int libraries, int queries, bool filtered_often = false) {
+  int compared = 0, with_choice = 0, filtered = 0;
   for (int l = 0; l < libraries; ++l) {
     RandomLibrary lib = MakeRandomLibrary(1000 + static_cast<std::uint64_t>(l), variant.options);
     auto snapshot =
@@ -32,20 +34,30 @@ void RunVariant(const Variant& variant, int libraries, int queries) {
           OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, lib.evaluations, request);
       std::string label = std::string(variant.name) + " library " + std::to_string(l) +
                           " query " + std::to_string(i);
-      for (bool pruning : {true, false}) {
+      // Full scan; pruned with the cell filter (its scalar kernel on odd queries); pruned
+      // by lanes only.
+      for (int mode : {0, 1, 2}) {
         query::RetrieveOptions options;
-        options.block_pruning = pruning;
+        options.block_pruning = mode != 0;
+        options.cell_filter = mode == 1;
+        options.portable_cells = i % 2 == 1;
         options.min_blocks_to_prune_per_feature = 0;  // the pruned path however small
-        auto answer = query::Retrieve(**snapshot, request, options);
+        query::RetrieveStats stats;
+        auto answer = query::Retrieve(**snapshot, request, options, &stats);
         ASSERT_TRUE(answer.ok()) << answer.status().ToString();
-        if (!ExpectSameAnswer(*answer, oracle, label + (pruning ? " pruned" : " full"))) return;
-        if (answer->choice) ++with_choice;
+        const char* names[] = {" full", " cells", " lanes"};
+        if (!ExpectSameAnswer(*answer, oracle, label + names[mode])) return;
+        if (mode == 0 && answer->choice) ++with_choice;
+        if (stats.cell_blocks > 0) ++filtered;
       }
       ++compared;
     }
   }
   EXPECT_EQ(compared, libraries * queries);
   EXPECT_GT(with_choice, compared / 2);  // the random queries mostly have an answer
+  if (filtered_often) {
+    EXPECT_GT(filtered, compared / 4) << "the cell filter was rarely used";
+  }
 }
 
 TEST(EngineOracleTest, ContinuousLibraries) {
@@ -69,7 +81,7 @@ TEST(EngineOracleTest, LargeConfigurationsAndHighFailureRates) {
   options.configurations = 400;
   options.max_evaluations_per_configuration = 12;
   options.failure_rate = 0.3;
-  RunVariant({"large", options}, 2, 40);
+  RunVariant({"large", options}, 2, 40, /*filtered_often=*/true);
 }
 
 // k above the number of configurations (and queries whose every configuration is rejected)
@@ -121,7 +133,7 @@ TEST(EngineOracleTest, LanePruningOnQueriesNearStoredContexts) {
     auto snapshot =
         query::Snapshot::Build(lib.schema, lib.configurations, lib.behaviors, lib.evaluations);
     ASSERT_TRUE(snapshot.ok()) << snapshot.status().ToString();
-    std::size_t lanes_skipped = 0, lanes_scanned = 0;
+    std::size_t lanes_skipped = 0, lanes_scanned = 0, cell_blocks = 0, cell_candidates = 0;
     for (int i = 0; i < 40; ++i) {
       QueryRequest request = MakeRandomQuery(500 + static_cast<std::uint64_t>(i), lib.schema);
       const EvaluationRecord& e = lib.evaluations[static_cast<std::size_t>(i) * 7919 %
@@ -137,17 +149,31 @@ TEST(EngineOracleTest, LanePruningOnQueriesNearStoredContexts) {
       }
       OracleResult oracle =
           OracleRetrieve(lib.schema, lib.configurations, lib.behaviors, lib.evaluations, request);
-      query::RetrieveStats stats;
-      query::RetrieveOptions pruned;
-      pruned.min_blocks_to_prune_per_feature = 0;
-      auto answer = query::Retrieve(**snapshot, request, pruned, &stats);
-      ASSERT_TRUE(answer.ok()) << answer.status().ToString();
-      if (!ExpectSameAnswer(*answer, oracle, "near query " + std::to_string(i))) return;
-      lanes_skipped += stats.lanes_skipped;
-      lanes_scanned += stats.lanes_scanned;
+      for (bool cells : {false, true}) {
+        query::RetrieveStats stats;
+        query::RetrieveOptions pruned;
+        pruned.min_blocks_to_prune_per_feature = 0;
+        pruned.cell_filter = cells;
+        auto answer = query::Retrieve(**snapshot, request, pruned, &stats);
+        ASSERT_TRUE(answer.ok()) << answer.status().ToString();
+        if (!ExpectSameAnswer(*answer, oracle,
+                              "near query " + std::to_string(i) + (cells ? " cells" : " lanes"))) {
+          return;
+        }
+        if (cells) {
+          cell_blocks += stats.cell_blocks;
+          cell_candidates += stats.cell_candidates;
+        } else {
+          lanes_skipped += stats.lanes_skipped;
+          lanes_scanned += stats.lanes_scanned;
+        }
+      }
     }
     EXPECT_GT(lanes_skipped, 0u) << "missing rate " << missing_rate;
     EXPECT_GT(lanes_scanned, 0u) << "missing rate " << missing_rate;
+    // The cells let through far fewer slots than the blocks they read hold.
+    EXPECT_GT(cell_blocks, 0u) << "missing rate " << missing_rate;
+    EXPECT_LT(cell_candidates, cell_blocks * 16) << "missing rate " << missing_rate;
   }
 }
 
