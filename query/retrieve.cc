@@ -432,10 +432,36 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         options.cell_filter && cells.Prepare(query, snapshot.normalized(), features, prepared_cut);
     if (use_cells) {
       constexpr std::size_t kCellsAhead = 6;
-      // Candidates wait until kCellBatch configurations are pending, then the best are
-      // evaluated: fewer are evaluated than block by block, while the threshold still rises
-      // early enough to end the scan (and to remake the tables) soon.
-      constexpr std::size_t kCellBatch = 8;
+      // Up to kCellBacklog candidates wait; past that the best of them is evaluated. So
+      // candidates are evaluated about best bound first over the whole scan, and the weaker
+      // ones wait until the threshold has risen past them (fewer evaluations than block by
+      // block), while the threshold still rises early enough to end the scan and to remake
+      // the tables soon.
+      constexpr std::size_t kCellBacklog = 16;
+      auto evaluate_best = [&] {
+        std::size_t best = 0;
+        for (std::size_t i = 1; i < pending.size(); ++i) {
+          if (weaker(pending[best], pending[i])) best = i;
+        }
+        const Candidate candidate = pending[best];
+        const Candidate& last = pending.back();
+        pending_index[blocks[last.block]->configs[last.run]] = static_cast<std::uint32_t>(best);
+        pending[best] = last;
+        pending.pop_back();
+        if (candidate.bound < pool.threshold() - kRankTie) {  // nor can any other pending one
+          pending.clear();
+          next_batch();
+          return;
+        }
+        const std::uint32_t config = blocks[candidate.block]->configs[candidate.run];
+        evaluated[config] = epoch;  // (it waited, so it was not evaluated; no longer pending)
+        ++evaluated_count;
+        ++counters.configurations_evaluated;
+        if (auto result = EvaluateConfiguration(snapshot, query, candidate.block, candidate.run,
+                                                nullptr, bound_of_block, block_scans)) {
+          pool.Add(*result);
+        }
+      };
       for (std::size_t i = 0; i < std::min(list.size(), kCellsAhead); ++i) {
         cells.Prefetch(refs[list[i]]);
       }
@@ -473,7 +499,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
           if (!(bound >= slot_cut)) continue;
           offer(b, c.slot, std::min(bound, c.bound));
         }
-        if (pending.size() >= kCellBatch) evaluate_pending(nullptr);
+        while (pending.size() > kCellBacklog) evaluate_best();
         // The tables were made for the threshold of their time; once it has risen enough,
         // tables for the new one let fewer slots through.
         const double cut = pool.threshold() - kRankTie;
