@@ -133,14 +133,25 @@ TEST(SnapshotUpdateTest, IncrementalUpdatesEqualARebuild) {
   EXPECT_EQ(current->configuration_count(), all_configs.size());
   ExpectIdenticalAnswers(*current, **rebuilt, lib.schema, 80);
 
-  // And both agree with the oracle on the final content.
+  // And both agree with the oracle on the final content, also through the pruned scan with
+  // the updated blocks' cell codes and without them.
+  std::size_t cell_blocks = 0;
   for (int i = 0; i < 20; ++i) {
     QueryRequest q = MakeRandomQuery(static_cast<std::uint64_t>(900 + i), lib.schema);
-    auto answer = query::Retrieve(*current, q);
-    ASSERT_TRUE(answer.ok());
-    ExpectSameAnswer(*answer, OracleRetrieve(lib.schema, all_configs, lib.behaviors, all, q),
-                     "updated query " + std::to_string(i));
+    const OracleResult oracle = OracleRetrieve(lib.schema, all_configs, lib.behaviors, all, q);
+    for (int mode : {0, 1, 2}) {
+      query::RetrieveOptions retrieve;
+      if (mode > 0) retrieve.min_blocks_to_prune_per_feature = 0;
+      retrieve.cell_filter = mode == 1;
+      query::RetrieveStats stats;
+      auto answer = query::Retrieve(*current, q, retrieve, &stats);
+      ASSERT_TRUE(answer.ok());
+      ExpectSameAnswer(*answer, oracle, "updated query " + std::to_string(i) + " mode " +
+                                            std::to_string(mode));
+      cell_blocks += stats.cell_blocks;
+    }
   }
+  EXPECT_GT(cell_blocks, 0u);
 }
 
 TEST(SnapshotUpdateTest, AGrowingConfigurationSplitsItsBlockAndStaysExact) {
