@@ -259,7 +259,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   };
 
   // Bounds in two levels: one per group of kBoxGroup blocks (Snapshot::group_boxes), and the
-  // blocks' own only in the groups that need them (`expand`). The seeds: the kSeeds most
+  // blocks' own only in the groups that need them (`expand`). The seeds: the seed_limit most
   // promising blocks (the highest bounds), scanned first so that the threshold is near its
   // final value before the other blocks are scanned (their candidates, their lanes) or
   // skipped. (Which blocks are seeds changes the work, never the answer.)
@@ -291,12 +291,17 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     const float bound = bounds[b];
     return std::isnan(bound) ? group_bounds[b / kBoxGroup] : bound;
   };
-  constexpr std::size_t kSeeds = 4;
-  std::uint32_t seeds[kSeeds];
+  // Two seeds per queried state feature, 4 to 16: the more dimensions, the more blocks the
+  // boxes cannot tell apart, and the lower the k-th Sim of a few blocks' candidates (near
+  // queries at 1M evaluations with 8 features: 4 seeds left T at 0.88-0.93 against a final
+  // 0.98, and the scan after them evaluated 21-93 configurations; 16 seeds, 11-29).
+  constexpr std::size_t kMaxSeeds = 16;
+  const std::size_t seed_limit = std::clamp<std::size_t>(2 * query.state_features.size(), 4, kMaxSeeds);
+  std::uint32_t seeds[kMaxSeeds];
   std::size_t seed_count = 0;
   {
     // Groups best first (a heap of their bounds) until no group left can hold a block above
-    // the weakest seed: the seeds are then the kSeeds best blocks of the snapshot.
+    // the weakest seed: the seeds are then the seed_limit best blocks of the snapshot.
     thread_local std::vector<std::pair<float, std::uint32_t>> heap;
     heap.clear();
     for (std::size_t g = 0; g < groups; ++g) {
@@ -304,7 +309,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
     std::make_heap(heap.begin(), heap.end());  // highest bound, then lowest group index
     while (!heap.empty()) {
-      if (seed_count == kSeeds && !(heap.front().first > bounds[seeds[kSeeds - 1]])) break;
+      if (seed_count == seed_limit && !(heap.front().first > bounds[seeds[seed_limit - 1]])) break;
       std::pop_heap(heap.begin(), heap.end());
       const std::size_t g = groups - 1 - heap.back().second;
       heap.pop_back();
@@ -313,8 +318,8 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
            b < std::min<std::size_t>(count, (g + 1) * kBoxGroup); ++b) {
         std::size_t at = seed_count;
         while (at > 0 && bounds[b] > bounds[seeds[at - 1]]) --at;
-        if (at >= kSeeds) continue;
-        if (seed_count < kSeeds) ++seed_count;
+        if (at >= seed_limit) continue;
+        if (seed_count < seed_limit) ++seed_count;
         for (std::size_t i = seed_count - 1; i > at; --i) seeds[i] = seeds[i - 1];
         seeds[at] = b;
       }
