@@ -200,10 +200,39 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     pending_index[config] = static_cast<std::uint32_t>(pending.size());
     pending.push_back({bound, b, run_of()});
   };
+  // The seeds are scanned while the threshold is still -infinity, so every slot of theirs is a
+  // candidate (thousands with 16 seeds): they wait as slots, not configurations, and only
+  // those popped best first before the threshold passes them cost a look at the per-
+  // configuration arrays and a run search.
+  std::vector<Candidate> seed_slots;  // {bound, block, slot}
+  auto evaluate_seeds = [&] {
+    std::make_heap(seed_slots.begin(), seed_slots.end(), weaker);
+    while (!seed_slots.empty()) {
+      std::pop_heap(seed_slots.begin(), seed_slots.end(), weaker);
+      const Candidate candidate = seed_slots.back();
+      seed_slots.pop_back();
+      if (candidate.bound < pool.threshold() - kRankTie) break;
+      const Block& block = *blocks[candidate.block];
+      const std::uint32_t config = block.slot_configs[candidate.run];
+      if (evaluated[config] == epoch) continue;
+      evaluated[config] = epoch;
+      ++evaluated_count;
+      ++counters.configurations_evaluated;
+      const BlockRef& ref = refs[candidate.block];
+      const auto run = static_cast<std::uint32_t>(
+          std::upper_bound(ref.offsets + 1, ref.offsets + ref.runs + 1, candidate.run) -
+          (ref.offsets + 1));
+      if (auto result = EvaluateConfiguration(snapshot, query, candidate.block, run, nullptr,
+                                              bound_of_block, block_scans)) {
+        pool.Add(*result);
+      }
+    }
+    seed_slots.clear();
+  };
   // Scans one block: fp32 Sim_e of every slot (Sim <= Sim^State prunes the block), then the
   // product bound per slot, then per configuration the exact phase when its bound can reach
   // the threshold. With `lanes` (pruning), lanes whose bound is below the cut are not read.
-  // With `defer` the block's candidates wait in the heap (for the seeds).
+  // With `defer` (the seeds) the block's candidate slots wait in seed_slots.
   auto scan = [&](std::uint32_t b, const LaneSet* lanes, bool defer = false) {
     const BlockRef& ref = refs[b];
     if (!query.all_admitted && !(ref.setup_bits & query.admitted_bits)) {
@@ -252,7 +281,11 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       for (std::uint32_t j = lane_begin; j < std::min(size, lane_begin + kLane); ++j) {
         const float bound = product[j];
         if (!(bound >= slot_cut) || bound < 0) continue;
-        offer(b, j, bound);
+        if (defer) {
+          seed_slots.push_back({bound, b, j});
+        } else {
+          offer(b, j, bound);
+        }
       }
     }
     if (!defer) evaluate_pending(sims.data());
@@ -353,7 +386,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   if (!prune) {
     // Every block is read: the seeds, then the others in memory order.
     for (std::size_t i = 0; i < seed_count; ++i) scan(seeds[i], nullptr, /*defer=*/true);
-    evaluate_pending(nullptr);
+    evaluate_seeds();
     settle_by_task();
     for (std::uint32_t b = 0; b < count; ++b) {
       if (b + kPrefetchDistance < count) {
@@ -375,7 +408,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       bounds[seeds[i]] = std::numeric_limits<float>::quiet_NaN();
     }
     // The seeds' candidates, best first: their threshold decides which blocks are listed.
-    evaluate_pending(nullptr);
+    evaluate_seeds();
     settle_by_task();
     auto reachable = [&](std::uint32_t b) {
       return bounds[b] >= pool.threshold() - kRankTie;
