@@ -253,51 +253,71 @@ void Snapshot::Updater::Publish(std::uint32_t index, std::vector<Slot> slots) {
 
 namespace {
 
-// Asks for transparent huge pages over the 2 MiB-aligned part of [data, data + bytes) (Linux,
-// THP in "madvise" mode; elsewhere, or when refused, nothing changes).
-void AdviseHugePages(void* data, std::size_t bytes) {
+// Memory for a packed arena, page-aligned and asked for transparent huge pages before it is
+// touched (Linux, THP in "madvise" mode), so that the pruned scan's scattered blocks do not
+// each cost a TLB miss; elsewhere plain heap memory. Owns the memory; not copyable.
+class ArenaBuffer {
+ public:
+  explicit ArenaBuffer(std::size_t bytes) : bytes_(std::max<std::size_t>(bytes, 1)) {
 #ifdef __linux__
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)data;
-  (void)bytes;
+    void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p != MAP_FAILED) {
+      madvise(p, bytes_, MADV_HUGEPAGE);  // advice only: refused, it stays 4 KiB pages
+      data_ = static_cast<std::uint8_t*>(p);
+      mapped_ = true;
+      return;
+    }
 #endif
-}
+    data_ = new std::uint8_t[bytes_];
+  }
+  ~ArenaBuffer() {
+#ifdef __linux__
+    if (mapped_) {
+      munmap(data_, bytes_);
+      return;
+    }
+#endif
+    delete[] data_;
+  }
+  ArenaBuffer(const ArenaBuffer&) = delete;
+  ArenaBuffer& operator=(const ArenaBuffer&) = delete;
+  std::uint8_t* data() const { return data_; }
+
+ private:
+  std::size_t bytes_;
+  std::uint8_t* data_ = nullptr;
+  bool mapped_ = false;
+};
 
 }  // namespace
 
 void Snapshot::Updater::PackFresh() {
   struct Arena {
-    std::vector<float> state;
+    Arena(std::size_t floats, std::size_t bytes) : state(floats * sizeof(float)), codes(bytes) {}
+    ArenaBuffer state;
     std::vector<std::uint32_t> offsets;
-    std::vector<std::uint8_t> codes;
+    ArenaBuffer codes;
   };
   std::sort(fresh_.begin(), fresh_.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   if (fresh_.size() > 1) {
-    auto arena = std::make_shared<Arena>();
     std::size_t floats = 0, offsets = 0, codes = 0;
     for (const auto& [index, block] : fresh_) {
       floats += block->state.size();
       offsets += block->offsets.size();
       codes += block->codes.size();
     }
-    arena->state.reserve(floats);
+    auto arena = std::make_shared<Arena>(floats, codes);
     arena->offsets.reserve(offsets);
-    arena->codes.reserve(codes);
-    // The pruned scan reads scattered blocks: huge pages spare it a TLB miss per block.
-    AdviseHugePages(arena->state.data(), floats * sizeof(float));
-    AdviseHugePages(arena->codes.data(), codes);
+    auto* state = reinterpret_cast<float*>(arena->state.data());
+    std::uint8_t* code = arena->codes.data();
     for (auto& [index, block] : fresh_) {
-      block->hot_state = arena->state.data() + arena->state.size();
-      arena->state.insert(arena->state.end(), block->state.begin(), block->state.end());
+      block->hot_state = state;
+      state = std::copy(block->state.begin(), block->state.end(), state);
       block->hot_offsets = arena->offsets.data() + arena->offsets.size();
       arena->offsets.insert(arena->offsets.end(), block->offsets.begin(), block->offsets.end());
-      block->hot_codes = arena->codes.data() + arena->codes.size();
-      arena->codes.insert(arena->codes.end(), block->codes.begin(), block->codes.end());
+      block->hot_codes = code;
+      code = std::copy(block->codes.begin(), block->codes.end(), code);
       block->codes = {};
       block->state = {};
       block->arena = arena;
