@@ -128,7 +128,7 @@ std::shared_ptr<Block> Block::Make(std::vector<Slot> slots,
     std::fill(block->context_setups.begin() + run, block->context_setups.begin() + run_end, bits);
     run = run_end;
   }
-  EncodeCells(slots, normalized, performance, *block);
+  EncodeCells(slots, performance, *block);
   block->slots = std::move(slots);
   block->hot_state = block->state.data();
   block->hot_offsets = block->offsets.data();

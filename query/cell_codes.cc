@@ -117,7 +117,6 @@ bool HasAvx2() {
 }  // namespace
 
 void EncodeCells(const std::vector<Slot>& slots,
-                 const std::vector<std::vector<float>>& normalized,
                  const std::vector<PerformanceFeature>& performance, Block& block) {
   const std::size_t features = block.state_features;
   const std::size_t header = CodeHeaderBytes(features);
@@ -145,7 +144,6 @@ void EncodeCells(const std::vector<Slot>& slots,
       Put(column, j, bin < 0 ? kMissingCell : static_cast<std::uint8_t>((bin - base) / width));
     }
   }
-  (void)normalized;
   for (std::size_t p = 0; p < performance.size(); ++p) {
     std::uint8_t* column = block.codes.data() + header + (features + p) * column_bytes;
     for (std::uint32_t j = 0; j < size; ++j) {

@@ -48,10 +48,8 @@ inline std::size_t CodeColumnBytes(std::uint32_t capacity) {
   return (std::size_t{capacity} + 31) / 32 * 16;
 }
 
-// Fills block.codes from `slots` (block.capacity and block.state_features set);
-// `normalized[f]` has one entry per bin of state feature f.
+// Fills block.codes from `slots` (block.capacity and block.state_features set).
 void EncodeCells(const std::vector<Slot>& slots,
-                 const std::vector<std::vector<float>>& normalized,
                  const std::vector<PerformanceFeature>& performance, Block& block);
 
 // A slot the filter lets through: its index in the block and its upper bound of the Sim of its
