@@ -165,15 +165,20 @@ float CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t e
   return scan_best;
 }
 
-// The scan value of slots [begin, end) of `block` into out[begin, end): Sim_e in double from
-// the slots' own bins (Block::slot_bins, one line a slot), rounded to fp32, so within
-// kScanSlack of the exact Sim_e as ScanBlock's are. (The fp32 columns would cost a line per
-// feature: a run is a slot or a few.)
-void ScanRun(const Snapshot& snapshot, const Block& block, std::uint32_t begin,
-             std::uint32_t end, const PreparedQuery& query, float* out) {
+// The fp32 scan value of slots [begin, end) of `block` into out[begin, end), as ScanBlock
+// computes it (within kScanSlack of the exact Sim_e).
+void ScanRun(const Block& block, std::uint32_t begin, std::uint32_t end,
+             const PreparedQuery& query, float* out) {
+  const float missing = static_cast<float>(query.missing_error);
   for (std::uint32_t j = begin; j < end; ++j) {
-    out[j] = static_cast<float>(StateSimilarityOfBins(
-        snapshot, query, block.slot_bins.data() + std::size_t{j} * block.state_features));
+    float acc = 0.0f;
+    for (std::size_t a = 0; a < query.state_features.size(); ++a) {
+      const float x = block.hot_state[query.state_features[a] * block.capacity + j];
+      const float d = query.scan_targets[a] - x;
+      const float e = d * d;
+      acc += query.scan_weights[a] * (e > 4.0f ? missing : e);
+    }
+    out[j] = 1.0f - acc;
   }
 }
 
@@ -261,7 +266,7 @@ std::optional<ConfigResult> EvaluateConfiguration(
       for (const std::uint32_t* run = runs; run != runs_end; ++run) {
         const std::uint32_t r = *run;
         const std::uint32_t begin = block.offsets[r], end = block.offsets[r + 1];
-        if (values == run_scan.data()) ScanRun(snapshot, block, begin, end, query, run_scan.data());
+        if (values == run_scan.data()) ScanRun(block, begin, end, query, run_scan.data());
         // No slot of the run can come within the margin of the best: admission not needed.
         const float run_max = *std::max_element(values + begin, values + end);
         if (run_max < best - kCandidateMargin) continue;

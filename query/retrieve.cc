@@ -204,8 +204,15 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   // candidate (thousands with 16 seeds): they wait as slots, not configurations, and only
   // those popped best first before the threshold passes them cost a look at the per-
   // configuration arrays and a run search.
+  // (With few configurations the per-configuration arrays stay in cache, and most seed slots
+  // belong to a handful of configurations: they are offered as configurations.)
+  const bool slots_wait = snapshot.configuration_count() > kFewConfigurations;
   std::vector<Candidate> seed_slots;  // {bound, block, slot}
   auto evaluate_seeds = [&] {
+    if (!slots_wait) {
+      evaluate_pending(nullptr);
+      return;
+    }
     std::make_heap(seed_slots.begin(), seed_slots.end(), weaker);
     while (!seed_slots.empty()) {
       std::pop_heap(seed_slots.begin(), seed_slots.end(), weaker);
@@ -281,7 +288,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       for (std::uint32_t j = lane_begin; j < std::min(size, lane_begin + kLane); ++j) {
         const float bound = product[j];
         if (!(bound >= slot_cut) || bound < 0) continue;
-        if (defer) {
+        if (defer && slots_wait) {
           seed_slots.push_back({bound, b, j});
         } else {
           offer(b, j, bound);
