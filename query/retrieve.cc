@@ -331,12 +331,20 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     const float bound = bounds[b];
     return std::isnan(bound) ? group_bounds[b / kBoxGroup] : bound;
   };
-  // Two seeds per queried state feature, 4 to 16: the more dimensions, the more blocks the
-  // boxes cannot tell apart, and the lower the k-th Sim of a few blocks' candidates (near
-  // queries at 1M evaluations with 8 features: 4 seeds left T at 0.88-0.93 against a final
-  // 0.98, and the scan after them evaluated 21-93 configurations; 16 seeds, 11-29).
+  // (Without a state feature every box bound is 1: nothing to prune.)
+  const bool prune = options.block_pruning && !query.state_features.empty() &&
+                     count >= options.min_blocks_to_prune_per_feature * query.state_features.size();
+  // Four seeds; for the pruned scan of a library of many configurations two per queried state
+  // feature, up to 16: the more dimensions, the more blocks the boxes cannot tell apart, and
+  // the lower the k-th Sim of a few blocks' candidates (near queries at 1M evaluations with 8
+  // features: 4 seeds left T at 0.88-0.93 against a final 0.98, and the scan after them
+  // evaluated 21-93 configurations; 16 seeds, 11-29). A full scan or a library of few
+  // configurations (settled by their task boxes) gains nothing from more.
   constexpr std::size_t kMaxSeeds = 16;
-  const std::size_t seed_limit = std::clamp<std::size_t>(2 * query.state_features.size(), 4, kMaxSeeds);
+  const std::size_t seed_limit =
+      prune && snapshot.configuration_count() > kFewConfigurations
+          ? std::clamp<std::size_t>(2 * query.state_features.size(), 4, kMaxSeeds)
+          : 4;
   std::uint32_t seeds[kMaxSeeds];
   std::size_t seed_count = 0;
   {
@@ -387,9 +395,6 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       }
     }
   };
-  // (Without a state feature every box bound is 1: nothing to prune.)
-  const bool prune = options.block_pruning && !query.state_features.empty() &&
-                     count >= options.min_blocks_to_prune_per_feature * query.state_features.size();
   if (!prune) {
     // Every block is read: the seeds, then the others in memory order.
     for (std::size_t i = 0; i < seed_count; ++i) scan(seeds[i], nullptr, /*defer=*/true);
