@@ -2,36 +2,40 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 
 #include "core/canonical.h"
 
 namespace bblib::protocol {
-namespace {
-
-void AppendExponent(std::string& out, int exponent) {
-  out.push_back('e');
-  out.push_back(exponent < 0 ? '-' : '+');
-  const int magnitude = std::abs(exponent);
-  if (magnitude < 10) out.push_back('0');
-  char text[8];
-  auto [end, error] = std::to_chars(text, text + sizeof(text), magnitude);
-  (void)error;  // 8 characters hold any double's exponent
-  out.append(text, end);
-}
-
-}  // namespace
 
 void AppendJsonNumber(std::string& out, double value) {
   if (!std::isfinite(value)) {
     out += "null";
     return;
   }
-  if (std::signbit(value)) out.push_back('-');
+  // The text is made in `text` and appended once.
+  char text[48];
+  char* p = text;
+  if (std::signbit(value)) *p++ = '-';
   value = std::fabs(value);
   if (value == 0) {
-    out += "0.0";
+    *p++ = '0';
+    *p++ = '.';
+    *p++ = '0';
+    out.append(text, p);
+    return;
+  }
+  if (value < 1e15 && value == std::floor(value)) {
+    // An integral value below 1e15 (below 2^53, so exact, and no other decimal of at most 15
+    // digits is within half an ulp of it): its shortest digits are the integer's without the
+    // trailing zeros, and the first layout below puts those zeros back: the integer, ".0".
+    auto [end, error] = std::to_chars(p, text + sizeof(text), static_cast<std::uint64_t>(value));
+    (void)error;  // 48 characters hold any integer below 1e15
+    end[0] = '.';
+    end[1] = '0';
+    out.append(text, end + 2);
     return;
   }
   // Shortest round-trip digits d1.d2...dk e E, then nlohmann::json's layout (its
@@ -49,38 +53,51 @@ void AppendJsonNumber(std::string& out, double value) {
     return;
   }
   // "d.ddde+XX" or "de-XX": the digits without the point, and the exponent.
-  char digit_buffer[24];
+  char digits[24];
   int k = 0;
-  const char* p = buffer;
-  for (; p < end && *p != 'e'; ++p) {
-    if (*p != '.') digit_buffer[k++] = *p;
+  const char* q = buffer;
+  for (; q < end && *q != 'e'; ++q) {
+    if (*q != '.') digits[k++] = *q;
   }
   int exponent = 0;
-  const bool negative = p + 1 < end && p[1] == '-';
-  for (const char* q = p + 2; q < end; ++q) exponent = exponent * 10 + (*q - '0');
+  const bool negative = q + 1 < end && q[1] == '-';
+  for (const char* e = q + 2; e < end; ++e) exponent = exponent * 10 + (*e - '0');
   if (negative) exponent = -exponent;
-  const std::string_view digits(digit_buffer, static_cast<std::size_t>(k));
   const int n = exponent + 1;
+  auto copy = [&p, &digits](int from, int to) {
+    for (int i = from; i < to; ++i) *p++ = digits[i];
+  };
   if (k <= n && n <= 15) {
-    out += digits;
-    out.append(static_cast<std::size_t>(n - k), '0');
-    out += ".0";
+    copy(0, k);
+    for (int i = k; i < n; ++i) *p++ = '0';
+    *p++ = '.';
+    *p++ = '0';
   } else if (0 < n && n <= 15) {
-    out.append(digits.substr(0, static_cast<std::size_t>(n)));
-    out.push_back('.');
-    out.append(digits.substr(static_cast<std::size_t>(n)));
+    copy(0, n);
+    *p++ = '.';
+    copy(n, k);
   } else if (-4 < n && n <= 0) {
-    out += "0.";
-    out.append(static_cast<std::size_t>(-n), '0');
-    out += digits;
+    *p++ = '0';
+    *p++ = '.';
+    for (int i = 0; i < -n; ++i) *p++ = '0';
+    copy(0, k);
   } else {
-    out.push_back(digits[0]);
+    *p++ = digits[0];
     if (k > 1) {
-      out.push_back('.');
-      out.append(digits.substr(1));
+      *p++ = '.';
+      copy(1, k);
     }
-    AppendExponent(out, n - 1);
+    // The exponent as nlohmann writes it: a sign and at least two digits.
+    const int shown = n - 1;
+    *p++ = 'e';
+    *p++ = shown < 0 ? '-' : '+';
+    const int magnitude = std::abs(shown);
+    if (magnitude < 10) *p++ = '0';
+    auto [exponent_end, exponent_error] = std::to_chars(p, text + sizeof(text), magnitude);
+    (void)exponent_error;  // room for any double's exponent (at most 1 + 17 + 1 + 6 so far)
+    p = exponent_end;
   }
+  out.append(text, p);
 }
 
 void AppendJsonString(std::string& out, std::string_view text) {

@@ -54,7 +54,13 @@ bool HostAllowed(std::string_view host_header, std::string_view bound_host, int 
   }
   // The port as a browser writes it: the decimal number, no sign, no leading zero (found by
   // fuzz_http_guard: "127.0.0.1:08080" was taken for port 8080; kept in its regressions).
-  if (!port_text.empty() && port_text != std::to_string(port)) return false;
+  char decimal[16];
+  auto [decimal_end, error] = std::to_chars(decimal, decimal + sizeof(decimal), port);
+  (void)error;  // 16 characters hold any int
+  if (!port_text.empty() &&
+      port_text != std::string_view(decimal, static_cast<std::size_t>(decimal_end - decimal))) {
+    return false;
+  }
   return name == "localhost" || name == "127.0.0.1" || name == "[::1]" || name == bound_host;
 }
 

@@ -53,6 +53,28 @@ struct RequestState {
 };
 thread_local RequestState tls_request;
 
+// The names of the request headers read per request, made once (Request::get_header_value
+// takes a std::string key and returns a copy of the value).
+struct HeaderNames {
+  std::string host = "Host";
+  std::string authorization = "Authorization";
+  std::string transfer_encoding = "Transfer-Encoding";
+  std::string content_encoding = "Content-Encoding";
+  std::string content_length = "Content-Length";
+  std::string content_type = "Content-Type";
+  std::string none;  // the value of an absent header
+};
+const HeaderNames& Names() {
+  static const HeaderNames names;
+  return names;
+}
+
+const std::string& HeaderValue(const httplib::Request& req, const std::string& key) {
+  auto it = req.headers.lower_bound(key);
+  if (it == req.headers.end() || req.headers.key_comp()(key, it->first)) return Names().none;
+  return it->second;
+}
+
 }  // namespace
 
 std::string ErrorBody(const std::string& code, const std::string& message,
@@ -95,6 +117,7 @@ struct HttpServer::Impl {
   Metrics* metrics;
   HttpOptions options;
   HttpRouter router;
+  AuthConfig auth;  // the tokens, made once
   httplib::Server server;
   int port = 0;
   socket_t listen_socket = INVALID_SOCKET;  // recorded by the socket-options hook, before bind
@@ -103,7 +126,8 @@ struct HttpServer::Impl {
       : service(s),
         metrics(m),
         options(std::move(o)),
-        router(options.body_cap, options.import_body_cap) {}
+        router(options.body_cap, options.import_body_cap),
+        auth{options.token, options.read_token} {}
 
   httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
   void Handle(const httplib::Request& req, httplib::Response& res);
@@ -117,7 +141,8 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   tls_request.start = std::chrono::steady_clock::now();
   tls_request.match = router.Match(req.method, req.path);
   const RouteMatch& match = tls_request.match;
-  for (const auto& [name, value] : SecurityHeaders()) res.set_header(name, value);
+  // Constant names and values without CR or LF: what Response::set_header adds after checking.
+  for (const auto& [name, value] : SecurityHeaders()) res.headers.emplace(name, value);
   if (!options.cors_origin.empty()) {
     res.set_header("Access-Control-Allow-Origin", options.cors_origin);
     res.set_header("Vary", "Origin");
@@ -128,7 +153,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
       return HR::Handled;
     }
   }
-  if (!HostAllowed(req.get_header_value("Host"), options.host, port, options.allowed_hosts)) {
+  if (!HostAllowed(HeaderValue(req, Names().host), options.host, port, options.allowed_hosts)) {
     SendError(res, 403, "forbidden_host",
               "the Host header does not name this server (DNS rebinding protection)", {});
     return HR::Handled;
@@ -147,18 +172,17 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
     SendError(res, 403, "read_only", "this server is read-only (--read-only)", {});
     return HR::Handled;
   }
-  AuthConfig auth{options.token, options.read_token};
   if (auto failure = match.public_asset
                          ? std::nullopt
-                         : CheckAuth(auth, match.writes, req.get_header_value("Authorization"))) {
+                         : CheckAuth(auth, match.writes, HeaderValue(req, Names().authorization))) {
     if (failure->http_status == 401) res.set_header("WWW-Authenticate", "Bearer");
     SendError(res, failure->http_status, failure->http_status == 401 ? "unauthorized" : "forbidden",
               failure->status.message(), {});
     return HR::Handled;
   }
-  if (auto failure = CheckBodyFraming(req.get_header_value("Transfer-Encoding"),
-                                      req.get_header_value("Content-Encoding"),
-                                      req.get_header_value("Content-Length"), match.body_cap)) {
+  if (auto failure = CheckBodyFraming(HeaderValue(req, Names().transfer_encoding),
+                                      HeaderValue(req, Names().content_encoding),
+                                      HeaderValue(req, Names().content_length), match.body_cap)) {
     SendError(res, failure->http_status, failure->http_status == 413 ? "too_large" : "bad_body",
               failure->status.message(), {});
     // The body is not read: close the connection rather than parse it as the next request.
@@ -181,7 +205,7 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
                                                     req.get_param_value(key.c_str()))
                                               : std::nullopt;
                                  },
-                                 req.get_header_value("Content-Type"));
+                                 HeaderValue(req, Names().content_type));
   if (!reply.status.ok()) {
     SendStatus(res, reply.status);
     return;
@@ -198,12 +222,15 @@ void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response&
                                                  tls_request.start)
                        .count();
   const RouteMatch& match = tls_request.match;
-  std::string route = match.kind == RouteMatch::Kind::kFound ? match.pattern : "unmatched";
+  static const std::string* const kUnmatched = new std::string("unmatched");
+  const std::string& route = match.kind == RouteMatch::Kind::kFound ? match.pattern : *kUnmatched;
   if (metrics != nullptr) metrics->ObserveRequest(route, req.method, res.status, seconds);
   if (!options.log_requests) return;
   std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);  // std::gmtime's buffer is shared by the pool's threads
   char when[32];
-  std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", &utc);
   std::fprintf(stderr, "ts=%s method=%s route=%s status=%d bytes_in=%zu bytes_out=%zu ms=%.3f\n",
                when, req.method.c_str(), JsonQuote(route).c_str(), res.status, req.body.size(),
                res.body.size(), seconds * 1e3);

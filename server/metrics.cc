@@ -21,8 +21,14 @@ void Metrics::Observe(Histogram& h, const double* bounds, std::size_t n, double 
 void Metrics::ObserveRequest(const std::string& route, const std::string& method, int status,
                              double seconds) {
   std::lock_guard<std::mutex> lock(mutex_);
-  ++requests_[{route, method}][status];
-  Observe(latency_[route], kLatencyBuckets.data(), kLatencyBuckets.size(), seconds);
+  auto at = routes_.find(route);
+  if (at == routes_.end()) at = routes_.emplace(route, RouteStats{}).first;
+  auto by_method = at->second.by_method.find(method);
+  if (by_method == at->second.by_method.end()) {
+    by_method = at->second.by_method.emplace(method, std::map<int, std::uint64_t>{}).first;
+  }
+  ++by_method->second[status];
+  Observe(at->second.latency, kLatencyBuckets.data(), kLatencyBuckets.size(), seconds);
 }
 
 void Metrics::ObserveBatch(std::size_t operations) {
@@ -74,16 +80,20 @@ std::string Metrics::Render() const {
   std::string out;
   out += "# HELP bblib_http_requests_total HTTP requests by route, method and status.\n";
   out += "# TYPE bblib_http_requests_total counter\n";
-  for (const auto& [key, statuses] : requests_) {
-    for (const auto& [status, count] : statuses) {
-      out += "bblib_http_requests_total{route=\"" + Label(key.first) + "\",method=\"" +
-             Label(key.second) + "\",status=\"" + std::to_string(status) + "\"} " +
-             std::to_string(count) + "\n";
+  // By route, then method, then status (the order of the former (route, method) keys).
+  for (const auto& [route, stats] : routes_) {
+    for (const auto& [method, statuses] : stats.by_method) {
+      for (const auto& [status, count] : statuses) {
+        out += "bblib_http_requests_total{route=\"" + Label(route) + "\",method=\"" +
+               Label(method) + "\",status=\"" + std::to_string(status) + "\"} " +
+               std::to_string(count) + "\n";
+      }
     }
   }
   out += "# HELP bblib_http_request_duration_seconds Request latency by route.\n";
   out += "# TYPE bblib_http_request_duration_seconds histogram\n";
-  for (const auto& [route, h] : latency_) {
+  for (const auto& [route, stats] : routes_) {
+    const Histogram& h = stats.latency;
     RenderHistogram(out, "bblib_http_request_duration_seconds", "route=\"" + Label(route) + "\"",
                     h.buckets, kLatencyBuckets.data(), kLatencyBuckets.size(), h.count, h.sum);
   }

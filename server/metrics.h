@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -37,9 +38,15 @@ class Metrics {
   };
   static void Observe(Histogram& h, const double* bounds, std::size_t n, double value);
 
+  // One route's requests by method and status, and its latency. Looked up by the caller's
+  // strings (std::less<>): nothing is allocated for a route and method seen before.
+  struct RouteStats {
+    std::map<std::string, std::map<int, std::uint64_t>, std::less<>> by_method;
+    Histogram latency;
+  };
+
   mutable std::mutex mutex_;
-  std::map<std::pair<std::string, std::string>, std::map<int, std::uint64_t>> requests_;
-  std::map<std::string, Histogram> latency_;  // by route
+  std::map<std::string, RouteStats, std::less<>> routes_;
   Histogram batches_;
   std::map<std::pair<std::string, std::string>, double> gauges_;
 };

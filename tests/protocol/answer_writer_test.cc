@@ -1,12 +1,18 @@
 // EncodeAnswer (protocol/query_answer_writer.cc) against the JsonWriter encoder it replaced,
 // kept here verbatim as the reference: on the bench's answer shape and on random answers (every
 // optional part present or not, features missing, repeated or out of range, names that need
-// escaping or are not valid UTF-8, numbers of every magnitude) the bytes are equal.
+// escaping or are not valid UTF-8, numbers of every magnitude) the bytes are equal. A choice's
+// parameters (written without the tree since session 6) are also tested alone, on nested,
+// colliding and oddly sorting dotted paths and on doubles whose nlohmann (Grisu2) digits are
+// not the shortest ones.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -296,6 +302,90 @@ TEST(AnswerWriterTest, EqualsTheJsonWriterEncoderOnAnEmptyAnswerAndAnotherSchema
     const Answer answer = generator.Make();
     ASSERT_EQ(EncodeAnswer(answer, schema), ReferenceEncodeAnswer(answer, schema)) << i;
   }
+}
+
+// The parameters as the reference writes them (the tree encoder), taken out of the answer.
+std::string EncodedParameters(const std::map<std::string, double>& parameters, bool reference) {
+  Answer answer;
+  answer.choice = Choice{};
+  answer.choice->parameters = parameters;
+  const Schema schema = ReferenceHexapodSchema();
+  const std::string text =
+      reference ? ReferenceEncodeAnswer(answer, schema) : EncodeAnswer(answer, schema);
+  const std::size_t start = text.find("\"parameters\":");
+  const std::size_t end = text.find(",\"topology\":");
+  if (start == std::string::npos || end == std::string::npos) return "missing: " + text;
+  return text.substr(start, end - start);
+}
+
+TEST(AnswerWriterTest, ParametersEqualTheTreeEncoderOnNestedAndCollidingPaths) {
+  const std::vector<std::map<std::string, double>> cases = {
+      {},
+      {{"flat", 1.0}},
+      {{"a", 1.0}, {"a.b", 2.0}},               // a value and a group: the value stays
+      {{"a", 1.0}, {"a.b.c", 2.0}, {"b", 3.0}},  // deeper below a value
+      {{"a.b", 1.0}, {"a.b.c", 2.0}, {"a.c", 3.0}},
+      {{"a-x", 1.0}, {"a.b", 2.0}},              // '-' < '.': "a-x" first flat, "a" first nested
+      {{"a.b", 1.0}, {"a0", 2.0}, {"a/", 3.0}},
+      {{"", 1.0}},
+      {{".", 1.0}},
+      {{"a.", 1.0}, {"a..b", 2.0}},
+      {{".a", 1.0}, {"", 2.0}},
+      {{"x.y.z.w", 0.1}, {"x.y.a", 0.2}, {"x.b", -0.0}, {"x.y.z.v", 1e300}},
+      {{"n", std::numeric_limits<double>::quiet_NaN()},
+       {"i", std::numeric_limits<double>::infinity()}},
+      {{"q\"uote", 1.0}, {"a.b", 2.0}},   // needs escaping: the tree encoder writes it
+      {{"back\\slash.x", 1.0}},
+      {{"ctl\x01", 1.0}},
+      {{"\xc3\xa9t\xc3\xa9.b", 1.0}, {"a", 2.0}},
+      {{"\xc3", 1.0}},                    // not valid UTF-8
+      {{"del\x7f", 1.0}},
+  };
+  for (const auto& parameters : cases) {
+    std::string label;
+    for (const auto& [path, value] : parameters) label += "[" + path + "]";
+    EXPECT_EQ(EncodedParameters(parameters, false), EncodedParameters(parameters, true)) << label;
+  }
+}
+
+TEST(AnswerWriterTest, ParametersEqualTheTreeEncoderOnRandomPathsAndDoubles) {
+  std::mt19937 rng(2027);
+  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
+  const std::vector<std::string> segments = {"a", "b", "a-x", "a0", "", "A", "z", "_", "ab",
+                                             "walking_speed", "SpeedX", "x y", "~"};
+  int shortest_differs = 0;  // numbers where AppendJsonNumber's digits are not nlohmann's
+  for (int round = 0; round < 4000; ++round) {
+    std::map<std::string, double> parameters;
+    const int count = pick(7);
+    for (int i = 0; i < count; ++i) {
+      std::string path = segments[static_cast<std::size_t>(pick(static_cast<int>(segments.size())))];
+      const int depth = pick(4);
+      for (int d = 0; d < depth; ++d) {
+        path += "." + segments[static_cast<std::size_t>(pick(static_cast<int>(segments.size())))];
+      }
+      if (pick(50) == 0) path += "\"";
+      double value = 0;
+      switch (pick(4)) {
+        case 0: value = std::uniform_real_distribution<double>(-10, 10)(rng); break;
+        case 1: value = static_cast<double>(pick(2000) - 1000) / 8.0; break;
+        case 2: {  // any finite double, from its bits
+          std::uint64_t bits = (static_cast<std::uint64_t>(rng()) << 32) | rng();
+          value = std::bit_cast<double>(bits);
+          if (!std::isfinite(value)) value = 1.5;
+          break;
+        }
+        default: value = std::ldexp(std::uniform_real_distribution<double>(0.5, 1)(rng), pick(120) - 60);
+      }
+      std::string shortest;
+      protocol::AppendJsonNumber(shortest, value);
+      if (shortest != protocol::DumpJson(protocol::Json(value))) ++shortest_differs;
+      parameters[path] = value;
+    }
+    ASSERT_EQ(EncodedParameters(parameters, false), EncodedParameters(parameters, true))
+        << "round " << round;
+  }
+  // The digits matter: some of these doubles print differently in the two notations.
+  EXPECT_GT(shortest_differs, 0);
 }
 
 }  // namespace

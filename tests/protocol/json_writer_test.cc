@@ -4,13 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "core/query_request.h"
 #include "core/schema.h"
@@ -23,6 +26,79 @@ std::string Number(double value) {
   std::string out;
   AppendJsonNumber(out, value);
   return out;
+}
+
+// AppendJsonNumber as it was before session 6 (one append per part, no integral shortcut),
+// verbatim but for its name: the reference for the faster one.
+void ReferenceExponent(std::string& out, int exponent) {
+  out.push_back('e');
+  out.push_back(exponent < 0 ? '-' : '+');
+  const int magnitude = std::abs(exponent);
+  if (magnitude < 10) out.push_back('0');
+  char text[8];
+  auto [end, error] = std::to_chars(text, text + sizeof(text), magnitude);
+  (void)error;  // 8 characters hold any double's exponent
+  out.append(text, end);
+}
+
+void ReferenceNumber(std::string& out, double value) {
+  if (!std::isfinite(value)) {
+    out += "null";
+    return;
+  }
+  if (std::signbit(value)) out.push_back('-');
+  value = std::fabs(value);
+  if (value == 0) {
+    out += "0.0";
+    return;
+  }
+  // Shortest round-trip digits d1.d2...dk e E, then nlohmann::json's layout (its
+  // dtoa_impl::format_buffer with min_exp -4 and max_exp 15): with n = E + 1 the position of
+  // the decimal point after the first digit,
+  //   k <= n <= 15:  digits, n - k zeros, ".0"      (1234.0, 1e+16 is past this)
+  //   0 < n <= 15:   digits with a point after n    (12.34)
+  //   -4 < n <= 0:   "0." -n zeros, digits          (0.0012)
+  //   otherwise:     d[.digits]e+XX                 (1e-05, 1.5e+20)
+  char buffer[40];
+  auto [end, error] = std::to_chars(buffer, buffer + sizeof(buffer), value,
+                                    std::chars_format::scientific);
+  if (error != std::errc()) {
+    out += "null";  // unreachable: 40 characters hold any double
+    return;
+  }
+  // "d.ddde+XX" or "de-XX": the digits without the point, and the exponent.
+  char digit_buffer[24];
+  int k = 0;
+  const char* p = buffer;
+  for (; p < end && *p != 'e'; ++p) {
+    if (*p != '.') digit_buffer[k++] = *p;
+  }
+  int exponent = 0;
+  const bool negative = p + 1 < end && p[1] == '-';
+  for (const char* q = p + 2; q < end; ++q) exponent = exponent * 10 + (*q - '0');
+  if (negative) exponent = -exponent;
+  const std::string_view digits(digit_buffer, static_cast<std::size_t>(k));
+  const int n = exponent + 1;
+  if (k <= n && n <= 15) {
+    out += digits;
+    out.append(static_cast<std::size_t>(n - k), '0');
+    out += ".0";
+  } else if (0 < n && n <= 15) {
+    out.append(digits.substr(0, static_cast<std::size_t>(n)));
+    out.push_back('.');
+    out.append(digits.substr(static_cast<std::size_t>(n)));
+  } else if (-4 < n && n <= 0) {
+    out += "0.";
+    out.append(static_cast<std::size_t>(-n), '0');
+    out += digits;
+  } else {
+    out.push_back(digits[0]);
+    if (k > 1) {
+      out.push_back('.');
+      out.append(digits.substr(1));
+    }
+    ReferenceExponent(out, n - 1);
+  }
 }
 
 std::string TreeDump(const nlohmann::json& value) {
@@ -67,6 +143,44 @@ TEST(JsonWriterTest, NumbersHaveTheTreeEncodersNotation) {
     if (ours == tree) ++same;
   }
   EXPECT_GT(same, compared * 99 / 100);
+}
+
+TEST(JsonWriterTest, NumbersAreTheTextsOfTheFormerWriter) {
+  std::vector<double> values = {0.0, -0.0, 1.0, -1.0, 155.0, 1e14, 1e15 - 1, 1e15, 1e15 + 2,
+                                -(1e15 - 1), 9007199254740992.0, 123456789012345.0, 0.5, 1e-4,
+                                1e-5, 0.00012, 1e21, 1e22, 1e300, 5e-324, 1.5e-300, 2.5, -35.0,
+                                std::numeric_limits<double>::max(),
+                                std::numeric_limits<double>::denorm_min(),
+                                std::numeric_limits<double>::quiet_NaN(),
+                                -std::numeric_limits<double>::infinity()};
+  std::mt19937_64 rng(6);
+  for (int i = 0; i < 300000; ++i) {
+    double value = 0;
+    switch (i % 4) {
+      case 0: {  // any bit pattern
+        std::uint64_t bits = rng();
+        std::memcpy(&value, &bits, sizeof(value));
+        break;
+      }
+      case 1:  // integers of every size up to 2^60, negative too
+        value = static_cast<double>(rng() >> (4 + rng() % 60)) * (rng() % 2 ? 1 : -1);
+        break;
+      case 2:  // the short decimals and integral values of answers
+        value = static_cast<double>(static_cast<std::int64_t>(rng() % 200000) - 100000) /
+                std::pow(10.0, static_cast<int>(rng() % 8));
+        break;
+      default:
+        value = std::ldexp(static_cast<double>(rng() % 1000000) / 1e6, static_cast<int>(rng() % 140) - 70);
+    }
+    values.push_back(value);
+  }
+  for (double value : values) {
+    std::string reference;
+    ReferenceNumber(reference, value);
+    std::string prefix = "x";
+    AppendJsonNumber(prefix, value);  // appends to what is there
+    ASSERT_EQ(prefix, "x" + reference) << value;
+  }
 }
 
 TEST(JsonWriterTest, StringsAreEscapedLikeTheTreeEncoder) {

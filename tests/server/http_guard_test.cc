@@ -37,6 +37,12 @@ TEST(HttpGuardTest, HostHeaderMustNameTheLoopbackServer) {
   EXPECT_FALSE(HostAllowed("localhost:9090", "127.0.0.1", 8080, {}));
   EXPECT_FALSE(HostAllowed("127.0.0.1:08080", "127.0.0.1", 8080, {}));  // fuzz finding
   EXPECT_FALSE(HostAllowed("127.0.0.1:+8080", "127.0.0.1", 8080, {}));
+  // The port compared as its decimal text (no copy made since session 6): no prefix, no suffix.
+  EXPECT_FALSE(HostAllowed("127.0.0.1:808", "127.0.0.1", 8080, {}));
+  EXPECT_FALSE(HostAllowed("127.0.0.1:80800", "127.0.0.1", 8080, {}));
+  EXPECT_FALSE(HostAllowed("127.0.0.1:8080 ", "127.0.0.1", 8080, {}));
+  EXPECT_TRUE(HostAllowed("127.0.0.1:65535", "127.0.0.1", 65535, {}));
+  EXPECT_TRUE(HostAllowed("localhost:1", "127.0.0.1", 1, {}));
   EXPECT_FALSE(HostAllowed("evil.example:8080", "127.0.0.1", 8080, {}));
   EXPECT_FALSE(HostAllowed("", "127.0.0.1", 8080, {}));
   EXPECT_TRUE(HostAllowed("robot.lab:8080", "127.0.0.1", 8080, {"robot.lab:8080"}));

@@ -1,0 +1,69 @@
+// Metrics::Render's text (Prometheus exposition format 0.0.4): requests by route, method and
+// status in that order, each route's latency histogram, whatever order the requests came in.
+#include "server/metrics.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace bblib {
+namespace {
+
+std::string Lines(const std::string& text, const std::string& prefix) {
+  std::string out;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    if (line.rfind(prefix, 0) == 0) out += line + "\n";
+    start = end + 1;
+  }
+  return out;
+}
+
+TEST(MetricsTest, RequestsAreRenderedByRouteMethodAndStatus) {
+  Metrics metrics;
+  // Out of order on purpose: routes, methods and statuses each come in a mixed order, and a
+  // route sorts by bytes ("/v1/b" < "/v1/ba" < "unmatched"; upper case before lower case).
+  metrics.ObserveRequest("unmatched", "GET", 404, 0.0001);
+  metrics.ObserveRequest("/v1/ba", "POST", 201, 0.003);
+  metrics.ObserveRequest("/v1/b", "POST", 409, 0.02);
+  metrics.ObserveRequest("/v1/b", "GET", 200, 0.0002);
+  metrics.ObserveRequest("/v1/b", "DELETE", 200, 3.0);
+  metrics.ObserveRequest("/v1/b", "GET", 200, 0.0004);
+  metrics.ObserveRequest("/v1/b", "POST", 201, 0.0006);
+  metrics.ObserveRequest("/v1/B", "GET", 200, 0.0005);
+  const std::string text = metrics.Render();
+  EXPECT_EQ(Lines(text, "bblib_http_requests_total{"),
+            "bblib_http_requests_total{route=\"/v1/B\",method=\"GET\",status=\"200\"} 1\n"
+            "bblib_http_requests_total{route=\"/v1/b\",method=\"DELETE\",status=\"200\"} 1\n"
+            "bblib_http_requests_total{route=\"/v1/b\",method=\"GET\",status=\"200\"} 2\n"
+            "bblib_http_requests_total{route=\"/v1/b\",method=\"POST\",status=\"201\"} 1\n"
+            "bblib_http_requests_total{route=\"/v1/b\",method=\"POST\",status=\"409\"} 1\n"
+            "bblib_http_requests_total{route=\"/v1/ba\",method=\"POST\",status=\"201\"} 1\n"
+            "bblib_http_requests_total{route=\"unmatched\",method=\"GET\",status=\"404\"} 1\n");
+  // One histogram per route, in route order; /v1/b's 5 requests: 0.0002 and 0.0004 by 0.0005,
+  // 0.0006 by 0.001, 0.02 by 0.025, 3.0 only in +Inf.
+  EXPECT_EQ(Lines(text, "bblib_http_request_duration_seconds_count"),
+            "bblib_http_request_duration_seconds_count{route=\"/v1/B\"} 1\n"
+            "bblib_http_request_duration_seconds_count{route=\"/v1/b\"} 5\n"
+            "bblib_http_request_duration_seconds_count{route=\"/v1/ba\"} 1\n"
+            "bblib_http_request_duration_seconds_count{route=\"unmatched\"} 1\n");
+  const std::string b = Lines(text, "bblib_http_request_duration_seconds_bucket{route=\"/v1/b\"");
+  EXPECT_NE(b.find("le=\"0.00025\"} 1\n"), std::string::npos) << b;
+  EXPECT_NE(b.find("le=\"5e-04\"} 2\n"), std::string::npos) << b;
+  EXPECT_NE(b.find("le=\"0.001\"} 3\n"), std::string::npos) << b;
+  EXPECT_NE(b.find("le=\"0.025\"} 4\n"), std::string::npos) << b;
+  EXPECT_NE(b.find("le=\"2.5\"} 4\n"), std::string::npos) << b;
+  EXPECT_NE(b.find("le=\"+Inf\"} 5\n"), std::string::npos) << b;
+  // The series keep their place after more requests (nothing is added twice).
+  metrics.ObserveRequest("/v1/b", "GET", 200, 0.0002);
+  EXPECT_NE(metrics.Render().find(
+                "bblib_http_requests_total{route=\"/v1/b\",method=\"GET\",status=\"200\"} 3\n"
+                "bblib_http_requests_total{route=\"/v1/b\",method=\"POST\",status=\"201\"} 1\n"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace bblib
