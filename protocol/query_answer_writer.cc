@@ -27,22 +27,32 @@ using protocol::AppendJsonNumber;
 using protocol::AppendJsonString;
 
 // The features in ascending order of their names (a JSON object's key order), each with its
-// key as written: the quoted, escaped name and the colon.
+// key as written: the quoted, escaped name and the colon, all in one string.
 struct SortedKeys {
   std::vector<std::size_t> order;
-  std::vector<std::string> key;  // by feature index
+  std::string text;                // the keys, by feature index
+  std::vector<std::size_t> start;  // key i is text[start[i], start[i + 1])
+
+  std::string_view Key(std::size_t i) const {
+    return std::string_view(text).substr(start[i], start[i + 1] - start[i]);
+  }
 };
 
 template <typename Feature>
 SortedKeys SortByName(const std::vector<Feature>& features) {
   SortedKeys out;
   out.order.resize(features.size());
-  out.key.resize(features.size());
+  out.start.resize(features.size() + 1);
+  std::size_t bytes = 0;
+  for (const Feature& f : features) bytes += f.name.size() + 3;
+  out.text.reserve(bytes);
   for (std::size_t i = 0; i < features.size(); ++i) {
     out.order[i] = i;
-    AppendJsonString(out.key[i], features[i].name);
-    out.key[i].push_back(':');
+    out.start[i] = out.text.size();
+    AppendJsonString(out.text, features[i].name);
+    out.text.push_back(':');
   }
+  out.start[features.size()] = out.text.size();
   std::sort(out.order.begin(), out.order.end(), [&](std::size_t a, std::size_t b) {
     return features[a].name < features[b].name;
   });
@@ -70,7 +80,7 @@ void AppendTerms(std::string& out, const std::vector<ExplainTerm>& terms, const 
     if (t == nullptr) continue;
     if (!first) out.push_back(',');
     first = false;
-    out += keys.key[i];
+    out += keys.Key(i);
     out += "{\"contribution\":";
     AppendJsonNumber(out, t->contribution);
     out += ",\"squared_error\":";
@@ -94,7 +104,7 @@ void AppendCandidate(std::string& out, const Candidate& c, const Schema& schema,
     if (i >= bins.size() || bins[i] < 0) continue;
     if (!first) out.push_back(',');
     first = false;
-    out += state.key[i];
+    out += state.Key(i);
     AppendJsonNumber(out, schema.state[i].BinCenter(bins[i]));
   }
   out += "},\"failures\":";
@@ -280,7 +290,7 @@ std::string EncodeAnswer(const Answer& answer, const Schema& schema) {
       if (p == nullptr) continue;
       if (!first) out.push_back(',');
       first = false;
-      out += performance.key[i];
+      out += performance.Key(i);
       out += "{\"cycle_std\":";
       AppendJsonNumber(out, p->cycle_std);
       out += ",\"mean\":";
