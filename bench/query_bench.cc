@@ -326,6 +326,18 @@ PairTimes MedianPair(const std::vector<QueryRequest>& queries, std::size_t evalu
   return {Median(ta), Median(tb), Median(ratios)};
 }
 
+// Mean ms per query over `rounds` passes through `queries`, each query once per pass: a stream
+// of different queries, as a server answers them (no repeat of one query keeps its blocks in
+// the caches for it).
+template <typename F>
+double StreamMs(const std::vector<QueryRequest>& queries, int rounds, F&& run) {
+  auto start = Clock::now();
+  for (int r = 0; r < rounds; ++r) {
+    for (const auto& q : queries) run(q);
+  }
+  return Seconds(start, Clock::now()) * 1e3 / static_cast<double>(rounds * queries.size());
+}
+
 bool SameTopK(const Answer& a, const Answer& b) {
   if (a.candidates.size() != b.candidates.size()) return false;
   for (std::size_t i = 0; i < a.candidates.size(); ++i) {
@@ -387,6 +399,14 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   double near_pruned_ms = near.b_ms;
   // The same near queries pruned with and without the cell filter, paired likewise.
   const PairTimes cells = MedianPair(near_queries, evaluations, engine(lanes), engine(pruned));
+  // And as a stream of different near queries, full and pruned passes alternated 3 times.
+  std::vector<double> stream_full, stream_pruned;
+  const int stream_rounds = static_cast<int>(std::max<std::size_t>(2, 20000000 / std::max<std::size_t>(1, evaluations) / near_queries.size()));
+  for (int i = 0; i < 3; ++i) {
+    stream_full.push_back(StreamMs(near_queries, stream_rounds, engine(full)));
+    stream_pruned.push_back(StreamMs(near_queries, stream_rounds, engine(pruned)));
+  }
+  const double stream_ratio = Median(stream_full) / Median(stream_pruned);
   std::vector<QueryRequest> naive_queries(random_queries.begin(),
                                           random_queries.begin() + std::min(query_count, 7));
   double naive_ms = MedianMs(naive_queries, evaluations, [&](const QueryRequest& q) {
@@ -441,12 +461,12 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
     }
   }
 
-  std::printf("| %zu | %d | %.1f | %.2f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% | %.4f | %.2f |\n",
+  std::printf("| %zu | %d | %.1f | %.2f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% | %.4f | %.2f | %.4f | %.4f | %.1f |\n",
               evaluations, state_features, build_s, bandwidth, floor_ms, full_ms, floor_bytes / (full_ms * 1e6),
               full_ms / floor_ms, naive_ms, naive_ms / full_ms, pruned_ms, near_full_ms,
               near_pruned_ms, near.ratio, same_pruned, 2 * query_count,
               same_naive, naive_queries.size(), blocks ? 100.0 * static_cast<double>(skipped) / static_cast<double>(blocks) : 0.0,
-              cells.a_ms, cells.ratio);
+              cells.a_ms, cells.ratio, Median(stream_full), Median(stream_pruned), stream_ratio);
   std::fflush(stdout);
 }
 
@@ -536,8 +556,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::printf("read bandwidth: a sum over 512 MiB, median of 7, measured before each library\n\n");
-  std::printf("| evaluations | state features | build s | read GB/s | floor ms | engine ms | engine GB/s | engine/floor | naive ms | naive/engine | pruned ms | near: full ms | near: pruned ms | near speedup | pruned top-k = full | naive top-k = engine | near: blocks skipped | near: lanes ms | near: lanes / cells |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| evaluations | state features | build s | read GB/s | floor ms | engine ms | engine GB/s | engine/floor | naive ms | naive/engine | pruned ms | near: full ms | near: pruned ms | near speedup | pruned top-k = full | naive top-k = engine | near: blocks skipped | near: lanes ms | near: lanes / cells | near stream: full ms | near stream: pruned ms | near stream speedup |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t n : sizes) {
     for (int s : features) bblib::RunSize(n, s, queries);
   }
