@@ -1,12 +1,44 @@
 #include "server/write_queue.h"
 
+#include <linux/futex.h>
 #include <pthread.h>
+#include <sys/syscall.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <climits>
+#include <limits>
 #include <utility>
 
 namespace bblib {
+
+namespace {
+
+constexpr std::size_t kNoWake = std::numeric_limits<std::size_t>::max();
+
+// The futex word of an atomic (the kernel reads the 32-bit value in place).
+static_assert(sizeof(std::atomic<std::uint32_t>) == sizeof(std::uint32_t) &&
+              std::atomic<std::uint32_t>::is_always_lock_free);
+std::uint32_t* FutexWord(const std::atomic<std::uint32_t>* a) {
+  return reinterpret_cast<std::uint32_t*>(const_cast<std::atomic<std::uint32_t>*>(a));
+}
+
+}  // namespace
+
+void WriteQueue::Completion::Publish() {
+  done.store(1, std::memory_order_release);
+  // futex(2): wake every thread waiting on the word (INT_MAX of them).
+  (void)syscall(SYS_futex, FutexWord(&done), FUTEX_WAKE_PRIVATE, INT_MAX, nullptr, nullptr, 0);
+}
+
+void WriteQueue::Completion::Wait() const {
+  // FUTEX_WAIT sleeps only while the word is still 0 (else EAGAIN at once); EINTR and spurious
+  // returns loop back to the check.
+  while (done.load(std::memory_order_acquire) == 0) {
+    (void)syscall(SYS_futex, FutexWord(&done), FUTEX_WAIT_PRIVATE, 0, nullptr, nullptr, 0);
+  }
+}
 
 void GatherPolicy::Committed(std::size_t size, Duration batch_time, Duration ops_time,
                              std::size_t queued) {
@@ -38,21 +70,22 @@ Status WriteQueue::Submit(Operation op) {
   const std::size_t cap = std::max<std::size_t>(1, options_.max_batch);
   std::shared_ptr<Completion> completion;
   std::size_t index = 0;
+  bool wake = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopping_) return Status(StatusCode::kUnavailable, "the server is shutting down");
-    if (queue_.empty() || queue_.back().ops.size() >= cap) {
-      queue_.push_back(Segment{{}, std::make_shared<Completion>()});
+    if (queue_.empty() || queue_.back().closed || queue_.back().ops.size() >= cap) {
+      queue_.push_back(Segment{{}, std::make_shared<Completion>(), false});
     }
     Segment& segment = queue_.back();
     index = segment.ops.size();
     segment.ops.push_back(std::move(op));
     completion = segment.completion;
     ++queued_;
+    wake = queued_ >= wake_at_;
   }
-  wake_.notify_one();
-  std::unique_lock<std::mutex> lock(completion->mutex);
-  completion->cv.wait(lock, [&] { return completion->done; });
+  if (wake) wake_.notify_one();
+  completion->Wait();
   return completion->results[index];
 }
 
@@ -101,88 +134,144 @@ std::chrono::nanoseconds WriteQueue::fixed_cost() const {
   return fixed_cost_;
 }
 
+std::uint64_t WriteQueue::writer_wakeups() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return wakeups_;
+}
+
 void WriteQueue::Run() {
   using Clock = std::chrono::steady_clock;
   const std::size_t cap = std::max<std::size_t>(1, options_.max_batch);
   bool idle_done = true;  // nothing written yet: nothing to checkpoint
   GatherPolicy policy(options_.adaptive_wait_cap);
-  // The operations' own time in the batch being written (the rest of it is the fixed cost).
-  Clock::duration ops_time{0};
-  std::vector<Operation> timed;
+  std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+  // Waits until `target` operations are queued (or Stop), at most until `deadline`; false at
+  // the deadline. Submit notifies only once queued_ reaches wake_at_; both run under mutex_,
+  // so no wake-up is lost. Called with `lock` held.
+  auto wait_for_ops = [&](std::size_t target, const Clock::time_point* deadline) {
+    wake_at_ = target;
+    bool reached = true;
+    while (!stopping_ && queued_ < target) {
+      if (deadline == nullptr) {
+        wake_.wait(lock);
+      } else if (wake_.wait_until(lock, *deadline) == std::cv_status::timeout) {
+        reached = stopping_ || queued_ >= target;
+        break;
+      }
+      ++wakeups_;
+    }
+    wake_at_ = kNoWake;  // working: Submit need not wake the writer
+    return reached;
+  };
   while (true) {
-    Segment batch;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      if (idle_done) {
-        wake_.wait(lock, [&] { return stopping_ || queued_ > 0; });
-      } else if (!wake_.wait_for(lock, options_.idle_after,
-                                 [&] { return stopping_ || queued_ > 0; })) {
+    lock.lock();
+    if (idle_done) {
+      wait_for_ops(1, nullptr);
+    } else {
+      const Clock::time_point idle_deadline = Clock::now() + options_.idle_after;
+      if (!wait_for_ops(1, &idle_deadline)) {
+        wake_at_ = 1;  // on_idle runs unlocked: a Submit meanwhile must not be missed
         lock.unlock();
         if (on_idle_) on_idle_(*store_);
         idle_done = true;
         policy.Idle();  // after a quiet period nobody is known to be coming back
         continue;
       }
-      if (queued_ == 0 && stopping_) break;
-      // Gather what is queued now, and with a max_wait what arrives within it (up to max_batch).
-      if (options_.max_wait.count() > 0 && queued_ < cap) {
-        auto deadline = Clock::now() + options_.max_wait;
-        wake_.wait_until(lock, deadline, [&] { return stopping_ || queued_ >= cap; });
-      } else {
-        Clock::duration wait = policy.Wait(queued_);
-        if (wait.count() > 0) {
-          const std::size_t target = std::min(policy.expected(), cap);
-          wake_.wait_until(lock, Clock::now() + wait,
-                           [&] { return stopping_ || queued_ >= target; });
-        }
-      }
-      // The first segment is the batch: every segment but the last holds max_batch operations.
-      batch = std::move(queue_.front());
+    }
+    if (queued_ == 0 && stopping_) break;
+    // The batch is the first segment. Its operations run as they arrive (streamed into the
+    // open transaction, Store::WriteBatchFrom), so the writer works while it gathers: it takes
+    // every operation already queued, and waits for more until `target` were taken (the
+    // writers answered last, GatherPolicy; max_batch with a max_wait) or until `deadline`.
+    const Clock::time_point start = Clock::now();
+    Clock::time_point deadline = start;
+    std::size_t target = 0;
+    if (options_.max_wait.count() > 0 && queued_ < cap) {
+      deadline = start + options_.max_wait;
+      target = cap;
+    } else if (Clock::duration wait = policy.Wait(queued_); wait.count() > 0) {
+      deadline = start + wait;
+      target = std::min(policy.expected(), cap);
+    }
+    Segment* segment = &queue_.front();  // deque: stays valid while Submit appends
+    std::shared_ptr<Completion> completion = segment->completion;
+    lock.unlock();
+
+    std::size_t taken = 0;
+    bool closed = false;
+    Clock::duration ops_time{0};  // the operations' own time
+    Clock::duration waited{0};    // time spent waiting for operations inside the batch
+    Operation current;
+    std::function<Status(Store&)> timed = [&](Store& store) {
+      auto op_start = Clock::now();
+      Status status = current(store);
+      ops_time += Clock::now() - op_start;
+      return status;
+    };
+    // Once `target` operations are there (or at the deadline, or on Stop) the batch is what is
+    // queued at that moment: the segment is closed, so later Submits start the next one.
+    std::size_t limit = kNoWake;
+    auto freeze = [&] {
+      segment->closed = true;
+      limit = segment->ops.size();
+    };
+    // Done with the segment (every operation of it taken): off the queue.
+    auto close = [&] {
+      if (limit == kNoWake) freeze();
       queue_.pop_front();
-      queued_ -= batch.ops.size();
+      closed = true;
+    };
+    auto next = [&]() -> const std::function<Status(Store&)>* {
+      std::lock_guard<std::unique_lock<std::mutex>> hold(lock);
+      while (true) {
+        if (limit == kNoWake &&
+            (stopping_ || segment->ops.size() >= target || Clock::now() >= deadline)) {
+          freeze();
+        }
+        if (taken < std::min({segment->ops.size(), limit, cap})) {
+          current = std::move(segment->ops[taken++]);
+          --queued_;
+          return &timed;
+        }
+        if (limit != kNoWake || taken >= cap) break;
+        auto wait_start = Clock::now();
+        wait_for_ops(1, &deadline);  // the segment is open and not full: it gets the next one
+        waited += Clock::now() - wait_start;
+      }
+      close();
+      return nullptr;
+    };
+    Result<std::vector<Status>> results = store_->WriteBatchFrom(next);
+    Clock::duration batch_time = Clock::now() - start - waited;
+    if (!closed) {
+      // The batch failed before it took everything: the rest fails with it.
+      std::lock_guard<std::unique_lock<std::mutex>> hold(lock);
+      queued_ -= segment->ops.size() - taken;
+      taken = segment->ops.size();
+      close();
     }
-    const std::size_t size = batch.ops.size();
-    // Each operation timed, so that the policy sees what the batch cost beyond them.
-    ops_time = Clock::duration{0};
-    timed.clear();
-    timed.reserve(size);
-    for (Operation& op : batch.ops) {
-      timed.emplace_back([&ops_time, &op](Store& store) {
-        auto start = Clock::now();
-        Status status = op(store);
-        ops_time += Clock::now() - start;
-        return status;
-      });
-    }
-    auto commit_start = Clock::now();
-    Result<std::vector<Status>> results = store_->WriteBatch(timed);
-    Clock::duration batch_time = Clock::now() - commit_start;
+    const std::size_t size = taken;
     bool committed = results.ok();
     if (on_commit_) on_commit_(*store_, committed, size);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (committed) {
-        ++batches_;
-        operations_ += size;
-      }
-      policy.Committed(size, batch_time, ops_time, queued_);
-      fixed_cost_ = std::chrono::duration_cast<std::chrono::nanoseconds>(policy.fixed_cost());
+    lock.lock();
+    if (committed) {
+      ++batches_;
+      operations_ += size;
     }
-    Completion& completion = *batch.completion;
+    policy.Committed(size, batch_time, ops_time, queued_);
+    fixed_cost_ = std::chrono::duration_cast<std::chrono::nanoseconds>(policy.fixed_cost());
+    lock.unlock();
     if (committed && results->size() == size) {
-      completion.results = std::move(*results);
+      completion->results = std::move(*results);
     } else {
       Status failure = committed ? Internal("the write batch returned the wrong number of results")
                                  : results.status();
-      completion.results.assign(size, failure);
+      completion->results.assign(size, failure);
     }
-    {
-      std::lock_guard<std::mutex> lock(completion.mutex);
-      completion.done = true;
-    }
-    completion.cv.notify_all();  // one wake-up for the whole batch
+    completion->Publish();  // one wake-up for the whole batch
     idle_done = false;
   }
+  lock.unlock();
   if (!idle_done && on_idle_) on_idle_(*store_);
   final_cpu_ns_.store(ThreadCpuNs(CLOCK_THREAD_CPUTIME_ID));
   ended_.store(true, std::memory_order_release);

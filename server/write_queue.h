@@ -2,8 +2,11 @@
 // write operations and block until the batch holding theirs is committed (group commit: every
 // operation queued while the previous batch committed goes into the next transaction, up to
 // `max_batch` operations or `max_wait` of gathering, or until the writers answered last are
-// back, within what a commit's fixed cost makes worth waiting for: GatherPolicy). Each operation
-// runs in its own savepoint, so one failing request does not fail the others. After a commit
+// back, within what a commit's fixed cost makes worth waiting for: GatherPolicy). The batch's
+// operations are streamed into the open transaction (Store::WriteBatchFrom): each runs as soon
+// as it is queued, so the writer works while it gathers instead of idling until the batch is
+// complete, and Submit wakes a waiting writer only when what it waits for is there. Each
+// operation runs in its own savepoint, so one failing request does not fail the others. After a commit
 // and before any submitter is answered, `on_commit` runs on the writer thread (the server
 // updates its query snapshot there), so an acknowledged write is visible to the next query. A
 // batch's submitters are answered together: the writer stores every operation's Status in the
@@ -115,21 +118,28 @@ class WriteQueue {
   std::chrono::nanoseconds writer_cpu() const;
   // GatherPolicy's current estimate of a commit's fixed cost (for tests and benchmarks).
   std::chrono::nanoseconds fixed_cost() const;
+  // How often the writer thread woke from waiting for operations (for tests: Submit wakes it
+  // only when what it waits for is there, not once per operation).
+  std::uint64_t writer_wakeups() const;
 
  private:
-  // The outcome of one batch: a Status per operation, published by `done`. The writer sets it
-  // under `mutex` and wakes every submitter with one notify_all; it never waits for them.
+  // The outcome of one batch: a Status per operation, published by `done`. The writer stores
+  // the results, sets `done` (release) and wakes every submitter with one futex wake; it never
+  // waits for them. The submitters wait on `done` itself (a futex, no mutex), so the ones woken
+  // together do not queue behind each other on a lock (a condition variable's notify_all
+  // wakes them all into the same mutex).
   struct Completion {
-    std::mutex mutex;
-    std::condition_variable cv;
-    bool done = false;               // guarded by mutex
-    std::vector<Status> results;     // written before done, read after it
+    std::atomic<std::uint32_t> done{0};  // 0 until `results` is complete
+    std::vector<Status> results;         // written before done, read after it
+    void Publish();                      // the writer: done = 1, wake every waiter
+    void Wait() const;                   // a submitter: until done
   };
   // Queued operations that will form one batch (at most max_batch; only the last segment of
   // the queue takes new operations), with the completion their submitters wait on.
   struct Segment {
     std::vector<Operation> ops;
     std::shared_ptr<Completion> completion;
+    bool closed = false;  // its batch is complete: Submit starts a new segment
   };
 
   void Run();
@@ -143,6 +153,10 @@ class WriteQueue {
   std::condition_variable wake_;
   std::deque<Segment> queue_;
   std::size_t queued_ = 0;  // operations in queue_
+  // Submit wakes the writer only once queued_ reaches this (set by the writer before it
+  // waits: 1 while idle, its gathering target while gathering, kNoWake while it writes).
+  std::size_t wake_at_ = 1;
+  std::uint64_t wakeups_ = 0;
   bool stopping_ = false;
   std::uint64_t batches_ = 0;
   std::uint64_t operations_ = 0;

@@ -68,6 +68,11 @@ Result<std::unique_ptr<Store>> SqliteStore::Open(const std::string& path,
 Status SqliteStore::Initialize(const std::string& path, const OpenOptions& options) {
   path_ = path;
   read_only_ = options.read_only;
+  const int page = options.page_size;
+  if (page < 512 || page > 65536 || (page & (page - 1)) != 0) {
+    return InvalidArgument("page size " + std::to_string(page) +
+                           " is not a power of two from 512 to 65536");
+  }
   bool memory = path == ":memory:";
   bool exists = memory || Exists(path);
   if (!exists && (read_only_ || !options.create)) return NotFound(path + " does not exist");
@@ -109,6 +114,10 @@ Status SqliteStore::Initialize(const std::string& path, const OpenOptions& optio
   } else {
     BBLIB_RETURN_IF_ERROR(connection_->Exec("PRAGMA foreign_keys = ON"));
     if (is_new) {
+      // Before anything is written: the page size is fixed when the first page is (an option
+      // checked above, not a value from input).
+      BBLIB_RETURN_IF_ERROR(
+          connection_->Exec("PRAGMA page_size = " + std::to_string(options.page_size)));
       // A constant of the code, not a value from input.
       BBLIB_RETURN_IF_ERROR(
           connection_->Exec("PRAGMA application_id = " + std::to_string(kApplicationId)));
@@ -199,6 +208,11 @@ Status SqliteStore::RequireWritable() const {
 
 Result<std::vector<Status>> SqliteStore::WriteBatch(
     const std::vector<std::function<Status(Store&)>>& ops) {
+  std::size_t i = 0;
+  return WriteBatchFrom([&]() { return i < ops.size() ? &ops[i++] : nullptr; });
+}
+
+Result<std::vector<Status>> SqliteStore::WriteBatchFrom(const BatchSource& next) {
   BBLIB_RETURN_IF_ERROR(RequireWritable());
   bool outermost = !connection_->InTransaction();
   BBLIB_ASSIGN_OR_RETURN(WriteScope batch, WriteScope::Begin(connection_.get()));
@@ -219,12 +233,11 @@ Result<std::vector<Status>> SqliteStore::WriteBatch(
     next_contribution_id_ = 0;
   }
   std::vector<Status> results;
-  results.reserve(ops.size());
-  for (const auto& op : ops) {
+  while (const std::function<Status(Store&)>* op = next()) {
     BBLIB_ASSIGN_OR_RETURN(WriteScope savepoint, WriteScope::Begin(connection_.get()));
     Status status;
     try {
-      status = op(*this);
+      status = (*op)(*this);
     } catch (const std::exception& e) {
       status = Internal(std::string("a batch operation threw: ") + e.what());
     }

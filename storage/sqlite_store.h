@@ -61,6 +61,7 @@ class SqliteStore final : public Store {
   Result<Counts> Count(const std::string& casebase) override;
   Result<std::vector<Status>> WriteBatch(
       const std::vector<std::function<Status(Store&)>>& ops) override;
+  Result<std::vector<Status>> WriteBatchFrom(const BatchSource& next) override;
   Status Backup(const std::string& out_path) override;
   // PRAGMA wal_checkpoint(TRUNCATE): moves the WAL into the main file and empties it. Busy
   // readers make it partial, which is not an error; inside a transaction it is refused.

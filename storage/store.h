@@ -36,6 +36,12 @@ struct OpenOptions {
   // Hold the library's writer lock for the store's lifetime (the server, CLI writes). A second
   // holder is refused with kFailedPrecondition naming the file and the holder's pid.
   bool hold_writer_lock = false;
+  // PRAGMA page_size of a library file this open creates (bytes: a power of two, 512 to
+  // 65 536); an existing file keeps the page size it was made with. Smaller pages than
+  // SQLite's 4 KiB mean fewer WAL bytes per commit: a group commit dirties about 2.7 pages per
+  // experience, each a leaf of an index or of the evaluations touched (docs/storage_format.md).
+  int page_size = kNewLibraryPageSize;
+  static constexpr int kNewLibraryPageSize = 2048;
 };
 
 // What to do with a known name whose content differs.
@@ -143,6 +149,18 @@ class Store {
   // together. A failure of the commit itself fails the whole call.
   virtual Result<std::vector<Status>> WriteBatch(
       const std::vector<std::function<Status(Store&)>>& ops) = 0;
+  // WriteBatch with the operations handed over one at a time: `next` is called until it
+  // returns nullptr (it may wait for the next operation to arrive; the pointer stays valid
+  // until the next call). Same savepoints, Statuses and failure as WriteBatch. An engine runs
+  // each operation as soon as it can: SQLite at once inside the open transaction, so a writer
+  // that gathers a batch works on it meanwhile; this default takes them all first, then calls
+  // WriteBatch (PostgreSQL, which may retry a whole batch).
+  using BatchSource = std::function<const std::function<Status(Store&)>*()>;
+  virtual Result<std::vector<Status>> WriteBatchFrom(const BatchSource& next) {
+    std::vector<std::function<Status(Store&)>> ops;
+    while (const std::function<Status(Store&)>* op = next()) ops.push_back(*op);
+    return WriteBatch(ops);
+  }
 
   // A consistent copy of the library at `out_path` (SQLite's online backup), at any time.
   virtual Status Backup(const std::string& out_path) = 0;

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <future>
+#include <map>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -263,6 +264,64 @@ TEST_F(WriteQueueTest, TheWriterMeasuresTheFixedCostOfItsCommits) {
   queue_->Stop();  // after the thread ended: its total
   EXPECT_GE(queue_->writer_cpu(), running);
   EXPECT_EQ(StoredExperiences(), 6);
+}
+
+// Writers that come back one after another after each answer, as HTTP clients do, while the
+// writer gathers a batch (here with max_wait: a target of kWriters operations). The writer runs
+// each operation as it arrives, inside the open transaction (Store::WriteBatchFrom), instead of
+// idling until the batch is complete; it is woken at most once per operation. Every operation
+// is still answered only after the commit of its batch, and all are stored.
+TEST_F(WriteQueueTest, TheWriterRunsOperationsWhileItGathersTheirBatch) {
+  using Clock = std::chrono::steady_clock;
+  constexpr int kWriters = 8;
+  constexpr int kRounds = 12;
+  constexpr int kOps = kWriters * kRounds;
+  WriteQueueOptions options;
+  options.max_batch = kWriters;
+  options.max_wait = std::chrono::milliseconds(500);
+  StartQueue(options);
+  std::vector<Experience> experiences = RandomExperiences(19, kOps, "w", "test");
+  std::vector<Clock::time_point> submitted(kOps), ran(kOps);
+  std::vector<int> batch_of(kOps, -1);
+  std::atomic<int> failures{0};
+  std::vector<std::thread> threads;
+  for (int w = 0; w < kWriters; ++w) {
+    threads.emplace_back([&, w] {
+      for (int r = 0; r < kRounds; ++r) {
+        // Back after the answer at staggered times: 0, 1, ... 7 ms.
+        std::this_thread::sleep_for(std::chrono::milliseconds(w));
+        auto k = static_cast<std::size_t>(w * kRounds + r);
+        WriteQueue::Operation record = Record(experiences[k]);
+        submitted[k] = Clock::now();
+        Status status = queue_->Submit([&, k, record](Store& store) {
+          ran[k] = Clock::now();
+          batch_of[k] = commits_.load();  // the batches committed before this one
+          return record(store);
+        });
+        // Answered only after the commit of its own batch.
+        if (!status.ok() || commits_.load() <= batch_of[k]) failures.fetch_add(1);
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failures.load(), 0);
+  const std::uint64_t batches = queue_->batches();
+  EXPECT_EQ(queue_->operations(), static_cast<std::uint64_t>(kOps));
+  EXPECT_LE(batches, static_cast<std::uint64_t>(2 * kRounds));  // they were gathered
+  EXPECT_LE(queue_->writer_wakeups(), static_cast<std::uint64_t>(kOps) + batches);
+  // A batch overlapped its gathering when its first operation ran before its last one was
+  // submitted (a writer that waits for the whole batch first never does).
+  std::map<int, std::pair<Clock::time_point, Clock::time_point>> spans;  // first run, last submit
+  for (std::size_t k = 0; k < kOps; ++k) {
+    auto [it, fresh] = spans.try_emplace(batch_of[k], ran[k], submitted[k]);
+    if (fresh) continue;
+    it->second.first = std::min(it->second.first, ran[k]);
+    it->second.second = std::max(it->second.second, submitted[k]);
+  }
+  std::size_t overlapped = 0;
+  for (const auto& [batch, span] : spans) overlapped += span.first < span.second ? 1 : 0;
+  EXPECT_GE(2 * overlapped, spans.size()) << overlapped << " of " << spans.size();
+  EXPECT_EQ(StoredExperiences(), kOps);
 }
 
 }  // namespace

@@ -54,6 +54,81 @@ TEST_P(ReopenTest, ReopenKeepsEverything) {
   EXPECT_NE(other->uuid(), uuid);
 }
 
+// PRAGMA page_size of a closed file, read without bblib.
+int FilePageSize(const std::string& path) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, "PRAGMA page_size", -1, &stmt, nullptr), SQLITE_OK);
+  int size = sqlite3_step(stmt) == SQLITE_ROW ? sqlite3_column_int(stmt, 0) : -1;
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return size;
+}
+
+// New libraries get OpenOptions::page_size (2 KiB by default: fewer WAL bytes per commit than
+// SQLite's 4 KiB); a library made with other pages keeps them, opens and takes writes as before;
+// a page size that is not a power of two from 512 to 65536 is refused and creates nothing.
+TEST(OpenTest, NewLibrariesGetTheirPageSizeAndOlderOnesKeepTheirs) {
+  TempDir dir;
+  const std::string fresh = dir.File("fresh.db");
+  const std::string old = dir.File("old.db");
+  const std::string small = dir.File("small.db");
+  std::string old_dump;
+  {
+    auto store = MustOpen(fresh);
+    Populate(*store);
+    ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(3, 40, "p", "t")).ok());
+    OpenOptions four_k;
+    four_k.page_size = 4096;
+    auto old_store = MustOpen(old, four_k);
+    Populate(*old_store);
+    ASSERT_TRUE(old_store->RecordExperiences("hexapod", RandomExperiences(3, 40, "p", "t")).ok());
+    old_dump = Dump(*old_store);
+    OpenOptions one_k;
+    one_k.page_size = 1024;
+    auto small_store = MustOpen(small, one_k);
+    Populate(*small_store);
+  }
+  EXPECT_EQ(OpenOptions::kNewLibraryPageSize, 2048);
+  EXPECT_EQ(FilePageSize(fresh), OpenOptions::kNewLibraryPageSize);
+  EXPECT_EQ(FilePageSize(old), 4096);
+  EXPECT_EQ(FilePageSize(small), 1024);
+  {
+    // Reopened with the default options, the 4 KiB library stays 4 KiB and takes more writes.
+    auto store = MustOpen(old);
+    EXPECT_EQ(Dump(*store), old_dump);
+    ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(4, 30, "q", "t")).ok());
+    auto fresh_store = MustOpen(fresh);
+    ASSERT_TRUE(fresh_store->RecordExperiences("hexapod", RandomExperiences(4, 30, "q", "t")).ok());
+    // The same writes give the same counts in both (the UUIDs and commit times differ).
+    auto counts = store->Count("hexapod");
+    auto fresh_counts = fresh_store->Count("hexapod");
+    ASSERT_TRUE(counts.ok() && fresh_counts.ok());
+    EXPECT_EQ(counts->experiences, 70);
+    EXPECT_EQ(fresh_counts->experiences, 70);
+    EXPECT_EQ(counts->evaluations, fresh_counts->evaluations);
+  }
+  EXPECT_EQ(FilePageSize(old), 4096);
+  for (const std::string& path : {fresh, old, small}) {
+    auto connection = Connection::Open(path, SQLITE_OPEN_READONLY, path);
+    ASSERT_TRUE(connection.ok());
+    auto check = (*connection)->QueryTexts("PRAGMA integrity_check");
+    ASSERT_TRUE(check.ok());
+    EXPECT_EQ(*check, std::vector<std::string>{"ok"}) << path;
+  }
+  for (int bad : {0, 256, 3000, 131072}) {
+    OpenOptions options;
+    options.page_size = bad;
+    const std::string path = dir.File("bad" + std::to_string(bad) + ".db");
+    auto store = OpenStore(path, options);
+    ASSERT_FALSE(store.ok()) << bad;
+    EXPECT_EQ(store.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(store.status().message().find(std::to_string(bad)), std::string::npos);
+    EXPECT_FALSE(fs::exists(path)) << path;
+  }
+}
+
 TEST(OpenTest, MigratesADatabaseOfTheFirstSchema) {
   TempDir dir;
   std::string path = dir.File("v1.db");
