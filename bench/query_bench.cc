@@ -399,12 +399,17 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   double near_pruned_ms = near.b_ms;
   // The same near queries pruned with and without the cell filter, paired likewise.
   const PairTimes cells = MedianPair(near_queries, evaluations, engine(lanes), engine(pruned));
-  // And as a stream of different near queries, full and pruned passes alternated 3 times.
+  // And as a stream of kStreamQueries other near queries, each once per pass (more than the
+  // caches hold the blocks of), full and pruned passes alternated 3 times (the first pruned
+  // queries of a pass follow a full scan's pass, which flushed the caches).
+  constexpr int kStreamQueries = 100;
+  std::vector<QueryRequest> stream_queries;
+  std::mt19937_64 stream_rng(11);
+  for (int i = 0; i < kStreamQueries; ++i) stream_queries.push_back(NearQuery(lib, stream_rng));
   std::vector<double> stream_full, stream_pruned;
-  const int stream_rounds = static_cast<int>(std::max<std::size_t>(2, 20000000 / std::max<std::size_t>(1, evaluations) / near_queries.size()));
   for (int i = 0; i < 3; ++i) {
-    stream_full.push_back(StreamMs(near_queries, stream_rounds, engine(full)));
-    stream_pruned.push_back(StreamMs(near_queries, stream_rounds, engine(pruned)));
+    stream_full.push_back(StreamMs(stream_queries, 1, engine(full)));
+    stream_pruned.push_back(StreamMs(stream_queries, 1, engine(pruned)));
   }
   const double stream_ratio = Median(stream_full) / Median(stream_pruned);
   std::vector<QueryRequest> naive_queries(random_queries.begin(),
@@ -417,14 +422,14 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   // Checks: pruned top-k equals the full scan's; the naive top-k names equal the engine's.
   int same_pruned = 0, same_naive = 0;
   std::size_t skipped = 0, blocks = 0;
-  for (const auto* set : {&random_queries, &near_queries}) {
+  for (const auto* set : {&random_queries, &near_queries, &stream_queries}) {
     for (const auto& q : *set) {
       query::RetrieveStats stats;
       auto a = query::Retrieve(*snapshot, q, full);
       auto b = query::Retrieve(*snapshot, q, pruned, &stats);
       auto c = query::Retrieve(*snapshot, q, lanes);
       same_pruned += SameTopK(*a, *b) && SameTopK(*a, *c) ? 1 : 0;
-      if (std::getenv("BENCH_DEBUG")) {
+      if (std::getenv("BENCH_DEBUG") && set != &stream_queries) {
         query::RetrieveStats fs;
         (void)query::Retrieve(*snapshot, q, full, &fs);
         std::fprintf(stderr, "%s: evaluated full %zu pruned %zu of %zu configs; blocks %zu of %zu, "
@@ -464,7 +469,7 @@ void RunSize(std::size_t evaluations, int state_features, int query_count) {
   std::printf("| %zu | %d | %.1f | %.2f | %.4f | %.4f | %.2f | %.2f | %.3f | %.1f | %.4f | %.4f | %.4f | %.1f | %d/%d | %d/%zu | %.0f%% | %.4f | %.2f | %.4f | %.4f | %.1f |\n",
               evaluations, state_features, build_s, bandwidth, floor_ms, full_ms, floor_bytes / (full_ms * 1e6),
               full_ms / floor_ms, naive_ms, naive_ms / full_ms, pruned_ms, near_full_ms,
-              near_pruned_ms, near.ratio, same_pruned, 2 * query_count,
+              near_pruned_ms, near.ratio, same_pruned, 2 * query_count + kStreamQueries,
               same_naive, naive_queries.size(), blocks ? 100.0 * static_cast<double>(skipped) / static_cast<double>(blocks) : 0.0,
               cells.a_ms, cells.ratio, Median(stream_full), Median(stream_pruned), stream_ratio);
   std::fflush(stdout);
