@@ -169,16 +169,10 @@ float CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t e
 // computes it (within kScanSlack of the exact Sim_e).
 void ScanRun(const Block& block, std::uint32_t begin, std::uint32_t end,
              const PreparedQuery& query, float* out) {
-  const float missing = static_cast<float>(query.missing_error);
+  const auto missing = static_cast<float>(query.missing_error);
   for (std::uint32_t j = begin; j < end; ++j) {
-    float acc = 0.0f;
-    for (std::size_t a = 0; a < query.state_features.size(); ++a) {
-      const float x = block.hot_state[query.state_features[a] * block.capacity + j];
-      const float d = query.scan_targets[a] - x;
-      const float e = d * d;
-      acc += query.scan_weights[a] * (e > 4.0f ? missing : e);
-    }
-    out[j] = 1.0f - acc;
+    out[j] = ScanValueOfSlot(block.hot_state, block.capacity, query.state_features,
+                             query.scan_targets, query.scan_weights, missing, j);
   }
 }
 

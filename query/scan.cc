@@ -213,14 +213,15 @@ float TaskScan(const BlockRef& block, const PreparedQuery& query, const float* _
   return best;
 }
 
-float TaskScanValue(const BlockRef& block, const PreparedQuery& query, std::uint32_t j) {
-  const float missing = static_cast<float>(query.missing_error);
+float ScanValueOfSlot(const float* columns, std::size_t capacity,
+                      const std::vector<std::size_t>& features,
+                      const std::vector<float>& targets, const std::vector<float>& weights,
+                      float missing, std::uint32_t j) {
   float acc = 0.0f;
-  for (std::size_t a = 0; a < query.task_features.size(); ++a) {
-    const float x = block.task[query.task_features[a] * block.capacity + j];
-    const float d = query.scan_task_targets[a] - x;
+  for (std::size_t a = 0; a < features.size(); ++a) {
+    const float d = targets[a] - columns[features[a] * capacity + j];
     const float e = d * d;
-    acc += query.scan_task_weights[a] * (e > 4.0f ? missing : e);
+    acc += weights[a] * (e > 4.0f ? missing : e);
   }
   return 1.0f - acc;
 }

@@ -44,8 +44,20 @@ void BoxUpperBounds(const float* boxes, std::size_t groups, std::size_t features
 float TaskScan(const BlockRef& block, const PreparedQuery& query, const float* sims,
                float* bounds, const float* lane_bounds = nullptr, float cut = 0.0f);
 
+// 1 - sum_a weights[a] e_a for slot j of feature-major `columns` (`capacity` values a
+// feature), e_a = (targets[a] - x)^2 of feature features[a], or `missing` where the stored
+// value marks it missing: the scan kernels' formula for one slot, in fp32.
+float ScanValueOfSlot(const float* columns, std::size_t capacity,
+                      const std::vector<std::size_t>& features,
+                      const std::vector<float>& targets, const std::vector<float>& weights,
+                      float missing, std::uint32_t j);
+
 // Sim^Task_e of slot j in fp32 as TaskScan computes it (within kScanSlack of the exact one).
-float TaskScanValue(const BlockRef& block, const PreparedQuery& query, std::uint32_t j);
+inline float TaskScanValue(const BlockRef& block, const PreparedQuery& query, std::uint32_t j) {
+  return ScanValueOfSlot(block.task, block.capacity, query.task_features,
+                         query.scan_task_targets, query.scan_task_weights,
+                         static_cast<float>(query.missing_error), j);
+}
 
 // max(-2, values[0..count)), sixteen at a time (the per-configuration maxima of scan values and
 // product bounds, over configurations of up to thousands of slots).
