@@ -539,9 +539,9 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         // A slot the cells let through is bounded again from its own values (Sim_e exactly
         // from its bins, Sim^Task_e in fp32 from the block's means, as TaskScan does): the
         // cells are coarse, and each candidate costs an exact evaluation.
-        const Block& block = *blocks[b];
         for (const CellCandidate& c : passed) {
           if (!(c.bound >= slot_cut)) continue;
+          const Block& block = *blocks[b];
           if (!query.all_admitted && !query.admitted[block.setup[c.slot]]) continue;
           const double state = StateSimilarity(snapshot, query, block, c.slot);
           const float bound = (static_cast<float>(std::max(state, 0.0)) + slack) *
@@ -558,9 +558,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
           prepared_cut = cut;
         }
       }
-      // Every block's candidates, best bound first: the threshold rises with each survivor,
-      // and the candidates below it are never evaluated. (Reading codes is cheap, so, unlike
-      // the lanes below, nothing is gained by raising the threshold between blocks.)
+      // The candidates still waiting, best bound first (those below the threshold never).
       evaluate_pending(nullptr);
     } else {
       constexpr std::size_t kBoxAhead = 4;
