@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <deque>
 #include <limits>
 #include <utility>
 
@@ -201,13 +202,10 @@ void WriteQueue::Run() {
     bool closed = false;
     Clock::duration ops_time{0};  // the operations' own time
     Clock::duration waited{0};    // time spent waiting for operations inside the batch
-    Operation current;
-    std::function<Status(Store&)> timed = [&](Store& store) {
-      auto op_start = Clock::now();
-      Status status = current(store);
-      ops_time += Clock::now() - op_start;
-      return status;
-    };
+    // Each operation taken, wrapped to time it, at an address that stays valid (and a
+    // function that stays the same) until WriteBatchFrom returns: an engine may run it at
+    // once (SQLite) or only after the last one is taken (the default, PostgreSQL).
+    std::deque<Operation> taken_ops;
     // Once `target` operations are there (or at the deadline, or on Stop) the batch is what is
     // queued at that moment: the segment is closed, so later Submits start the next one.
     std::size_t limit = kNoWake;
@@ -229,9 +227,15 @@ void WriteQueue::Run() {
           freeze();
         }
         if (taken < std::min({segment->ops.size(), limit, cap})) {
-          current = std::move(segment->ops[taken++]);
+          taken_ops.emplace_back(
+              [&ops_time, op = std::move(segment->ops[taken++])](Store& store) {
+                auto op_start = Clock::now();
+                Status status = op(store);
+                ops_time += Clock::now() - op_start;
+                return status;
+              });
           --queued_;
-          return &timed;
+          return &taken_ops.back();
         }
         if (limit != kNoWake || taken >= cap) break;
         auto wait_start = Clock::now();

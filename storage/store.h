@@ -150,8 +150,8 @@ class Store {
   virtual Result<std::vector<Status>> WriteBatch(
       const std::vector<std::function<Status(Store&)>>& ops) = 0;
   // WriteBatch with the operations handed over one at a time: `next` is called until it
-  // returns nullptr (it may wait for the next operation to arrive; the pointer stays valid
-  // until the next call). Same savepoints, Statuses and failure as WriteBatch. An engine runs
+  // returns nullptr (it may wait for the next operation to arrive; each pointer, and the
+  // function it points to, stays valid and unchanged until WriteBatchFrom returns). Same savepoints, Statuses and failure as WriteBatch. An engine runs
   // each operation as soon as it can: SQLite at once inside the open transaction, so a writer
   // that gathers a batch works on it meanwhile; this default takes them all first, then calls
   // WriteBatch (PostgreSQL, which may retry a whole batch).
