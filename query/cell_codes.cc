@@ -65,8 +65,21 @@ void SumsPortable(const std::uint8_t* const* columns, const std::uint8_t (*luts)
 }
 
 #ifdef BBLIB_CELL_AVX2
-// The same with AVX2: one chunk's 32 codes of a feature are a 16-byte load, its nibbles the 32
-// indices of one vpshufb into the feature's table (repeated in both 128-bit lanes).
+// Bit i set where byte i has s <= limit, t <= limit and the saturated s + t <= both_limit.
+__attribute__((target("avx2"), always_inline)) inline std::uint32_t PassMask(
+    __m256i s, __m256i t, __m256i limit, __m256i both_limit) {
+  const __m256i ok_state = _mm256_cmpeq_epi8(_mm256_min_epu8(s, limit), s);
+  const __m256i ok_task = _mm256_cmpeq_epi8(_mm256_min_epu8(t, limit), t);
+  const __m256i both = _mm256_adds_epu8(s, t);
+  const __m256i ok_both = _mm256_cmpeq_epi8(_mm256_min_epu8(both, both_limit), both);
+  return static_cast<std::uint32_t>(
+      _mm256_movemask_epi8(_mm256_and_si256(_mm256_and_si256(ok_state, ok_task), ok_both)));
+}
+
+// The same with AVX2, two chunks (64 slots) per step: a 32-byte load holds both chunks' codes
+// of a feature, its low nibbles index one vpshufb into the feature's table (repeated in both
+// 128-bit lanes) and its high nibbles another. The state and task sums stay in registers (one
+// loop over the state features, one over the task features).
 __attribute__((target("avx2"))) void SumsAvx2(const std::uint8_t* const* columns,
                                               const std::uint8_t (*luts)[16], std::size_t state,
                                               std::size_t total, std::size_t chunks,
@@ -75,35 +88,42 @@ __attribute__((target("avx2"))) void SumsAvx2(const std::uint8_t* const* columns
   const __m256i low = _mm256_set1_epi8(0x0F);
   const __m256i limit = _mm256_set1_epi8(static_cast<char>(kCellLimit));
   const __m256i both_limit = _mm256_set1_epi8(static_cast<char>(sum_limit));
-  __m256i tables[32];
-  const std::size_t held = std::min<std::size_t>(total, 32);
-  for (std::size_t a = 0; a < held; ++a) {
-    tables[a] = _mm256_broadcastsi128_si256(
-        _mm_loadu_si128(reinterpret_cast<const __m128i*>(luts[a])));
-  }
-  for (std::size_t k = 0; k < chunks; ++k) {
-    __m256i sums[2] = {_mm256_setzero_si256(), _mm256_setzero_si256()};
-    for (std::size_t a = 0; a < total; ++a) {
-      const __m128i packed = _mm_loadu_si128(reinterpret_cast<const __m128i*>(columns[a] + k * 16));
-      const __m256i codes = _mm256_and_si256(
-          _mm256_set_m128i(_mm_srli_epi16(packed, 4), packed), low);
-      const __m256i table =
-          a < held ? tables[a]
-                   : _mm256_broadcastsi128_si256(
-                         _mm_loadu_si128(reinterpret_cast<const __m128i*>(luts[a])));
-      __m256i& sum = sums[a < state ? 0 : 1];
-      sum = _mm256_adds_epu8(sum, _mm256_shuffle_epi8(table, codes));
+  for (std::size_t k = 0; k < chunks; k += 2) {
+    const bool pair = k + 1 < chunks;
+    // lo: slots 32k + i and 32k + 32 + i (i < 16); hi: slots 32k + 16 + i and 32k + 48 + i.
+    __m256i sums_lo[2] = {_mm256_setzero_si256(), _mm256_setzero_si256()};
+    __m256i sums_hi[2] = {_mm256_setzero_si256(), _mm256_setzero_si256()};
+    for (int part = 0; part < 2; ++part) {
+      __m256i s_lo = _mm256_setzero_si256(), s_hi = _mm256_setzero_si256();
+      for (std::size_t a = part == 0 ? 0 : state; a < (part == 0 ? state : total); ++a) {
+        const std::uint8_t* at = columns[a] + k * 16;
+        const __m256i packed =
+            pair ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(at))
+                 : _mm256_zextsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(at)));
+        const __m256i table = _mm256_broadcastsi128_si256(
+            _mm_loadu_si128(reinterpret_cast<const __m128i*>(luts[a])));
+        s_lo = _mm256_adds_epu8(s_lo, _mm256_shuffle_epi8(table, _mm256_and_si256(packed, low)));
+        s_hi = _mm256_adds_epu8(
+            s_hi, _mm256_shuffle_epi8(table, _mm256_and_si256(_mm256_srli_epi16(packed, 4), low)));
+      }
+      sums_lo[part] = s_lo;
+      sums_hi[part] = s_hi;
     }
-    const __m256i ok_state = _mm256_cmpeq_epi8(_mm256_min_epu8(sums[0], limit), sums[0]);
-    const __m256i ok_task = _mm256_cmpeq_epi8(_mm256_min_epu8(sums[1], limit), sums[1]);
-    const __m256i both = _mm256_adds_epu8(sums[0], sums[1]);
-    const __m256i ok_both = _mm256_cmpeq_epi8(_mm256_min_epu8(both, both_limit), both);
-    const auto mask = static_cast<std::uint32_t>(_mm256_movemask_epi8(
-        _mm256_and_si256(_mm256_and_si256(ok_state, ok_task), ok_both)));
-    masks[k] = mask;
-    if (mask != 0) {
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(state_sums + k * 32), sums[0]);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(task_sums + k * 32), sums[1]);
+    const std::uint32_t mask_lo = PassMask(sums_lo[0], sums_lo[1], limit, both_limit);
+    const std::uint32_t mask_hi = PassMask(sums_hi[0], sums_hi[1], limit, both_limit);
+    masks[k] = (mask_lo & 0xFFFFu) | (mask_hi << 16);
+    if (pair) masks[k + 1] = (mask_lo >> 16) | (mask_hi & 0xFFFF0000u);
+    if ((mask_lo | mask_hi) != 0) {
+      std::uint8_t* out[2] = {state_sums + k * 32, task_sums + k * 32};
+      for (int part = 0; part < 2; ++part) {
+        // Slot order: the low 128-bit halves are chunk k, the high ones chunk k + 1.
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[part]),
+                            _mm256_permute2x128_si256(sums_lo[part], sums_hi[part], 0x20));
+        if (pair) {
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[part] + 32),
+                              _mm256_permute2x128_si256(sums_lo[part], sums_hi[part], 0x31));
+        }
+      }
     }
   }
 }

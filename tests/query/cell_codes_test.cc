@@ -18,6 +18,9 @@ namespace {
 
 TEST(CellCodesTest, EverySlotThatCanReachTheCutPassesWithABoundAboveItsProduct) {
   std::size_t checked = 0, reaching = 0, passed = 0, slots = 0;
+  // The AVX2 kernel reads two 32-slot chunks per step: blocks with an odd and an even number
+  // of chunks must both be checked against the scalar kernel.
+  std::size_t odd_chunk_blocks = 0, even_chunk_blocks = 0;
   for (double missing_rate : {0.0, 0.2}) {
     RandomLibraryOptions options;
     options.configurations = 300;
@@ -49,6 +52,8 @@ TEST(CellCodesTest, EverySlotThatCanReachTheCutPassesWithABoundAboveItsProduct) 
           }
           for (std::uint32_t b = 0; b < s.block_count(); ++b) {
             const query::Block& block = *s.blocks()[b];
+            ++(query::CodeColumnBytes(block.capacity) / 16 % 2 == 1 ? odd_chunk_blocks
+                                                                     : even_chunk_blocks);
             std::vector<query::CellCandidate> fast, portable;
             filter.Candidates(s.refs()[b], block.size, fast);
             filter.Candidates(s.refs()[b], block.size, portable, /*portable=*/true);
@@ -79,6 +84,8 @@ TEST(CellCodesTest, EverySlotThatCanReachTheCutPassesWithABoundAboveItsProduct) 
     }
   }
   EXPECT_GT(reaching, 100u);
+  EXPECT_GT(odd_chunk_blocks, 0u);
+  EXPECT_GT(even_chunk_blocks, 0u);
   // The filter must filter: far fewer slots pass than there are.
   EXPECT_LT(passed, slots / 2) << "checked " << checked;
 }
