@@ -165,10 +165,23 @@ float CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t e
   return scan_best;
 }
 
-// The fp32 scan value of slots [begin, end) of `block` into out[begin, end), as ScanBlock
-// computes it (within kScanSlack of the exact Sim_e).
-void ScanRun(const Block& block, std::uint32_t begin, std::uint32_t end,
-             const PreparedQuery& query, float* out) {
+// Runs of up to this many slots are scanned from their slot-major bins (one cache line a slot),
+// longer ones from the feature-major hot state (one line a feature for up to 16 slots): a
+// configuration tried in a few contexts has runs of one or two slots in each of its blocks,
+// and the exact phase of a cold query waits for every line it reads. (All runs from the bins
+// was 2x slower on a library of few configurations, whose runs are long: session 6.)
+constexpr std::uint32_t kRunFromBins = 2;
+
+// The scan value of slots [begin, end) of `block` into out[begin, end): as ScanBlock computes
+// it (within kScanSlack of the exact Sim_e), or for short runs the exact Sim_e rounded to fp32.
+void ScanRun(const Snapshot& snapshot, const Block& block, std::uint32_t begin,
+             std::uint32_t end, const PreparedQuery& query, float* out) {
+  if (end - begin <= kRunFromBins) {
+    for (std::uint32_t j = begin; j < end; ++j) {
+      out[j] = static_cast<float>(StateSimilarity(snapshot, query, block, j));
+    }
+    return;
+  }
   const auto missing = static_cast<float>(query.missing_error);
   for (std::uint32_t j = begin; j < end; ++j) {
     out[j] = ScanValueOfSlot(block.hot_state, block.capacity, query.state_features,
@@ -260,7 +273,7 @@ std::optional<ConfigResult> EvaluateConfiguration(
       for (const std::uint32_t* run = runs; run != runs_end; ++run) {
         const std::uint32_t r = *run;
         const std::uint32_t begin = block.offsets[r], end = block.offsets[r + 1];
-        if (values == run_scan.data()) ScanRun(block, begin, end, query, run_scan.data());
+        if (values == run_scan.data()) ScanRun(snapshot, block, begin, end, query, run_scan.data());
         // No slot of the run can come within the margin of the best: admission not needed.
         const float run_max = *std::max_element(values + begin, values + end);
         if (run_max < best - kCandidateMargin) continue;

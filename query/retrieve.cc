@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <vector>
@@ -22,6 +23,17 @@ constexpr std::uint32_t kPrefetchDistance = 2;
 // after the seeds (one TaskUpperBound each); kTaskBoundSlack covers its double rounding.
 constexpr std::size_t kFewConfigurations = 256;
 constexpr double kTaskBoundSlack = 1e-12;
+
+// A seed slot waiting for its turn, as one integer: its bound's bits above the complement of
+// its index in the arrival order, so that the heap of thousands of them compares integers
+// (a higher bound first, then the earlier arrival; the order changes the work, never the
+// answer). `bound` >= 0 (the scan drops the others), so its bits order like its value.
+inline std::uint64_t SeedKey(float bound, std::size_t index) {
+  const float positive = bound + 0.0f;  // -0 becomes +0
+  std::uint32_t bits;
+  std::memcpy(&bits, &positive, sizeof(bits));
+  return (std::uint64_t{bits} << 32) | (0xFFFFFFFFu - static_cast<std::uint32_t>(index));
+}
 
 // The configurations evaluated exactly, and the pruning threshold they imply.
 class Pool {
@@ -207,16 +219,25 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   // (With few configurations the per-configuration arrays stay in cache, and most seed slots
   // belong to a handful of configurations: they are offered as configurations.)
   const bool slots_wait = snapshot.configuration_count() > kFewConfigurations;
-  std::vector<Candidate> seed_slots;  // {bound, block, slot}
+  thread_local std::vector<std::uint64_t> seed_slots;  // SeedKey(bound, index in seed_places)
+  thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> seed_places;  // block, slot
+  auto SeedSlot = [&](std::uint64_t key) {
+    float bound;
+    const auto bits = static_cast<std::uint32_t>(key >> 32);
+    std::memcpy(&bound, &bits, sizeof(bound));
+    const auto& [block, slot] =
+        seed_places[0xFFFFFFFFu - static_cast<std::uint32_t>(key & 0xFFFFFFFFu)];
+    return Candidate{bound, block, slot};
+  };
   auto evaluate_seeds = [&] {
     if (!slots_wait) {
       evaluate_pending(nullptr);
       return;
     }
-    std::make_heap(seed_slots.begin(), seed_slots.end(), weaker);
+    std::make_heap(seed_slots.begin(), seed_slots.end());
     while (!seed_slots.empty()) {
-      std::pop_heap(seed_slots.begin(), seed_slots.end(), weaker);
-      const Candidate candidate = seed_slots.back();
+      std::pop_heap(seed_slots.begin(), seed_slots.end());
+      const Candidate candidate = SeedSlot(seed_slots.back());
       seed_slots.pop_back();
       if (candidate.bound < pool.threshold() - kRankTie) break;
       const Block& block = *blocks[candidate.block];
@@ -235,6 +256,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       }
     }
     seed_slots.clear();
+    seed_places.clear();
   };
   // Scans one block: fp32 Sim_e of every slot (Sim <= Sim^State prunes the block), then the
   // product bound per slot, then per configuration the exact phase when its bound can reach
@@ -289,7 +311,8 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
         const float bound = product[j];
         if (!(bound >= slot_cut) || bound < 0) continue;
         if (defer && slots_wait) {
-          seed_slots.push_back({bound, b, j});
+          seed_slots.push_back(SeedKey(bound, seed_places.size()));
+          seed_places.emplace_back(b, j);
         } else {
           offer(b, j, bound);
         }
@@ -522,6 +545,11 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
           break;
         }
         if (i + kCellsAhead < list.size()) cells.Prefetch(refs[list[i + kCellsAhead]]);
+        if (i + 3 * kCellsAhead < list.size()) {
+          const char* ref_at = reinterpret_cast<const char*>(&refs[list[i + 3 * kCellsAhead]]);
+          __builtin_prefetch(ref_at);
+          __builtin_prefetch(ref_at + sizeof(BlockRef) - 1);
+        }
         const std::uint32_t b = list[i];
         const BlockRef& ref = refs[b];
         if (!reachable(b) || (!query.all_admitted && !(ref.setup_bits & query.admitted_bits))) {
