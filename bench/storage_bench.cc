@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "core/context.h"
+#include "storage/experience_values.h"
 #include "storage/store.h"
 
 namespace {
@@ -160,7 +161,6 @@ void BM_B_BareSqlLoop(benchmark::State& state) {
     while (sqlite3_step(stmt) == SQLITE_ROW) out.push_back(sqlite3_column_int64(stmt, 0));
     return out;
   };
-  auto state_ids = ids("SELECT id FROM features WHERE role = 'state' ORDER BY position");
   auto perf_ids = ids("SELECT id FROM features WHERE role = 'performance' ORDER BY position");
   std::map<std::string, std::int64_t> config_ids = {{"c1", 0}, {"c2", 0}};
   for (auto& [name, id] : config_ids) {
@@ -196,6 +196,7 @@ void BM_B_BareSqlLoop(benchmark::State& state) {
     std::string digest(64, 'a');
     const char* origin = "01234567-89ab-4cde-8f01-23456789abcd";
     std::int64_t now_ms = 1765600000000;
+    std::string state_blob, performance_blob;
     state.ResumeTiming();
     bare.Exec("BEGIN IMMEDIATE");
     for (auto& [key, id] : evaluations) {
@@ -223,10 +224,13 @@ void BM_B_BareSqlLoop(benchmark::State& state) {
       sqlite3_bind_text(dup, 2, origin, -1, SQLITE_STATIC);
       sqlite3_bind_text(dup, 3, e.experience_id.c_str(), -1, SQLITE_STATIC);
       Done(dup);
+      // The values as the store writes them: two BLOBs in the row (experience_values.h).
+      bblib::EncodeStateValues(e.state, &state_blob);
+      bblib::EncodePerformanceValues(e.performance, &performance_blob);
       sqlite3_stmt* ins = bare.Get(
           "INSERT INTO experiences (id, casebase_id, origin, experience_id, digest, "
-          "configuration_id, setup, source, outcome, committed_at_ms, evaluation_id) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+          "configuration_id, setup, source, outcome, committed_at_ms, evaluation_id, state, "
+          "performance) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
       sqlite3_bind_int64(ins, 1, row);
       sqlite3_bind_int64(ins, 2, 1);
       sqlite3_bind_text(ins, 3, origin, -1, SQLITE_STATIC);
@@ -238,24 +242,10 @@ void BM_B_BareSqlLoop(benchmark::State& state) {
       sqlite3_bind_text(ins, 9, "ok", -1, SQLITE_STATIC);
       sqlite3_bind_int64(ins, 10, now_ms);
       sqlite3_bind_int64(ins, 11, evaluations[keys[i]]);
+      sqlite3_bind_blob64(ins, 12, state_blob.data(), state_blob.size(), SQLITE_STATIC);
+      sqlite3_bind_blob64(ins, 13, performance_blob.data(), performance_blob.size(),
+                          SQLITE_STATIC);
       Done(ins);
-      for (std::size_t f = 0; f < e.state.size(); ++f) {
-        sqlite3_stmt* s = bare.Get("INSERT INTO experience_state (experience_id, feature_id, "
-                                   "value) VALUES (?, ?, ?)");
-        sqlite3_bind_int64(s, 1, row);
-        sqlite3_bind_int64(s, 2, state_ids[f]);
-        sqlite3_bind_double(s, 3, e.state[f]);
-        Done(s);
-      }
-      for (std::size_t f = 0; f < e.performance.size(); ++f) {
-        sqlite3_stmt* p = bare.Get("INSERT INTO experience_performance (experience_id, "
-                                   "feature_id, mean, std) VALUES (?, ?, ?, ?)");
-        sqlite3_bind_int64(p, 1, row);
-        sqlite3_bind_int64(p, 2, perf_ids[f]);
-        sqlite3_bind_double(p, 3, e.performance[f].mean);
-        sqlite3_bind_double(p, 4, e.performance[f].std);
-        Done(p);
-      }
     }
     for (auto& [key, id] : evaluations) {
       sqlite3_stmt* up = bare.Get("UPDATE evaluations SET n = n + 1, failures = ? WHERE id = ?");

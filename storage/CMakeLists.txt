@@ -18,10 +18,12 @@ add_library(bblib_storage
   casebase_table.cc
   content_table.cc
   evaluation_table.cc
+  experience_values.cc
   contribution_writer.cc
   file_check.cc
   migrator.cc
   open_store.cc
+  pending_evaluations.cc
   sqlite_connection.cc
   sqlite_store.cc
   sqlite_store_content.cc

@@ -6,14 +6,11 @@
 
 #include "core/canonical.h"
 #include "core/sha256.h"
-#include "storage/multi_row_sql.h"
+#include "storage/experience_values.h"
 
 namespace bblib {
 
 namespace {
-
-// Entries of an EvaluationCache (each some hundred bytes).
-constexpr std::size_t kMaxCachedEvaluations = 4096;
 
 constexpr const char* kLastContributionId =
     "SELECT max(coalesce((SELECT max(id) FROM experiences), 0), "
@@ -22,14 +19,8 @@ constexpr const char* kFindExperience =
     "SELECT digest FROM experiences WHERE casebase_id = ? AND origin = ? AND experience_id = ?";
 constexpr const char* kInsertExperience =
     "INSERT INTO experiences (id, casebase_id, origin, experience_id, digest, configuration_id, "
-    "setup, source, outcome, committed_at_ms, evaluation_id) "
-    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
-const MultiRowSql kStateRows("INSERT INTO experience_state (experience_id, feature_id, value) "
-                             "VALUES",
-                             "(?, ?, ?)", 3, "");
-const MultiRowSql kPerformanceRows(
-    "INSERT INTO experience_performance (experience_id, feature_id, mean, std) VALUES",
-    "(?, ?, ?, ?)", 4, "");
+    "setup, source, outcome, committed_at_ms, evaluation_id, state, performance) "
+    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
 
 }  // namespace
 
@@ -85,9 +76,16 @@ Result<ContributionWriter::Touched*> ContributionWriter::Evaluation(
   touched.configuration = configuration;
   touched.context = context;
   touched.setup = setup;
+  const PendingEvaluations::Entry* pending =
+      pending_ != nullptr ? pending_->Find(casebase_->id, key) : nullptr;
   auto cached = evaluation_cache_ != nullptr ? evaluation_cache_->find(key)
                                              : EvaluationCache::iterator();
-  if (evaluation_cache_ != nullptr && cached != evaluation_cache_->end()) {
+  if (pending != nullptr) {
+    // Changed by an earlier operation of this batch; its rows still hold `stored`.
+    touched.id = pending->id;
+    touched.stats = pending->stats;
+    touched.stored = pending->stored;
+  } else if (evaluation_cache_ != nullptr && cached != evaluation_cache_->end()) {
     touched.id = cached->second.first;
     touched.stats = cached->second.second;
   } else {
@@ -101,7 +99,9 @@ Result<ContributionWriter::Touched*> ContributionWriter::Evaluation(
       ++evaluations_added_;
     }
   }
-  touched.stored = touched.stats;
+  if (pending == nullptr) touched.stored = touched.stats;
+  // Features appended since the stats were sized have no values yet.
+  touched.stats.features.resize(casebase_->schema.performance.size());
   index_.emplace(std::move(key), touched_.size());
   touched_.push_back(std::move(touched));
   return &touched_.back();
@@ -133,42 +133,13 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
     stmt.Bind(1, id).Bind(2, casebase_->id).BindRef(3, origin).BindRef(4, e.experience_id);
     stmt.BindRef(5, digest).Bind(6, configuration.id).BindRef(7, e.setup).BindRef(8, e.source);
     stmt.Bind(9, std::string_view(OutcomeName(e.outcome))).Bind(10, committed_at_ms);
-    stmt.Bind(11, touched->id);
+    // The values in the row itself (experience_values.h), encoded into reused buffers.
+    EncodeStateValues(e.state, &state_blob_);
+    EncodePerformanceValues(e.performance, &performance_blob_);
+    stmt.Bind(11, touched->id).BindBlobRef(12, state_blob_).BindBlobRef(13, performance_blob_);
     BBLIB_RETURN_IF_ERROR(stmt.Run());
   }
-  // The given state and performance values, each kind in one statement (multi_row_sql.h).
-  std::vector<std::size_t> given;
-  given.reserve(std::max(e.state.size(), e.performance.size()));
-  for (std::size_t i = 0; i < e.state.size(); ++i) {
-    if (!std::isnan(e.state[i])) given.push_back(i);
-  }
-  BBLIB_RETURN_IF_ERROR(WriteRows(
-      connection_, kStateRows, given.size(), [&](Statement& stmt, std::size_t r, std::size_t k) {
-        std::size_t i = given[k];
-        stmt.Bind(kStateRows.Parameter(r, 0), id)
-            .Bind(kStateRows.Parameter(r, 1), casebase_->state_ids[i])
-            .Bind(kStateRows.Parameter(r, 2), e.state[i]);
-      }));
-  std::vector<std::pair<double, double>> values(e.performance.size());
-  given.clear();
-  for (std::size_t i = 0; i < e.performance.size(); ++i) {
-    values[i] = {e.performance[i].mean, e.performance[i].std};
-    if (!std::isnan(e.performance[i].mean)) given.push_back(i);
-  }
-  BBLIB_RETURN_IF_ERROR(WriteRows(
-      connection_, kPerformanceRows, given.size(),
-      [&](Statement& stmt, std::size_t r, std::size_t k) {
-        std::size_t i = given[k];
-        stmt.Bind(kPerformanceRows.Parameter(r, 0), id)
-            .Bind(kPerformanceRows.Parameter(r, 1), casebase_->performance_ids[i])
-            .Bind(kPerformanceRows.Parameter(r, 2), e.performance[i].mean);
-        if (std::isnan(e.performance[i].std)) {
-          stmt.BindNull(kPerformanceRows.Parameter(r, 3));
-        } else {
-          stmt.Bind(kPerformanceRows.Parameter(r, 3), e.performance[i].std);
-        }
-      }));
-  AddExperienceValues(e.outcome == Outcome::kFailure, values, &touched->stats);
+  AddExperienceValues(e.outcome == Outcome::kFailure, e.performance, &touched->stats);
   return true;
 }
 
@@ -228,6 +199,15 @@ Result<bool> ContributionWriter::AddAggregate(const Aggregate& a, const ConfigRe
 Result<std::vector<EvaluationRecord>> ContributionWriter::Finish() {
   std::vector<EvaluationRecord> out;
   out.reserve(touched_.size());
+  if (pending_ != nullptr) {
+    for (Touched& t : touched_) {
+      out.push_back({t.configuration.name, t.configuration.hash, t.context, t.setup, t.stats});
+      pending_->Put(*casebase_, t.key, {t.id, std::move(t.stats), std::move(t.stored)});
+    }
+    touched_.clear();
+    index_.clear();
+    return out;
+  }
   for (const Touched& t : touched_) {
     BBLIB_RETURN_IF_ERROR(SaveEvaluation(connection_, *casebase_, t.id, t.stats, &t.stored));
     out.push_back({t.configuration.name, t.configuration.hash, t.context, t.setup, t.stats});

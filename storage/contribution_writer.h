@@ -19,6 +19,7 @@
 #include "storage/casebase_table.h"
 #include "storage/content_table.h"
 #include "storage/evaluation_table.h"
+#include "storage/pending_evaluations.h"
 #include "storage/sqlite_connection.h"
 
 namespace bblib {
@@ -29,16 +30,22 @@ using ContextCache = std::map<std::vector<int>, std::int64_t>;
 // commit's operations do not read back what the previous ones wrote. Like the context cache it
 // is only valid while no transaction rolled back (the store drops it then).
 using EvaluationCache = std::map<EvaluationKey, std::pair<std::int64_t, EvaluationStats>>;
+// Entries of an EvaluationCache (each some hundred bytes).
+inline constexpr std::size_t kMaxCachedEvaluations = 4096;
 
 class ContributionWriter {
  public:
   // `evaluation_cache` may be null (every touched evaluation is then read from the table).
+  // With `pending` (inside a write batch), evaluations are taken from it first and Finish
+  // leaves them there instead of writing their rows (the batch writes them once, at its end).
   ContributionWriter(Connection* connection, const CaseBaseInfo* casebase,
-                     ContextCache* context_cache, EvaluationCache* evaluation_cache = nullptr)
+                     ContextCache* context_cache, EvaluationCache* evaluation_cache = nullptr,
+                     PendingEvaluations* pending = nullptr)
       : connection_(connection),
         casebase_(casebase),
         context_cache_(context_cache),
-        evaluation_cache_(evaluation_cache) {}
+        evaluation_cache_(evaluation_cache),
+        pending_(pending) {}
 
   // Reads the next contribution id; call once before adding. A caller that knows it (the
   // next_id() of the previous writer in the same write transaction, with nothing else added
@@ -59,8 +66,8 @@ class ContributionWriter {
   Result<bool> AddAggregate(const Aggregate& aggregate, const ConfigRef& configuration,
                             std::size_t index);
 
-  // Writes every touched evaluation (and into the evaluation cache) and returns them, in the
-  // order first touched.
+  // Writes every touched evaluation (and into the evaluation cache), or with `pending` puts
+  // them there, and returns them, in the order first touched.
   Result<std::vector<EvaluationRecord>> Finish();
 
   std::int64_t contexts_added() const { return contexts_added_; }
@@ -84,10 +91,12 @@ class ContributionWriter {
   const CaseBaseInfo* casebase_;
   ContextCache* context_cache_;
   EvaluationCache* evaluation_cache_;
+  PendingEvaluations* pending_;
   std::int64_t next_id_ = 0;
   // Hot statements of AddExperience, fetched once per batch.
   sqlite3_stmt* find_experience_ = nullptr;
   sqlite3_stmt* insert_experience_ = nullptr;
+  std::string state_blob_, performance_blob_;  // the row's value BLOBs, reused per experience
   std::map<EvaluationKey, std::size_t> index_;
   std::vector<Touched> touched_;
   std::int64_t contexts_added_ = 0;

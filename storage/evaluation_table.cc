@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/experience.h"
+#include "storage/experience_values.h"
 #include "storage/multi_row_sql.h"
 
 namespace bblib {
@@ -18,6 +19,17 @@ void AddExperienceValues(bool failure, const std::vector<std::pair<double, doubl
     if (std::isnan(performance[i].first)) continue;
     stats->features[i].Add(performance[i].first);
     if (!std::isnan(performance[i].second)) stats->features[i].AddCycleStd(performance[i].second);
+  }
+}
+
+void AddExperienceValues(bool failure, const std::vector<PerformanceValue>& performance,
+                         EvaluationStats* stats) {
+  stats->n += 1;
+  if (failure) stats->failures += 1;
+  for (std::size_t i = 0; i < performance.size() && i < stats->features.size(); ++i) {
+    if (std::isnan(performance[i].mean)) continue;
+    stats->features[i].Add(performance[i].mean);
+    if (!std::isnan(performance[i].std)) stats->features[i].AddCycleStd(performance[i].std);
   }
 }
 
@@ -224,30 +236,20 @@ Result<EvaluationStats> RecomputeEvaluation(Connection* connection, const CaseBa
   {
     BBLIB_ASSIGN_OR_RETURN(
         Statement stmt,
-        connection->Prepare("SELECT id, outcome FROM experiences WHERE evaluation_id = ?"));
+        connection->Prepare("SELECT id, outcome, performance, origin, experience_id FROM "
+                            "experiences WHERE evaluation_id = ?"));
     stmt.Bind(1, id);
     while (true) {
       BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
       if (!row) break;
       order.emplace_back(stmt.Int(0), false);
-      experiences[stmt.Int(0)] = {stmt.Text(1) == "failure",
-                                  std::vector<std::pair<double, double>>(width, {kAbsent, kAbsent})};
-    }
-  }
-  {
-    BBLIB_ASSIGN_OR_RETURN(
-        Statement stmt,
-        connection->Prepare("SELECT p.experience_id, p.feature_id, p.mean, p.std FROM "
-                            "experiences e JOIN experience_performance p ON p.experience_id = "
-                            "e.id WHERE e.evaluation_id = ?"));
-    stmt.Bind(1, id);
-    while (true) {
-      BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      int index = casebase.PerformanceIndex(stmt.Int(1));
-      if (index < 0) continue;
-      experiences[stmt.Int(0)].second[static_cast<std::size_t>(index)] = {
-          stmt.Double(2), stmt.IsNull(3) ? kAbsent : stmt.Double(3)};
+      auto& experience = experiences[stmt.Int(0)];
+      experience.first = stmt.Text(1) == "failure";
+      Status values = DecodePerformanceValues(stmt.Blob(2), width, &experience.second);
+      if (!values.ok()) {
+        return values.Prefixed(
+            CorruptExperience(connection->display(), stmt.Text(3), stmt.Text(4)));
+      }
     }
   }
   std::map<std::int64_t, EvaluationStats> aggregates;

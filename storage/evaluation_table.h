@@ -15,6 +15,7 @@
 
 #include "core/context.h"
 #include "core/evaluation.h"
+#include "core/experience.h"
 #include "core/stats.h"
 #include "storage/casebase_table.h"
 #include "storage/sqlite_connection.h"
@@ -34,6 +35,9 @@ struct EvaluationKey {
 // Adds one experience's values to `stats` (n, failures, per feature Add and AddCycleStd).
 // `performance` holds (mean, std) per schema feature, NaN where absent.
 void AddExperienceValues(bool failure, const std::vector<std::pair<double, double>>& performance,
+                         EvaluationStats* stats);
+// The same for an experience's own values (the recording path, without a copy).
+void AddExperienceValues(bool failure, const std::vector<PerformanceValue>& performance,
                          EvaluationStats* stats);
 
 // The context row of `context` (by Context::Key), created when new (`*created` set).

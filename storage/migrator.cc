@@ -1,5 +1,8 @@
 #include "storage/migrator.h"
 
+#include <cstring>
+
+#include "storage/experience_values.h"
 #include "storage/transaction.h"
 
 namespace bblib {
@@ -7,6 +10,11 @@ namespace bblib {
 int LatestSchemaVersion() {
   const auto& migrations = EmbeddedMigrations();
   return migrations.empty() ? 0 : migrations.back().version;
+}
+
+MigrationStep CodeStepOf(const char* name) {
+  if (std::strcmp(name, "0002_experience_values.sql") == 0) return MoveExperienceValuesIntoBlobs;
+  return nullptr;
 }
 
 Status CheckNotNewer(const std::string& display, std::int64_t version, int latest) {
@@ -38,6 +46,9 @@ Status Migrate(Connection* connection, const std::vector<Migration>& migrations,
                       migration.name);
     }
     Status status = connection->Exec(migration.sql);
+    if (status.ok()) {
+      if (MigrationStep step = CodeStepOf(migration.name)) status = step(connection);
+    }
     if (!status.ok()) return status.Prefixed(std::string("migration ") + migration.name);
     // PRAGMA takes no bound values; the version is a number from the code, not from input.
     BBLIB_RETURN_IF_ERROR(

@@ -18,12 +18,17 @@ struct Migration {
   const char* sql;
 };
 
+// The code step of the migration named `name` (run after its SQL, in its transaction), or
+// null: data conversions SQL cannot express (0002_experience_values.sql builds BLOBs).
+using MigrationStep = Status (*)(Connection* connection);
+MigrationStep CodeStepOf(const char* name);
+
 // The migrations compiled into this binary, in version order.
 const std::vector<Migration>& EmbeddedMigrations();
 // The version a fully migrated database has (the last embedded migration).
 int LatestSchemaVersion();
 
-// Applies `migrations` (version order) up to `target` (-1: all). Fails with
+// Applies `migrations` (version order) up to `target` (-1: all), each with its code step. Fails with
 // kFailedPrecondition naming both versions when the database is newer than the last one.
 Status Migrate(Connection* connection, const std::vector<Migration>& migrations,
                int target = -1);

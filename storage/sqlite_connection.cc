@@ -76,6 +76,22 @@ Statement& Statement::BindRef(int index, const std::string& value) {
   return *this;
 }
 
+Statement& Statement::BindBlobRef(int index, const std::string& value) {
+  borrowed_text_ = true;
+  if (bind_error_ == SQLITE_OK) {
+    // A non-null pointer even for zero bytes: a zero-length BLOB, not NULL.
+    bind_error_ = sqlite3_bind_blob64(stmt_, index, value.data(), value.size(), SQLITE_STATIC);
+  }
+  return *this;
+}
+
+std::string_view Statement::Blob(int column) const {
+  const void* data = sqlite3_column_blob(stmt_, column);
+  int bytes = sqlite3_column_bytes(stmt_, column);
+  if (data == nullptr || bytes <= 0) return {};
+  return {static_cast<const char*>(data), static_cast<std::size_t>(bytes)};
+}
+
 Statement& Statement::BindNull(int index) {
   if (bind_error_ == SQLITE_OK) bind_error_ = sqlite3_bind_null(stmt_, index);
   return *this;

@@ -48,6 +48,9 @@ class Statement {
   // Binds without copying: `value` must stay alive until the statement is reset (lvalues only).
   Statement& BindRef(int index, const std::string& value);
   Statement& BindRef(int index, const std::string&& value) = delete;
+  // A BLOB without copying `value` (as BindRef: alive until the statement is reset).
+  Statement& BindBlobRef(int index, const std::string& value);
+  Statement& BindBlobRef(int index, const std::string&& value) = delete;
   Statement& BindNull(int index);
 
   // Steps once: true when a row is available, false when done.
@@ -58,6 +61,8 @@ class Statement {
   std::int64_t Int(int column) const { return sqlite3_column_int64(stmt_, column); }
   double Double(int column) const { return sqlite3_column_double(stmt_, column); }
   std::string Text(int column) const;
+  // The column as bytes (a BLOB, or text), valid until the next Step or the reset.
+  std::string_view Blob(int column) const;
   bool IsNull(int column) const { return sqlite3_column_type(stmt_, column) == SQLITE_NULL; }
 
  private:

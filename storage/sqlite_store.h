@@ -5,7 +5,8 @@
 //
 // Caches: case base schemas, configuration names, context keys and the evaluation rows the
 // store last wrote are cached per store and dropped when a transaction rolls back or another
-// connection committed (PRAGMA data_version).
+// connection committed (PRAGMA data_version). Inside WriteBatch the touched evaluations' rows
+// are written once per batch, before its COMMIT (pending_evaluations.h).
 // Thread-compatible: one thread at a time, as store.h says. Failures are Status values.
 #pragma once
 
@@ -19,6 +20,7 @@
 #include "storage/casebase_table.h"
 #include "storage/content_table.h"
 #include "storage/contribution_writer.h"
+#include "storage/pending_evaluations.h"
 #include "storage/sqlite_connection.h"
 #include "storage/store.h"
 #include "storage/writer_lock.h"
@@ -84,6 +86,10 @@ class SqliteStore final : public Store {
   Result<ApplyReport> ApplyCaseBase(const CaseBaseContent& content, ApplyReport report);
   Result<std::vector<EvaluationRecord>> ReadEvaluations(const CaseBaseInfo& casebase);
   Result<CaseBaseContent> ReadCaseBase(const CaseBaseInfo& casebase);
+  // Writes the batch's pending evaluations into their rows (and the evaluation cache); called
+  // before the batch commits and, outside any scope of their own, by the methods that read or
+  // rewrite evaluation rows. Undone with the enclosing operation if it rolls back.
+  Status FlushPendingEvaluations();
 
   std::unique_ptr<WriterLock> lock_;
   std::unique_ptr<Connection> connection_;
@@ -105,6 +111,10 @@ class SqliteStore final : public Store {
   std::map<std::int64_t, std::map<std::string, ConfigRef, std::less<>>> configurations_;
   std::map<std::int64_t, ContextCache> contexts_;  // per case base
   std::map<std::int64_t, EvaluationCache> evaluations_;  // per case base
+  // Inside a batch: the evaluations its operations changed, written once before the COMMIT
+  // (pending_evaluations.h). Survives the rollback of a failed operation (which undoes only
+  // its own changes here), unlike the caches above.
+  PendingEvaluations pending_;
 };
 
 // Milliseconds since the epoch (the commit time of experiences).

@@ -2,9 +2,11 @@
 #include <algorithm>
 #include <cmath>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include "storage/evaluation_table.h"
+#include "storage/experience_values.h"
 #include "storage/sqlite_store.h"
 #include "storage/transaction.h"
 
@@ -12,7 +14,8 @@ namespace bblib {
 
 namespace {
 
-// Runs `sql` bound to the case base id and calls `row` for each result row.
+// Runs `sql` bound to the case base id and calls `row` for each result row; a `row` that
+// returns a Status stops at the first error and returns it.
 template <typename Row>
 Status ForEachRow(Connection* connection, const char* sql, std::int64_t casebase_id, Row row) {
   BBLIB_ASSIGN_OR_RETURN(Statement stmt, connection->Prepare(sql));
@@ -20,7 +23,11 @@ Status ForEachRow(Connection* connection, const char* sql, std::int64_t casebase
   while (true) {
     BBLIB_ASSIGN_OR_RETURN(bool more, stmt.Step());
     if (!more) return Status::Ok();
-    row(stmt);
+    if constexpr (std::is_same_v<decltype(row(stmt)), Status>) {
+      BBLIB_RETURN_IF_ERROR(row(stmt));
+    } else {
+      row(stmt);
+    }
   }
 }
 
@@ -35,48 +42,35 @@ Result<CaseBaseContent> SqliteStore::ReadCaseBase(const CaseBaseInfo& info) {
   std::size_t state_width = info.schema.state.size();
   std::size_t performance_width = info.schema.performance.size();
 
-  // Experiences by (origin, experience_id), then their values by row id.
-  std::map<std::int64_t, std::size_t> rows;
+  // Experiences by (origin, experience_id), their values from the row (experience_values.h).
+  std::vector<std::pair<double, double>> performance;
   BBLIB_RETURN_IF_ERROR(ForEachRow(
       c,
-      "SELECT e.id, e.origin, e.experience_id, n.name, e.setup, e.source, e.outcome, "
-      "e.committed_at_ms FROM experiences e JOIN configuration_names n ON n.configuration_id = "
-      "e.configuration_id AND n.position = 0 WHERE e.casebase_id = ? "
+      "SELECT e.state, e.performance, e.origin, e.experience_id, n.name, e.setup, e.source, "
+      "e.outcome, e.committed_at_ms FROM experiences e JOIN configuration_names n ON "
+      "n.configuration_id = e.configuration_id AND n.position = 0 WHERE e.casebase_id = ? "
       "ORDER BY e.origin, e.experience_id",
-      info.id, [&](Statement& s) {
+      info.id, [&](Statement& s) -> Status {
         Experience e;
-        e.origin = s.Text(1);
-        e.experience_id = s.Text(2);
-        e.configuration = s.Text(3);
-        e.setup = s.Text(4);
-        e.source = s.Text(5);
-        e.outcome = s.Text(6) == "failure" ? Outcome::kFailure : Outcome::kOk;
-        e.committed_at_ms = s.Int(7);
-        e.state.assign(state_width, kAbsent);
-        e.performance.assign(performance_width, PerformanceValue{});
-        rows[s.Int(0)] = content.experiences.size();
+        e.origin = s.Text(2);
+        e.experience_id = s.Text(3);
+        e.configuration = s.Text(4);
+        e.setup = s.Text(5);
+        e.source = s.Text(6);
+        e.outcome = s.Text(7) == "failure" ? Outcome::kFailure : Outcome::kOk;
+        e.committed_at_ms = s.Int(8);
+        Status values = DecodeStateValues(s.Blob(0), state_width, &e.state);
+        if (values.ok()) values = DecodePerformanceValues(s.Blob(1), performance_width,
+                                                          &performance);
+        if (!values.ok()) {
+          return values.Prefixed(CorruptExperience(c->display(), e.origin, e.experience_id));
+        }
+        e.performance.resize(performance_width);
+        for (std::size_t i = 0; i < performance_width; ++i) {
+          e.performance[i] = {performance[i].first, performance[i].second};
+        }
         content.experiences.push_back(std::move(e));
-      }));
-  BBLIB_RETURN_IF_ERROR(ForEachRow(
-      c,
-      "SELECT s.experience_id, s.feature_id, s.value FROM experience_state s JOIN experiences e "
-      "ON e.id = s.experience_id WHERE e.casebase_id = ?",
-      info.id, [&](Statement& s) {
-        int index = info.StateIndex(s.Int(1));
-        auto row = rows.find(s.Int(0));
-        if (index < 0 || row == rows.end()) return;
-        content.experiences[row->second].state[static_cast<std::size_t>(index)] = s.Double(2);
-      }));
-  BBLIB_RETURN_IF_ERROR(ForEachRow(
-      c,
-      "SELECT p.experience_id, p.feature_id, p.mean, p.std FROM experience_performance p JOIN "
-      "experiences e ON e.id = p.experience_id WHERE e.casebase_id = ?",
-      info.id, [&](Statement& s) {
-        int index = info.PerformanceIndex(s.Int(1));
-        auto row = rows.find(s.Int(0));
-        if (index < 0 || row == rows.end()) return;
-        content.experiences[row->second].performance[static_cast<std::size_t>(index)] = {
-            s.Double(2), s.IsNull(3) ? kAbsent : s.Double(3)};
+        return Status::Ok();
       }));
 
   // Aggregates by digest.
@@ -192,6 +186,7 @@ Result<std::vector<EvaluationRecord>> SqliteStore::ReadEvaluations(const CaseBas
 
 Result<std::vector<EvaluationRecord>> SqliteStore::ListEvaluations(
     const std::string& casebase, const EvaluationFilter& filter) {
+  BBLIB_RETURN_IF_ERROR(FlushPendingEvaluations());  // inside a batch: rows as its ops left them
   BBLIB_ASSIGN_OR_RETURN(ReadScope scope, ReadScope::Begin(connection_.get()));
   BBLIB_RETURN_IF_ERROR(RefreshCaches());
   BBLIB_ASSIGN_OR_RETURN(const CaseBaseInfo* info, CaseBase(casebase));
@@ -219,6 +214,7 @@ Result<std::vector<EvaluationRecord>> SqliteStore::ListEvaluations(
 }
 
 Result<Counts> SqliteStore::Count(const std::string& casebase) {
+  BBLIB_RETURN_IF_ERROR(FlushPendingEvaluations());  // failures are summed from the rows
   BBLIB_ASSIGN_OR_RETURN(ReadScope scope, ReadScope::Begin(connection_.get()));
   BBLIB_RETURN_IF_ERROR(RefreshCaches());
   std::vector<std::string> names = {casebase};

@@ -17,8 +17,9 @@ Result<RecordReport> SqliteStore::RecordExperiences(const std::string& casebase,
   BBLIB_RETURN_IF_ERROR(RefreshCaches());
   BBLIB_ASSIGN_OR_RETURN(const CaseBaseInfo* info, CaseBase(casebase));
   std::int64_t now = NowMs();  // the commit time of the whole batch
+  PendingEvaluations::Guard pending(&pending_);  // undoes Finish's entries if the commit fails
   ContributionWriter writer(connection_.get(), info, &contexts_[info->id],
-                            &evaluations_[info->id]);
+                            &evaluations_[info->id], in_batch_ ? &pending_ : nullptr);
   BBLIB_RETURN_IF_ERROR(writer.Start(in_batch_ ? next_contribution_id_ : 0));
   RecordReport report;
   for (std::size_t i = 0; i < experiences.size(); ++i) {
@@ -40,6 +41,7 @@ Result<RecordReport> SqliteStore::RecordExperiences(const std::string& casebase,
   }
   BBLIB_ASSIGN_OR_RETURN(report.evaluations, writer.Finish());
   BBLIB_RETURN_IF_ERROR(scope.Commit());
+  pending.Keep();
   if (in_batch_) next_contribution_id_ = writer.next_id();
   return report;
 }
@@ -47,6 +49,7 @@ Result<RecordReport> SqliteStore::RecordExperiences(const std::string& casebase,
 Result<ApplyReport> SqliteStore::Apply(const LibraryContent& content) {
   BBLIB_RETURN_IF_ERROR(RequireWritable());
   next_contribution_id_ = 0;  // Apply adds contributions under ids of its own
+  PendingEvaluations::Guard pending(&pending_);  // undoes what a failing case base left there
   BBLIB_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(connection_.get()));
   BBLIB_RETURN_IF_ERROR(RefreshCaches());
   ApplyReport report;
@@ -59,6 +62,7 @@ Result<ApplyReport> SqliteStore::Apply(const LibraryContent& content) {
     BBLIB_ASSIGN_OR_RETURN(report, ApplyCaseBase(casebase, std::move(report)));
   }
   BBLIB_RETURN_IF_ERROR(scope.Commit());
+  pending.Keep();
   return report;
 }
 
@@ -134,7 +138,7 @@ Result<ApplyReport> SqliteStore::ApplyCaseBase(const CaseBaseContent& content,
   // Contributions, copied by their keys.
   std::int64_t now = NowMs();
   ContributionWriter writer(connection_.get(), info, &contexts_[info->id],
-                            &evaluations_[info->id]);
+                            &evaluations_[info->id], in_batch_ ? &pending_ : nullptr);
   BBLIB_RETURN_IF_ERROR(writer.Start());
   for (std::size_t i = 0; i < content.experiences.size(); ++i) {
     const Experience& e = content.experiences[i];
@@ -169,6 +173,8 @@ Result<ApplyReport> SqliteStore::ApplyCaseBase(const CaseBaseContent& content,
 Result<ForgetReport> SqliteStore::Forget(const std::string& casebase, const std::string& source) {
   BBLIB_RETURN_IF_ERROR(RequireWritable());
   if (source.empty()) return InvalidArgument("forget needs a source name", "/source");
+  // Recomputes and rewrites evaluation rows: the batch's pending ones first go into them.
+  BBLIB_RETURN_IF_ERROR(FlushPendingEvaluations());
   BBLIB_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(connection_.get()));
   BBLIB_RETURN_IF_ERROR(RefreshCaches());
   BBLIB_ASSIGN_OR_RETURN(const CaseBaseInfo* info, CaseBase(casebase));

@@ -1,7 +1,7 @@
 # The storage suite: most tests run once per backend (SQLite, and PostgreSQL when a server is
 # configured, see store_fixtures.h); pg_test.cc holds the PostgreSQL-only tests.
 set(storage_test_sources store_fixtures.cc open_test.cc record_test.cc apply_test.cc
-    forget_test.cc batch_backup_test.cc content_test.cc)
+    forget_test.cc batch_backup_test.cc content_test.cc migration_test.cc)
 if(BBLIB_POSTGRES)
   list(APPEND storage_test_sources pg_test.cc)
 endif()
@@ -10,6 +10,7 @@ bblib_add_test(NAME storage_test SOURCES ${storage_test_sources} LIBS bblib_stor
 # wal_autocheckpoint), and its WAL write buffer (with failing writes and crashes).
 bblib_add_test(NAME storage_writer_test
                SOURCES store_fixtures.cc wal_bound_test.cc batch_ids_test.cc
+                       batch_evaluations_test.cc
                        wal_write_buffer_test.cc wal_write_buffer_fault_test.cc
                LIBS bblib_storage)
 
