@@ -20,7 +20,8 @@ constexpr const char* kFindExperience =
 constexpr const char* kInsertExperience =
     "INSERT INTO experiences (id, casebase_id, origin, experience_id, digest, configuration_id, "
     "setup, source, outcome, committed_at_ms, evaluation_id, state, performance) "
-    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
+    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
+    "ON CONFLICT (casebase_id, origin, experience_id) DO NOTHING";
 
 }  // namespace
 
@@ -111,23 +112,15 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
                                                std::int64_t committed_at_ms,
                                                const ConfigRef& configuration,
                                                const std::string& digest, std::size_t index) {
-  {
-    Statement stmt(connection_, find_experience_);
-    stmt.Bind(1, casebase_->id).BindRef(2, origin).BindRef(3, e.experience_id);
-    BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
-    if (row) {
-      if (stmt.Text(0) == digest) return false;
-      return Status(StatusCode::kConflict,
-                    "experience_id '" + e.experience_id + "' (index " + std::to_string(index) +
-                        ") is already stored with other content",
-                    {{"index", std::to_string(index)}, {"field", "/experience_id"}});
-    }
-  }
+  // The insert itself finds a known key (ON CONFLICT ... DO NOTHING): the digest is looked up
+  // only then, so a new experience costs one probe of the key index instead of two.
   Context context = Context::Discretize(casebase_->schema, e.state);
   BBLIB_ASSIGN_OR_RETURN(std::int64_t context_id, ContextId(context));
+  std::size_t touched_before = touched_.size();
+  std::int64_t evaluations_before = evaluations_added_;
   BBLIB_ASSIGN_OR_RETURN(Touched * touched,
                          Evaluation(configuration, context, context_id, e.setup));
-  std::int64_t id = next_id_++;
+  std::int64_t id = next_id_;
   {
     Statement stmt(connection_, insert_experience_);
     stmt.Bind(1, id).Bind(2, casebase_->id).BindRef(3, origin).BindRef(4, e.experience_id);
@@ -139,6 +132,32 @@ Result<bool> ContributionWriter::AddExperience(const Experience& e, const std::s
     stmt.Bind(11, touched->id).BindBlobRef(12, state_blob_).BindBlobRef(13, performance_blob_);
     BBLIB_RETURN_IF_ERROR(stmt.Run());
   }
+  if (sqlite3_changes64(connection_->get()) == 0) {
+    Statement stmt(connection_, find_experience_);
+    stmt.Bind(1, casebase_->id).BindRef(2, origin).BindRef(3, e.experience_id);
+    BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) {
+      return Internal("experience_id '" + e.experience_id + "' was neither inserted nor found");
+    }
+    if (stmt.Text(0) != digest) {
+      return Status(StatusCode::kConflict,
+                    "experience_id '" + e.experience_id + "' (index " + std::to_string(index) +
+                        ") is already stored with other content",
+                    {{"index", std::to_string(index)}, {"field", "/experience_id"}});
+    }
+    // A duplicate: the evaluation it touched only for this insert is not touched after all
+    // (its evaluation existed already, as the stored copy's; the check keeps that exact).
+    if (touched_.size() > touched_before) {
+      if (evaluations_added_ > evaluations_before) {
+        BBLIB_RETURN_IF_ERROR(DeleteEvaluation(connection_, touched->id));
+        --evaluations_added_;
+      }
+      index_.erase(touched->key);
+      touched_.pop_back();
+    }
+    return false;
+  }
+  ++next_id_;
   AddExperienceValues(e.outcome == Outcome::kFailure, e.performance, &touched->stats);
   return true;
 }
