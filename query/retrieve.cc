@@ -454,7 +454,8 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     // the state and task lines of its lanes that pass, while the current one is scanned.
     // (In float, rounded down: a block listed here is still checked in double before its
     // scan; NaN, the seeds, fails the compare. A group below the cut skips its 16 blocks.)
-    std::vector<std::uint32_t> list;
+    thread_local std::vector<std::uint32_t> list;
+    list.clear();
     const float list_cut = std::nextafter(static_cast<float>(pool.threshold() - kRankTie),
                                           -std::numeric_limits<float>::infinity());
     for (std::size_t g = 0; g < groups; ++g) {
@@ -482,16 +483,27 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     // rest[k]: the highest bound in bands k and after (exact, whatever the rounding of band()).
     float rest[kOrderBuckets + 1];
     std::fill(rest, rest + kOrderBuckets + 1, -std::numeric_limits<float>::infinity());
+    // list_band[i]: the band of list[i] (computed once per listed block).
+    thread_local std::vector<std::uint8_t> bands, list_band;
     {  // a counting sort by band, stable
       std::size_t starts[kOrderBuckets + 1] = {};
-      for (std::uint32_t b : list) {
-        ++starts[band(b) + 1];
-        rest[band(b)] = std::max(rest[band(b)], bounds[b]);
+      bands.resize(list.size());
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const int k = band(list[i]);
+        bands[i] = static_cast<std::uint8_t>(k);
+        ++starts[k + 1];
+        rest[k] = std::max(rest[k], bounds[list[i]]);
       }
       for (int k = kOrderBuckets - 1; k >= 0; --k) rest[k] = std::max(rest[k], rest[k + 1]);
       for (int i = 0; i < kOrderBuckets; ++i) starts[i + 1] += starts[i];
-      std::vector<std::uint32_t> ordered(list.size());
-      for (std::uint32_t b : list) ordered[starts[band(b)]++] = b;
+      thread_local std::vector<std::uint32_t> ordered;
+      ordered.resize(list.size());
+      list_band.resize(list.size());
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::size_t at = starts[bands[i]]++;
+        ordered[at] = list[i];
+        list_band[at] = bands[i];
+      }
       list.swap(ordered);
     }
     // With a threshold from the seeds, the blocks listed are read as cell codes first
@@ -504,7 +516,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     const bool use_cells =
         options.cell_filter && cells.Prepare(query, snapshot.normalized(), features, prepared_cut);
     if (use_cells) {
-      constexpr std::size_t kCellsAhead = 6;
+      constexpr std::size_t kCellsAhead = 12;
       // Up to kCellBacklog candidates wait; past that the best of them is evaluated. So
       // candidates are evaluated about best bound first over the whole scan, and the weaker
       // ones wait until the threshold has risen past them (fewer evaluations than block by
@@ -540,7 +552,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       }
       for (std::size_t i = 0; i < list.size(); ++i) {
         if (all_evaluated() ||
-            (!reachable(list[i]) && rest[band(list[i])] < pool.threshold() - kRankTie)) {
+            (!reachable(list[i]) && rest[list_band[i]] < pool.threshold() - kRankTie)) {
           counters.blocks_skipped += list.size() - i;
           break;
         }
@@ -597,7 +609,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       for (std::size_t i = 0; i < list.size(); ++i) {
         // When no block of this band or a later one can reach the threshold, the scan ends.
         if (all_evaluated() ||
-            (!reachable(list[i]) && rest[band(list[i])] < pool.threshold() - kRankTie)) {
+            (!reachable(list[i]) && rest[list_band[i]] < pool.threshold() - kRankTie)) {
           counters.blocks_skipped += list.size() - i;
           break;
         }
