@@ -21,6 +21,7 @@ namespace bblib::query {
 // SSE registers, whichever the clone is compiled for. Loaded and stored unaligned.
 using V16 = float __attribute__((vector_size(64)));
 static_assert(sizeof(V16) == kLane * sizeof(float));
+using U16 = std::uint16_t __attribute__((vector_size(32)));  // sixteen box values
 
 BBLIB_SCAN_CLONES
 float ScanBlock(const BlockRef& block, const Block& meta, const PreparedQuery& query,
@@ -83,19 +84,25 @@ inline __attribute__((always_inline)) void Widen(const std::uint8_t* bytes, floa
 // (lo > hi) can only cost the missing error; 2 stands for "no value present" before that.
 // Inlined into each clone of BoxUpperBounds.
 // Writes the kBoxGroup bounds to `out` (a vector return would change the ABI between clones).
-inline __attribute__((always_inline)) void GroupBound(const float* group, std::size_t features,
+inline __attribute__((always_inline)) void GroupBound(const std::uint16_t* group,
+                                                      std::size_t features,
                                                       const std::vector<std::size_t>& active,
                                                       const std::vector<float>& targets,
                                                       const std::vector<float>& weights,
                                                       float missing, float* out) {
   const V16 zero = {}, two = zero + 2.0f, missing_v = zero + missing;
+  const V16 scale = zero + 1.0f / kBoxScale;
   V16 sum = zero;
   for (std::size_t a = 0; a < active.size(); ++a) {
     const std::size_t f = active[a];
-    V16 lo, hi, has_missing;
-    std::memcpy(&lo, group + f * kBoxGroup, sizeof(lo));
-    std::memcpy(&hi, group + (features + f) * kBoxGroup, sizeof(hi));
-    std::memcpy(&has_missing, group + (2 * features + f) * kBoxGroup, sizeof(has_missing));
+    // (BoxLo and BoxHi rounded outward by more than the fp32 rounding of this product.)
+    U16 lo_q, hi_q, missing_q;
+    std::memcpy(&lo_q, group + f * kBoxGroup, sizeof(lo_q));
+    std::memcpy(&hi_q, group + (features + f) * kBoxGroup, sizeof(hi_q));
+    std::memcpy(&missing_q, group + (2 * features + f) * kBoxGroup, sizeof(missing_q));
+    const V16 lo = __builtin_convertvector(lo_q, V16) * scale;
+    const V16 hi = __builtin_convertvector(hi_q, V16) * scale;
+    const V16 has_missing = __builtin_convertvector(missing_q, V16);
     const V16 q = zero + targets[a];
     V16 d = lo - q > q - hi ? lo - q : q - hi;
     d = d > zero ? d : zero;
@@ -113,7 +120,7 @@ inline __attribute__((always_inline)) void GroupBound(const float* group, std::s
 }  // namespace
 
 BBLIB_SCAN_CLONES
-void BoxUpperBounds(const float* boxes, std::size_t groups, std::size_t features,
+void BoxUpperBounds(const std::uint16_t* boxes, std::size_t groups, std::size_t features,
                     const PreparedQuery& query, float* out) {
   // Sim = Sim_e * Sim^Task_e <= Sim_e <= S + slack for every configuration of the box's
   // evaluations (S from the box), one group of kBoxGroup boxes per step. (Task boxes were

@@ -33,7 +33,7 @@ float LaneUpperBounds(const BlockRef& block, const PreparedQuery& query, std::si
 // w_a times the squared distance from q_a to the box [lo_a, hi_a] (or the missing error,
 // whichever is smaller where some slot lacks the feature). `features` is the schema's state
 // feature count; `out` has room for groups * kBoxGroup floats.
-void BoxUpperBounds(const float* boxes, std::size_t groups, std::size_t features,
+void BoxUpperBounds(const std::uint16_t* boxes, std::size_t groups, std::size_t features,
                     const PreparedQuery& query, float* out);
 
 // Writes to `bounds`, for each slot, from its scan Sim_e in `sims` (as ScanBlock left them),

@@ -21,6 +21,8 @@
 // not fit the schema; a failed Apply leaves the snapshot as it was (it is const).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -52,6 +54,22 @@ inline constexpr std::size_t kBoxGroup = 16;
 inline std::size_t BoxAt(std::size_t block, std::size_t kind, std::size_t feature,
                          std::size_t features) {
   return ((block / kBoxGroup * 3 + kind) * features + feature) * kBoxGroup + block % kBoxGroup;
+}
+// Box values are normalized values in [0, 1] quantized to 16 bits outward (lo rounded down, hi
+// up, by more than the fp32 rounding of value / kBoxScale), so that the box still holds every
+// value: a quarter of the bytes of fp32 lo, hi and flag, which the listing of a pruned query
+// reads for thousands of blocks. No value present: lo kBoxScale > hi 0. The missing flag is 0
+// or 1.
+inline constexpr float kBoxScale = 65535.0f;
+inline std::uint16_t BoxLo(float lo, float hi) {
+  if (lo > hi) return 65535;
+  return static_cast<std::uint16_t>(
+      std::clamp(std::floor(static_cast<double>(lo) * kBoxScale - 0.05), 0.0, 65535.0));
+}
+inline std::uint16_t BoxHi(float lo, float hi) {
+  if (lo > hi) return 0;
+  return static_cast<std::uint16_t>(
+      std::clamp(std::ceil(static_cast<double>(hi) * kBoxScale + 0.05), 0.0, 65535.0));
 }
 
 struct PreparedQuery;  // query/prepared_query.h
@@ -87,13 +105,14 @@ class Snapshot {
   // For the engine (query/retrieve.cc).
   const std::vector<std::shared_ptr<const Block>>& blocks() const { return blocks_; }
   const std::vector<BlockRef>& refs() const { return refs_; }  // refs()[b] describes blocks()[b]
-  // Bounding boxes in groups of kBoxGroup blocks (BoxAt gives the layout): per feature lo, hi,
-  // and 1 where some slot lacks the feature; whole groups, so that bounds vectorize over blocks.
-  const std::vector<float>& boxes() const { return boxes_; }
+  // Bounding boxes in groups of kBoxGroup blocks (BoxAt gives the layout, BoxLo and BoxHi the
+  // values): per feature lo, hi, and 1 where some slot lacks the feature; whole groups, so that
+  // bounds vectorize over blocks.
+  const std::vector<std::uint16_t>& boxes() const { return boxes_; }
   // The boxes of groups of kBoxGroup consecutive blocks (group g: blocks 16g..16g+15), in the
   // same layout by group: the union of their blocks' boxes, so that a query bounds 16 blocks
-  // with one box first. Padding groups hold no value (lo 2 > hi -1).
-  const std::vector<float>& group_boxes() const { return group_boxes_; }
+  // with one box first. Padding groups hold no value (lo 65535 > hi 0).
+  const std::vector<std::uint16_t>& group_boxes() const { return group_boxes_; }
   std::size_t group_count() const { return (blocks_.size() + kBoxGroup - 1) / kBoxGroup; }
   const ConfigInfo& config(std::uint32_t id) const { return configs_[id]; }
   // The blocks holding the evaluations of configuration `id` (each once, in no order).
@@ -131,8 +150,8 @@ class Snapshot {
   ChunkedVector<std::uint64_t, 512> config_setup_bits_;
   std::vector<std::shared_ptr<const Block>> blocks_;
   std::vector<BlockRef> refs_;
-  std::vector<float> boxes_;
-  std::vector<float> group_boxes_;
+  std::vector<std::uint16_t> boxes_;
+  std::vector<std::uint16_t> group_boxes_;
   std::size_t evaluation_count_ = 0;
 };
 

@@ -330,9 +330,9 @@ void Snapshot::Updater::PackFresh() {
   std::vector<std::size_t> touched_groups;
   for (auto& [index, block] : fresh_) {
     for (std::size_t f = 0; f < features; ++f) {
-      next_->boxes_[BoxAt(index, 0, f, features)] = block->lo[f];
-      next_->boxes_[BoxAt(index, 1, f, features)] = block->hi[f];
-      next_->boxes_[BoxAt(index, 2, f, features)] = block->has_missing[f] ? 1.0f : 0.0f;
+      next_->boxes_[BoxAt(index, 0, f, features)] = BoxLo(block->lo[f], block->hi[f]);
+      next_->boxes_[BoxAt(index, 1, f, features)] = BoxHi(block->lo[f], block->hi[f]);
+      next_->boxes_[BoxAt(index, 2, f, features)] = block->has_missing[f] ? 1 : 0;
     }
     touched_groups.push_back(index / kBoxGroup);
     next_->refs_[index] = {block->hot_state,        block->hot_offsets,
@@ -351,9 +351,9 @@ void Snapshot::Updater::PackFresh() {
   for (std::size_t g = features == 0 ? 0 : old_size / (3 * features);
        features > 0 && g < super_groups * kBoxGroup; ++g) {
     for (std::size_t f = 0; f < features; ++f) {  // new groups start empty
-      next_->group_boxes_[BoxAt(g, 0, f, features)] = 2.0f;
-      next_->group_boxes_[BoxAt(g, 1, f, features)] = -1.0f;
-      next_->group_boxes_[BoxAt(g, 2, f, features)] = 0.0f;
+      next_->group_boxes_[BoxAt(g, 0, f, features)] = 65535;
+      next_->group_boxes_[BoxAt(g, 1, f, features)] = 0;
+      next_->group_boxes_[BoxAt(g, 2, f, features)] = 0;
     }
   }
   std::sort(touched_groups.begin(), touched_groups.end());
@@ -361,7 +361,7 @@ void Snapshot::Updater::PackFresh() {
                        touched_groups.end());
   for (std::size_t g : touched_groups) {
     for (std::size_t f = 0; f < features; ++f) {
-      float lo = 2.0f, hi = -1.0f, missing = 0.0f;
+      std::uint16_t lo = 65535, hi = 0, missing = 0;
       for (std::size_t b = g * kBoxGroup; b < std::min(count, (g + 1) * kBoxGroup); ++b) {
         lo = std::min(lo, next_->boxes_[BoxAt(b, 0, f, features)]);
         hi = std::max(hi, next_->boxes_[BoxAt(b, 1, f, features)]);
