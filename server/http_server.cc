@@ -69,6 +69,18 @@ const HeaderNames& Names() {
   return names;
 }
 
+// The security headers as a header map, made once: a new response's (empty) headers are
+// assigned a copy of it, which clones the tree without the case-insensitive comparisons of
+// five inserts (cpp-httplib's `ci` compares through tolower, a character at a time).
+const httplib::Headers& SecurityHeaderMap() {
+  static const httplib::Headers* const headers = [] {
+    auto* map = new httplib::Headers;
+    for (const auto& [name, value] : SecurityHeaders()) map->emplace(name, value);
+    return map;
+  }();
+  return *headers;
+}
+
 const std::string& HeaderValue(const httplib::Request& req, const std::string& key) {
   auto it = req.headers.lower_bound(key);
   if (it == req.headers.end() || req.headers.key_comp()(key, it->first)) return Names().none;
@@ -139,10 +151,15 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
                                                             httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
   tls_request.start = std::chrono::steady_clock::now();
-  tls_request.match = router.Match(req.method, req.path);
+  router.MatchInto(req.method, req.path, &tls_request.match);  // reuses the thread's strings
   const RouteMatch& match = tls_request.match;
   // Constant names and values without CR or LF: what Response::set_header adds after checking.
-  for (const auto& [name, value] : SecurityHeaders()) res.headers.emplace(name, value);
+  // The response has no header yet (cpp-httplib adds its own when it writes the response).
+  if (res.headers.empty()) {
+    res.headers = SecurityHeaderMap();
+  } else {
+    for (const auto& [name, value] : SecurityHeaders()) res.headers.emplace(name, value);
+  }
   if (!options.cors_origin.empty()) {
     res.set_header("Access-Control-Allow-Origin", options.cors_origin);
     res.set_header("Vary", "Origin");

@@ -42,6 +42,7 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   // Snapshots are built from the write connection once; later writes update them.
   service->snapshots_ = std::make_unique<SnapshotRegistry>();
   service->batch_deltas_ = std::make_unique<SnapshotDeltas>();
+  service->applied_ = std::make_unique<SnapshotDeltas>();
   for (const auto& schema : service->schemas_) {
     BBLIB_RETURN_IF_ERROR(service->snapshots_->Build(*store, *schema));
   }
@@ -57,7 +58,7 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   service->writer_ = std::make_unique<WriteQueue>(
       std::move(store), options.queue,
       [self](Store& s, bool committed, std::size_t size) { self->OnCommit(s, committed, size); },
-      [](Store& s) { (void)s.Checkpoint(); });
+      [](Store& s) { (void)s.Checkpoint(); }, [self] { self->OnAnswered(); });
   if (service->follower_) {
     service->follower_->Start([self](std::int64_t c) { return self->CatchUp(c); });
   }
@@ -154,13 +155,20 @@ void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
       continue;
     }
     for (const auto& schema : Schemas()) {
-      if (schema->name == casebase) (void)snapshots_->Build(store, *schema);
+      if (schema->name == casebase) (void)snapshots_->Build(store, *schema, &replaced_);
     }
   }
-  snapshots_->Apply(store, incremental);
+  snapshots_->Apply(store, incremental, &replaced_);
+  // The delta's records too are freed after the answers (OnAnswered).
+  *applied_ = std::move(incremental);
   // Other servers committed since the snapshots were last complete: re-read everything.
   if (catch_up > store.synced_changes()) RebuildAll(store);
   if (follower_) follower_->Observe(store.synced_changes());
+}
+
+void Service::OnAnswered() {
+  replaced_.clear();  // queries still reading one keep it alive
+  applied_->clear();
 }
 
 bool Service::CachedHealth(std::uint64_t commits, std::int64_t changes, Health* out) {

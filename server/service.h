@@ -25,6 +25,9 @@
 
 namespace bblib {
 
+namespace query {
+class Snapshot;
+}
 class Metrics;
 class SnapshotRegistry;
 class StoreFollower;
@@ -117,6 +120,8 @@ class Service {
   // (kept only when the op succeeds).
   Status Write(const std::function<Status(Store&, SnapshotDeltas*)>& op);
   void OnCommit(Store& store, bool committed, std::size_t batch_size);
+  // Writer thread, after a batch was answered: frees what OnCommit replaced.
+  void OnAnswered();
   // Follower: has the writer catch up with `changes` (other servers' commits).
   Status CatchUp(std::int64_t changes);
   // Writer thread: rebuilds every snapshot and the schema cache after reading the counter.
@@ -137,6 +142,10 @@ class Service {
 
   // Writer-thread only: what the successful ops of the batch being committed changed.
   std::unique_ptr<SnapshotDeltas> batch_deltas_;
+  // Writer-thread only: the snapshots the last batch replaced and the deltas it applied, freed
+  // by OnAnswered after its submitters were woken (not between the commit and the answers).
+  std::vector<std::shared_ptr<const query::Snapshot>> replaced_;
+  std::unique_ptr<SnapshotDeltas> applied_;
   std::int64_t catch_up_to_ = 0;  // writer thread: a count the snapshots must reach
   std::unique_ptr<StoreFollower> follower_;  // shared libraries only
   bool shared_ = false;                      // the store's shared(): other servers may write

@@ -40,10 +40,15 @@ class SnapshotRegistry {
   SnapshotRegistry();
   ~SnapshotRegistry();
 
+  // The snapshots a Build or Apply replaced. With a list, the caller takes them (the writer
+  // releases them after the batch is answered: freeing a snapshot took ~4 us per operation on
+  // the writer between commit and answer); without one they are released at once.
+  using Replaced = std::vector<std::shared_ptr<const query::Snapshot>>;
+
   // (Re)builds a case base's snapshot from the store.
-  Status Build(Store& store, const Schema& schema);
+  Status Build(Store& store, const Schema& schema, Replaced* replaced = nullptr);
   // Applies committed deltas; a delta that fails to apply rebuilds from `store`.
-  void Apply(Store& store, const SnapshotDeltas& deltas);
+  void Apply(Store& store, const SnapshotDeltas& deltas, Replaced* replaced = nullptr);
 
   Result<Answer> Query(const std::string& casebase, const QueryRequest& request) const;
   std::shared_ptr<const query::Snapshot> Get(const std::string& casebase) const;

@@ -56,11 +56,12 @@ GatherPolicy::Duration GatherPolicy::Wait(std::size_t queued) const {
 }
 
 WriteQueue::WriteQueue(std::unique_ptr<Store> store, WriteQueueOptions options,
-                       CommitHook on_commit, IdleHook on_idle)
+                       CommitHook on_commit, IdleHook on_idle, AnsweredHook on_answered)
     : store_(std::move(store)),
       options_(options),
       on_commit_(std::move(on_commit)),
-      on_idle_(std::move(on_idle)) {
+      on_idle_(std::move(on_idle)),
+      on_answered_(std::move(on_answered)) {
   thread_ = std::thread([this] { Run(); });
   has_cpu_clock_ = pthread_getcpuclockid(thread_.native_handle(), &cpu_clock_) == 0;
 }
@@ -77,6 +78,8 @@ Status WriteQueue::Submit(Operation op) {
     if (stopping_) return Status(StatusCode::kUnavailable, "the server is shutting down");
     if (queue_.empty() || queue_.back().closed || queue_.back().ops.size() >= cap) {
       queue_.push_back(Segment{{}, std::make_shared<Completion>(), false});
+      // Room for a typical batch, so the vector does not grow under the mutex op by op.
+      queue_.back().ops.reserve(std::min<std::size_t>(cap, 64));
     }
     Segment& segment = queue_.back();
     index = segment.ops.size();
@@ -273,6 +276,7 @@ void WriteQueue::Run() {
       completion->results.assign(size, failure);
     }
     completion->Publish();  // one wake-up for the whole batch
+    if (on_answered_) on_answered_();
     idle_done = false;
   }
   lock.unlock();

@@ -11,8 +11,8 @@
 // updates its query snapshot there), so an acknowledged write is visible to the next query. A
 // batch's submitters are answered together: the writer stores every operation's Status in the
 // batch's completion and wakes all of them with one notify_all (one futex wake for the batch,
-// not one per operation). When idle, the queue calls `on_idle` once per idle period (WAL
-// checkpoints).
+// not one per operation); `on_answered` then runs (work that need not delay the answers). When
+// idle, the queue calls `on_idle` once per idle period (WAL checkpoints).
 //
 // Thread-safe: Submit may be called from any thread. Stop() drains what is queued, commits it,
 // and joins the thread; Submit after Stop fails with kUnavailable.
@@ -94,9 +94,12 @@ class WriteQueue {
   // (then every op of the batch fails and nothing is durable).
   using CommitHook = std::function<void(Store& store, bool committed, std::size_t batch_size)>;
   using IdleHook = std::function<void(Store&)>;
+  // Runs on the writer thread after each batch's submitters were woken: work that must not
+  // delay the answers (the server releases the snapshots the batch replaced there).
+  using AnsweredHook = std::function<void()>;
 
   WriteQueue(std::unique_ptr<Store> store, WriteQueueOptions options, CommitHook on_commit,
-             IdleHook on_idle);
+             IdleHook on_idle, AnsweredHook on_answered = nullptr);
   ~WriteQueue();
   WriteQueue(const WriteQueue&) = delete;
   WriteQueue& operator=(const WriteQueue&) = delete;
@@ -148,6 +151,7 @@ class WriteQueue {
   const WriteQueueOptions options_;
   const CommitHook on_commit_;
   const IdleHook on_idle_;
+  const AnsweredHook on_answered_;
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

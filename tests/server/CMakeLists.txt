@@ -1,13 +1,14 @@
 if(TARGET bblib_service)
   # The writer thread alone (no HTTP) on a real library file.
   bblib_add_test(NAME write_queue_test
-    SOURCES write_queue_test.cc ${PROJECT_SOURCE_DIR}/tests/storage/store_fixtures.cc
+    SOURCES write_queue_test.cc write_queue_collect_test.cc forwarding_store.cc
+    ${PROJECT_SOURCE_DIR}/tests/storage/store_fixtures.cc
     LIBS bblib_service)
 endif()
 if(TARGET bblib_http)
   pkg_check_modules(HTTPLIB_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
   bblib_add_test(NAME server_test
-    SOURCES http_test.cc http_guard_test.cc openapi_test.cc concurrency_test.cc keep_alive_test.cc
+    SOURCES http_test.cc http_guard_test.cc http_router_test.cc openapi_test.cc concurrency_test.cc keep_alive_test.cc
     health_test.cc metrics_test.cc
     server_fixture.cc
     LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST PkgConfig::YAMLCPP
