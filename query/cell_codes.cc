@@ -234,7 +234,19 @@ void CellFilter::BlockTables(const BlockRef& block, std::uint8_t (*luts)[16]) co
     const std::uint8_t* units = state_units_[a].data();
     const std::size_t bins = state_units_[a].size() - 16;
     if (width == 1) {
-      std::memcpy(luts[a], units + base, 15);  // units has 16 entries of padding
+      // One 16-byte store (units has 16 entries of padding): the kernel's 16-byte load of the
+      // table then forwards from it (a 15-byte copy plus a byte store made every load stall).
+#ifdef BBLIB_CELL_AVX2
+      const __m128i cells = _mm_loadu_si128(reinterpret_cast<const __m128i*>(units + base));
+      const __m128i keep = _mm_srli_si128(_mm_set1_epi8(-1), 1);  // bytes 0..14
+      const __m128i missing =
+          _mm_slli_si128(_mm_cvtsi32_si128(state_missing_[a]), 15);  // byte 15
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(luts[a]),
+                       _mm_or_si128(_mm_and_si128(cells, keep), missing));
+      continue;
+#else
+      std::memcpy(luts[a], units + base, 15);
+#endif
     } else {
       // A cell of several bins: the smallest of its bins' units.
       for (std::uint32_t c = 0; c < kCells; ++c) {
