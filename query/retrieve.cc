@@ -337,11 +337,10 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   BoxUpperBounds(snapshot.group_boxes().data(), group_steps, features, query,
                  group_bounds.data());
   // An upper bound of every evaluation's Sim_e (the best group's box), for settle_by_task.
-  double state_bound = 0;
-  for (std::size_t g = 0; g < groups; ++g) {
-    state_bound = std::max(state_bound, static_cast<double>(group_bounds[g]));
-  }
-  state_bound = std::min(state_bound, 1.0 + kScanSlack);
+  // (Locals the lambdas below capture by reference stay in memory: loops run on copies.)
+  float best_group = 0;
+  for (std::size_t g = 0; g < groups; ++g) best_group = std::max(best_group, group_bounds[g]);
+  const double state_bound = std::min(static_cast<double>(best_group), 1.0 + kScanSlack);
   auto expand = [&](std::size_t g) {
     if (expanded[g]) return;
     expanded[g] = 1;
@@ -458,13 +457,22 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     list.clear();
     const float list_cut = std::nextafter(static_cast<float>(pool.threshold() - kRankTie),
                                           -std::numeric_limits<float>::infinity());
-    for (std::size_t g = 0; g < groups; ++g) {
-      if (!(group_bounds[g] >= list_cut)) continue;
-      expand(g);
-      for (auto b = static_cast<std::uint32_t>(g * kBoxGroup);
-           b < std::min<std::size_t>(count, (g + 1) * kBoxGroup); ++b) {
-        if (bounds[b] >= list_cut) list.push_back(b);
+    {
+      list.resize(count);  // at most every block; written through a pointer, then cut
+      std::uint32_t* out = list.data();
+      std::size_t listed = 0;
+      const float* group_bound = group_bounds.data();
+      for (std::size_t g = 0; g < groups; ++g) {
+        if (!(group_bound[g] >= list_cut)) continue;
+        expand(g);
+        const float* bound = bounds.data();
+        const auto end = static_cast<std::uint32_t>(std::min<std::size_t>(count, (g + 1) * kBoxGroup));
+        for (auto b = static_cast<std::uint32_t>(g * kBoxGroup); b < end; ++b) {
+          out[listed] = b;
+          listed += bound[b] >= list_cut ? 1 : 0;
+        }
       }
+      list.resize(listed);
     }
     counters.blocks_skipped += count - seed_count - list.size();
     // Best first, in kOrderBuckets bands of the bound between the seeds' threshold and the
@@ -472,8 +480,9 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     // on the Morton curve): the threshold reaches its final value early, and once a band's
     // highest bound cannot reach it, neither can any block after it.
     constexpr int kOrderBuckets = 16;
-    float top = -std::numeric_limits<float>::infinity();
-    for (std::uint32_t b : list) top = std::max(top, bounds[b]);
+    float highest = -std::numeric_limits<float>::infinity();
+    for (std::uint32_t b : list) highest = std::max(highest, bounds[b]);
+    const float top = highest;
     const float floor_bound = static_cast<float>(std::max(pool.threshold() - kRankTie, -1.0));
     const float width = (top - floor_bound) / kOrderBuckets;
     auto band = [&](std::uint32_t b) {
