@@ -161,7 +161,8 @@ void BM_B_BareSqlLoop(benchmark::State& state) {
     while (sqlite3_step(stmt) == SQLITE_ROW) out.push_back(sqlite3_column_int64(stmt, 0));
     return out;
   };
-  auto perf_ids = ids("SELECT id FROM features WHERE role = 'performance' ORDER BY position");
+  const std::size_t perf_count =
+      ids("SELECT id FROM features WHERE role = 'performance' ORDER BY position").size();
   std::map<std::string, std::int64_t> config_ids = {{"c1", 0}, {"c2", 0}};
   for (auto& [name, id] : config_ids) {
     sqlite3_stmt* stmt = bare.Get("SELECT configuration_id FROM configuration_names WHERE name = ?");
@@ -207,13 +208,9 @@ void BM_B_BareSqlLoop(benchmark::State& state) {
       sqlite3_bind_text(find, 3, key.setup.c_str(), -1, SQLITE_STATIC);
       if (sqlite3_step(find) == SQLITE_ROW) id = sqlite3_column_int64(find, 0);
       sqlite3_reset(find);
-      sqlite3_stmt* n = bare.Get("SELECT n, failures FROM evaluations WHERE id = ?");
+      sqlite3_stmt* n = bare.Get("SELECT n, failures, stats FROM evaluations WHERE id = ?");
       sqlite3_bind_int64(n, 1, id);
       Done(n);
-      sqlite3_stmt* stats = bare.Get("SELECT feature_id, count, mean, m2, cycle_count, "
-                                     "cycle_mean FROM evaluation_stats WHERE evaluation_id = ?");
-      sqlite3_bind_int64(stats, 1, id);
-      Done(stats);
     }
     for (std::size_t i = 0; i < batch.size(); ++i) {
       const Experience& e = batch[i];
@@ -247,26 +244,17 @@ void BM_B_BareSqlLoop(benchmark::State& state) {
                           SQLITE_STATIC);
       Done(ins);
     }
+    // Every evaluation's n, failures and statistics BLOB in one UPDATE, as the store does.
+    std::vector<bblib::FeatureStats> features(perf_count, {1, 1.0, 0.0, 1, 0.5});
+    std::string stats_blob;
+    bblib::EncodeFeatureStats(features, &stats_blob);
     for (auto& [key, id] : evaluations) {
-      sqlite3_stmt* up = bare.Get("UPDATE evaluations SET n = n + 1, failures = ? WHERE id = ?");
+      sqlite3_stmt* up = bare.Get(
+          "UPDATE evaluations SET n = n + 1, failures = ?, stats = ? WHERE id = ?");
       sqlite3_bind_int64(up, 1, 0);
-      sqlite3_bind_int64(up, 2, id);
+      sqlite3_bind_blob64(up, 2, stats_blob.data(), stats_blob.size(), SQLITE_STATIC);
+      sqlite3_bind_int64(up, 3, id);
       Done(up);
-      for (std::int64_t feature : perf_ids) {
-        sqlite3_stmt* s = bare.Get(
-            "INSERT INTO evaluation_stats (evaluation_id, feature_id, count, mean, m2, "
-            "cycle_count, cycle_mean) VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (evaluation_id, "
-            "feature_id) DO UPDATE SET count = excluded.count, mean = excluded.mean, m2 = "
-            "excluded.m2, cycle_count = excluded.cycle_count, cycle_mean = excluded.cycle_mean");
-        sqlite3_bind_int64(s, 1, id);
-        sqlite3_bind_int64(s, 2, feature);
-        sqlite3_bind_int64(s, 3, 1);
-        sqlite3_bind_double(s, 4, 1.0);
-        sqlite3_bind_double(s, 5, 0.0);
-        sqlite3_bind_int64(s, 6, 1);
-        sqlite3_bind_double(s, 7, 0.5);
-        Done(s);
-      }
     }
     bare.Exec("COMMIT");
   }

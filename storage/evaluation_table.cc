@@ -7,7 +7,6 @@
 
 #include "core/experience.h"
 #include "storage/experience_values.h"
-#include "storage/multi_row_sql.h"
 
 namespace bblib {
 
@@ -105,21 +104,17 @@ Status ReadFeatureRows(Statement& stmt, const CaseBaseInfo& casebase,
 Result<EvaluationStats> LoadEvaluationStats(Connection* connection, const CaseBaseInfo& casebase,
                                             std::int64_t id) {
   EvaluationStats stats;
-  {
-    BBLIB_ASSIGN_OR_RETURN(
-        Statement stmt, connection->Prepare("SELECT n, failures FROM evaluations WHERE id = ?"));
-    stmt.Bind(1, id);
-    BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
-    if (!row) return NotFound("evaluation row " + std::to_string(id) + " does not exist");
-    stats.n = stmt.Int(0);
-    stats.failures = stmt.Int(1);
-  }
   BBLIB_ASSIGN_OR_RETURN(
       Statement stmt,
-      connection->Prepare("SELECT feature_id, count, mean, m2, cycle_count, cycle_mean FROM "
-                          "evaluation_stats WHERE evaluation_id = ?"));
+      connection->Prepare("SELECT n, failures, stats FROM evaluations WHERE id = ?"));
   stmt.Bind(1, id);
-  BBLIB_RETURN_IF_ERROR(ReadFeatureRows(stmt, casebase, &stats.features));
+  BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return NotFound("evaluation row " + std::to_string(id) + " does not exist");
+  stats.n = stmt.Int(0);
+  stats.failures = stmt.Int(1);
+  BBLIB_RETURN_IF_ERROR(
+      DecodeFeatureStats(stmt.Blob(2), casebase.schema.performance.size(), &stats.features)
+          .Prefixed(CorruptEvaluation(connection->display(), id)));
   return stats;
 }
 
@@ -164,60 +159,19 @@ Result<std::int64_t> InsertEvaluation(Connection* connection, const EvaluationKe
   return connection->LastInsertId();
 }
 
-namespace {
-
-// No row in evaluation_stats (SaveEvaluation deletes rows that become empty).
-bool NoRow(const FeatureStats& f) { return f.count == 0 && f.cycle_count == 0; }
-
-const MultiRowSql kStatsRows(
-    "INSERT INTO evaluation_stats (evaluation_id, feature_id, count, mean, m2, cycle_count, "
-    "cycle_mean) VALUES",
-    "(?, ?, ?, ?, ?, ?, ?)", 7,
-    "ON CONFLICT (evaluation_id, feature_id) DO UPDATE SET count = excluded.count, "
-    "mean = excluded.mean, m2 = excluded.m2, cycle_count = excluded.cycle_count, "
-    "cycle_mean = excluded.cycle_mean");
-
-}  // namespace
-
 Status SaveEvaluation(Connection* connection, const CaseBaseInfo& casebase, std::int64_t id,
                       const EvaluationStats& stats, const EvaluationStats* stored) {
-  if (stored == nullptr || stored->n != stats.n || stored->failures != stats.failures) {
-    BBLIB_ASSIGN_OR_RETURN(
-        Statement stmt,
-        connection->Prepare("UPDATE evaluations SET n = ?, failures = ? WHERE id = ?"));
-    stmt.Bind(1, stats.n).Bind(2, stats.failures).Bind(3, id);
-    BBLIB_RETURN_IF_ERROR(stmt.Run());
-  }
-  // Features whose row changes: upserted together, or deleted when they become empty.
-  std::vector<std::size_t> upserts;
-  upserts.reserve(stats.features.size());
-  for (std::size_t i = 0; i < stats.features.size() && i < casebase.performance_ids.size(); ++i) {
-    const FeatureStats& f = stats.features[i];
-    const FeatureStats* was =
-        stored != nullptr && i < stored->features.size() ? &stored->features[i] : nullptr;
-    if (stored != nullptr && (was != nullptr ? *was == f : NoRow(f))) continue;  // unchanged
-    if (!NoRow(f)) {
-      upserts.push_back(i);
-      continue;
-    }
-    BBLIB_ASSIGN_OR_RETURN(
-        Statement drop, connection->Prepare("DELETE FROM evaluation_stats WHERE "
-                                            "evaluation_id = ? AND feature_id = ?"));
-    drop.Bind(1, id).Bind(2, casebase.performance_ids[i]);
-    BBLIB_RETURN_IF_ERROR(drop.Run());
-  }
-  return WriteRows(connection, kStatsRows, upserts.size(),
-                   [&](Statement& stmt, std::size_t r, std::size_t k) {
-                     std::size_t i = upserts[k];
-                     const FeatureStats& f = stats.features[i];
-                     stmt.Bind(kStatsRows.Parameter(r, 0), id)
-                         .Bind(kStatsRows.Parameter(r, 1), casebase.performance_ids[i])
-                         .Bind(kStatsRows.Parameter(r, 2), f.count)
-                         .Bind(kStatsRows.Parameter(r, 3), f.mean)
-                         .Bind(kStatsRows.Parameter(r, 4), f.m2)
-                         .Bind(kStatsRows.Parameter(r, 5), f.cycle_count)
-                         .Bind(kStatsRows.Parameter(r, 6), f.cycle_mean);
-                   });
+  (void)casebase;  // the BLOB is positional: the features' row ids are not needed
+  if (stored != nullptr && *stored == stats) return Status::Ok();
+  // One statement: n, failures and every feature's statistics (experience_values.h). The
+  // buffer is reused (one writer thread per connection; the text is bound, then released).
+  thread_local std::string blob;
+  EncodeFeatureStats(stats.features, &blob);
+  BBLIB_ASSIGN_OR_RETURN(
+      Statement stmt,
+      connection->Prepare("UPDATE evaluations SET n = ?, failures = ?, stats = ? WHERE id = ?"));
+  stmt.Bind(1, stats.n).Bind(2, stats.failures).BindBlobRef(3, blob).Bind(4, id);
+  return stmt.Run();
 }
 
 Status DeleteEvaluation(Connection* connection, std::int64_t id) {

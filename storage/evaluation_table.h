@@ -50,8 +50,9 @@ Result<Context> LoadContext(Connection* connection, const CaseBaseInfo& casebase
 Result<std::optional<std::pair<std::int64_t, EvaluationStats>>> LoadEvaluation(
     Connection* connection, const CaseBaseInfo& casebase, const EvaluationKey& key);
 Result<std::int64_t> InsertEvaluation(Connection* connection, const EvaluationKey& key);
-// Writes n, failures and the per-feature rows (count > 0) of evaluation `id`. With `stored`
-// (what the rows hold now, features without a row empty) only what differs is written.
+// Writes n, failures and the per-feature statistics (one BLOB, experience_values.h) of
+// evaluation `id` in one UPDATE; with `stored` (what the row holds now) equal to `stats`,
+// nothing. `casebase` is unused since schema version 3 (kept for the callers).
 Status SaveEvaluation(Connection* connection, const CaseBaseInfo& casebase, std::int64_t id,
                       const EvaluationStats& stats, const EvaluationStats* stored = nullptr);
 Status DeleteEvaluation(Connection* connection, std::int64_t id);

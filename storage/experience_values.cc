@@ -31,6 +31,31 @@ void Append(double value, char* out) {
   }
 }
 
+void AppendInt(std::int64_t value, char* out) {
+  auto bits = static_cast<std::uint64_t>(value);
+  for (std::size_t i = 0; i < kValueBytes; ++i) {
+    out[i] = static_cast<char>((bits >> (8 * i)) & 0xff);
+  }
+}
+
+std::int64_t ReadInt(const char* in) {
+  std::uint64_t bits = 0;
+  for (std::size_t i = 0; i < kValueBytes; ++i) {
+    bits |= static_cast<std::uint64_t>(static_cast<unsigned char>(in[i])) << (8 * i);
+  }
+  return static_cast<std::int64_t>(bits);
+}
+
+// A double as stored, NaN included (the statistics have no "not given").
+void AppendExact(double value, char* out) {
+  AppendInt(static_cast<std::int64_t>(std::bit_cast<std::uint64_t>(value)), out);
+}
+double ReadExact(const char* in) {
+  return std::bit_cast<double>(static_cast<std::uint64_t>(ReadInt(in)));
+}
+
+constexpr std::size_t kFeatureStatsBytes = 5 * kValueBytes;
+
 double Read(const char* in) {
   std::uint64_t bits = 0;
   if constexpr (std::endian::native == std::endian::little) {
@@ -97,9 +122,41 @@ Status DecodePerformanceValues(std::string_view blob, std::size_t width,
   return Status::Ok();
 }
 
+void EncodeFeatureStats(const std::vector<FeatureStats>& features, std::string* out) {
+  out->resize(features.size() * kFeatureStatsBytes);
+  char* p = out->data();
+  for (const FeatureStats& given : features) {
+    // No row in version 2 meant FeatureStats{}: an empty feature is written as one.
+    FeatureStats f = given.count == 0 && given.cycle_count == 0 ? FeatureStats{} : given;
+    AppendInt(f.count, p);
+    AppendExact(f.mean, p + kValueBytes);
+    AppendExact(f.m2, p + 2 * kValueBytes);
+    AppendInt(f.cycle_count, p + 3 * kValueBytes);
+    AppendExact(f.cycle_mean, p + 4 * kValueBytes);
+    p += kFeatureStatsBytes;
+  }
+}
+
+Status DecodeFeatureStats(std::string_view blob, std::size_t width,
+                          std::vector<FeatureStats>* out) {
+  BBLIB_RETURN_IF_ERROR(CheckLength(blob, 5, width, "statistics"));
+  out->assign(width, FeatureStats{});
+  std::size_t given = blob.size() / kFeatureStatsBytes;
+  for (std::size_t i = 0; i < given; ++i) {
+    const char* p = blob.data() + i * kFeatureStatsBytes;
+    (*out)[i] = {ReadInt(p), ReadExact(p + kValueBytes), ReadExact(p + 2 * kValueBytes),
+                 ReadInt(p + 3 * kValueBytes), ReadExact(p + 4 * kValueBytes)};
+  }
+  return Status::Ok();
+}
+
 std::string CorruptExperience(const std::string& display, const std::string& origin,
                               const std::string& experience_id) {
   return display + ": experience '" + experience_id + "' (origin " + origin + ")";
+}
+
+std::string CorruptEvaluation(const std::string& display, std::int64_t id) {
+  return display + ": evaluation row " + std::to_string(id);
 }
 
 Status MoveExperienceValuesIntoBlobs(Connection* connection) {
@@ -210,6 +267,74 @@ Status MoveExperienceValuesIntoBlobs(Connection* connection) {
     after = rows.back().id;
   }
   return connection->Exec("DROP TABLE experience_state; DROP TABLE experience_performance;");
+}
+
+Status MoveEvaluationStatsIntoBlobs(Connection* connection) {
+  // Each performance feature's index in its case base's schema order (as LoadCaseBase).
+  std::unordered_map<std::int64_t, std::pair<std::int64_t, std::size_t>> features;
+  std::map<std::int64_t, std::size_t> widths;
+  {
+    BBLIB_ASSIGN_OR_RETURN(
+        Statement stmt,
+        connection->Prepare("SELECT id, casebase_id FROM features WHERE role = 'performance' "
+                            "ORDER BY casebase_id, position"));
+    while (true) {
+      BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      features[stmt.Int(0)] = {stmt.Int(1), widths[stmt.Int(1)]++};
+    }
+  }
+  struct Row {
+    std::int64_t id;
+    std::int64_t casebase;
+    std::vector<FeatureStats> features;
+  };
+  std::vector<Row> rows;
+  std::string blob;
+  std::int64_t after = 0;
+  while (true) {
+    rows.clear();
+    {
+      BBLIB_ASSIGN_OR_RETURN(
+          Statement stmt,
+          connection->Prepare("SELECT v.id, x.casebase_id FROM evaluations v JOIN contexts x ON "
+                              "x.id = v.context_id WHERE v.id > ? ORDER BY v.id LIMIT ?"));
+      stmt.Bind(1, after).Bind(2, kMigrationChunk);
+      while (true) {
+        BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
+        if (!row) break;
+        rows.push_back(
+            {stmt.Int(0), stmt.Int(1), std::vector<FeatureStats>(widths[stmt.Int(1)])});
+      }
+    }
+    if (rows.empty()) break;
+    BBLIB_ASSIGN_OR_RETURN(
+        Statement stmt,
+        connection->Prepare("SELECT evaluation_id, feature_id, count, mean, m2, cycle_count, "
+                            "cycle_mean FROM evaluation_stats WHERE evaluation_id BETWEEN ? "
+                            "AND ?"));
+    stmt.Bind(1, rows.front().id).Bind(2, rows.back().id);
+    while (true) {
+      BBLIB_ASSIGN_OR_RETURN(bool more, stmt.Step());
+      if (!more) break;
+      auto it = std::lower_bound(rows.begin(), rows.end(), stmt.Int(0),
+                                 [](const Row& r, std::int64_t v) { return r.id < v; });
+      if (it == rows.end() || it->id != stmt.Int(0)) continue;
+      auto feature = features.find(stmt.Int(1));
+      if (feature == features.end() || feature->second.first != it->casebase) continue;
+      it->features[feature->second.second] = {stmt.Int(2), stmt.Double(3), stmt.Double(4),
+                                              stmt.Int(5), stmt.Double(6)};
+    }
+    for (const Row& row : rows) {
+      EncodeFeatureStats(row.features, &blob);
+      BBLIB_ASSIGN_OR_RETURN(Statement update,
+                             connection->Prepare("UPDATE evaluations SET stats = ? WHERE id = ?"));
+      update.BindBlobRef(1, blob).Bind(2, row.id);
+      BBLIB_RETURN_IF_ERROR(update.Run());
+    }
+    after = rows.back().id;
+  }
+  return connection->Exec("DROP TABLE evaluation_stats;");
 }
 
 }  // namespace bblib

@@ -9,6 +9,11 @@
 // the tables experience_state and experience_performance into these columns, bit for bit (the
 // doubles SQLite returns, never through text).
 //
+// Likewise `evaluations.stats` (schema version 3): per performance feature, in schema order,
+// count (int64), mean, m2 (binary64), cycle_count (int64), cycle_mean (binary64), little-endian,
+// 40 bytes; a shorter BLOB leaves the trailing features empty. Migration 0003's code step
+// moves a version-2 library's evaluation_stats rows into it.
+//
 // Plain functions; thread-compatible. A BLOB whose length is not a whole number of values, or
 // that holds more values than the schema has features, decodes to kDataLoss.
 #pragma once
@@ -20,6 +25,7 @@
 #include <vector>
 
 #include "core/experience.h"
+#include "core/stats.h"
 #include "core/status.h"
 #include "storage/sqlite_connection.h"
 
@@ -37,14 +43,27 @@ Status DecodeStateValues(std::string_view blob, std::size_t width, std::vector<d
 Status DecodePerformanceValues(std::string_view blob, std::size_t width,
                                std::vector<std::pair<double, double>>* out);
 
+// Replaces `*out` with the encoding of `features` (an empty feature as FeatureStats{}).
+void EncodeFeatureStats(const std::vector<FeatureStats>& features, std::string* out);
+// Decodes an `evaluations.stats` BLOB into `width` features; kDataLoss when corrupt.
+Status DecodeFeatureStats(std::string_view blob, std::size_t width,
+                          std::vector<FeatureStats>* out);
+
 // The message prefix naming an experience whose values are corrupt.
 std::string CorruptExperience(const std::string& display, const std::string& origin,
                               const std::string& experience_id);
+
+// The message prefix naming an evaluation row whose statistics are corrupt.
+std::string CorruptEvaluation(const std::string& display, std::int64_t id);
 
 // The code step of migration 0002_experience_values.sql (run by Migrate after its SQL, inside
 // its transaction): fills experiences.state / performance from experience_state /
 // experience_performance and drops those two tables. kDataLoss for a value row whose feature
 // is not a feature of that role of the experience's case base.
 Status MoveExperienceValuesIntoBlobs(Connection* connection);
+// The code step of migration 0003_evaluation_stats_blob.sql: fills evaluations.stats from
+// evaluation_stats and drops that table (rows of a feature not of the evaluation's case base
+// were never read, and go with it).
+Status MoveEvaluationStatsIntoBlobs(Connection* connection);
 
 }  // namespace bblib

@@ -14,6 +14,9 @@ int LatestSchemaVersion() {
 
 MigrationStep CodeStepOf(const char* name) {
   if (std::strcmp(name, "0002_experience_values.sql") == 0) return MoveExperienceValuesIntoBlobs;
+  if (std::strcmp(name, "0003_evaluation_stats_blob.sql") == 0) {
+    return MoveEvaluationStatsIntoBlobs;
+  }
   return nullptr;
 }
 

@@ -123,19 +123,20 @@ Result<std::vector<EvaluationRecord>> SqliteStore::ReadEvaluations(const CaseBas
     EvaluationRecord record;
   };
   std::vector<Row> evaluations;
-  std::map<std::int64_t, std::size_t> by_id;
   BBLIB_RETURN_IF_ERROR(ForEachRow(
       c,
-      "SELECT v.id, v.configuration_id, v.context_id, v.setup, v.n, v.failures FROM evaluations "
-      "v JOIN contexts x ON x.id = v.context_id WHERE x.casebase_id = ?",
-      info.id, [&](Statement& s) {
+      "SELECT v.id, v.configuration_id, v.context_id, v.setup, v.n, v.failures, v.stats FROM "
+      "evaluations v JOIN contexts x ON x.id = v.context_id WHERE x.casebase_id = ?",
+      info.id, [&](Statement& s) -> Status {
         Row row{s.Int(0), s.Int(1), s.Int(2), {}};
         row.record.setup = s.Text(3);
         row.record.stats.n = s.Int(4);
         row.record.stats.failures = s.Int(5);
-        row.record.stats.features.resize(info.schema.performance.size());
-        by_id[row.id] = evaluations.size();
+        Status decoded = DecodeFeatureStats(s.Blob(6), info.schema.performance.size(),
+                                            &row.record.stats.features);
+        if (!decoded.ok()) return decoded.Prefixed(CorruptEvaluation(c->display(), row.id));
         evaluations.push_back(std::move(row));
+        return Status::Ok();
       }));
   std::map<std::int64_t, Context> contexts;
   BBLIB_RETURN_IF_ERROR(ForEachRow(
@@ -147,18 +148,6 @@ Result<std::vector<EvaluationRecord>> SqliteStore::ReadEvaluations(const CaseBas
         context.bins.resize(info.schema.state.size(), Context::kMissing);
         int index = info.StateIndex(s.Int(1));
         if (index >= 0) context.bins[static_cast<std::size_t>(index)] = static_cast<int>(s.Int(2));
-      }));
-  BBLIB_RETURN_IF_ERROR(ForEachRow(
-      c,
-      "SELECT s.evaluation_id, s.feature_id, s.count, s.mean, s.m2, s.cycle_count, "
-      "s.cycle_mean FROM evaluation_stats s JOIN evaluations v ON v.id = s.evaluation_id JOIN "
-      "contexts x ON x.id = v.context_id WHERE x.casebase_id = ?",
-      info.id, [&](Statement& s) {
-        auto row = by_id.find(s.Int(0));
-        int index = info.PerformanceIndex(s.Int(1));
-        if (row == by_id.end() || index < 0) return;
-        evaluations[row->second].record.stats.features[static_cast<std::size_t>(index)] = {
-            s.Int(2), s.Double(3), s.Double(4), s.Int(5), s.Double(6)};
       }));
   std::map<std::int64_t, ConfigRef> configurations;
   std::vector<EvaluationRecord> out;

@@ -1,7 +1,8 @@
-// Schema version 2 (an experience's values as BLOBs of its row, experience_values.h): a library
-// written with the version-1 tables migrates bit for bit, read-only opens of it are refused, a
-// corrupt BLOB is reported naming its experience, and BLOBs shorter than a grown schema read
-// as not given. Real files, closed and reopened.
+// Schema versions 2 and 3 (an experience's values and an evaluation's statistics as BLOBs of
+// their rows, experience_values.h): a library written with the version-1 tables migrates bit
+// for bit, read-only opens of it are refused, a corrupt BLOB is reported naming its experience
+// or evaluation, and BLOBs shorter than a grown schema read as not given. Real files, closed
+// and reopened.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
@@ -146,8 +147,20 @@ std::map<std::string, EvaluationStats> WriteVersionOneLibrary(
     evaluations[e.configuration + "|" + context.Key(schema) + "|" + e.setup] =
         found->second.second;
   }
+  // The evaluations as version 1 stored them: n and failures, a row per non-empty feature.
   for (const auto& [key, row] : rows) {
-    EXPECT_TRUE(SaveEvaluation(c, casebase, row.first, row.second).ok());
+    auto update = c->Prepare("UPDATE evaluations SET n = ?, failures = ? WHERE id = ?");
+    update->Bind(1, row.second.n).Bind(2, row.second.failures).Bind(3, row.first);
+    EXPECT_TRUE(update->Run().ok());
+    for (std::size_t i = 0; i < row.second.features.size(); ++i) {
+      const FeatureStats& f = row.second.features[i];
+      if (f.count == 0 && f.cycle_count == 0) continue;
+      auto insert = c->Prepare("INSERT INTO evaluation_stats (evaluation_id, feature_id, count, "
+                               "mean, m2, cycle_count, cycle_mean) VALUES (?, ?, ?, ?, ?, ?, ?)");
+      insert->Bind(1, row.first).Bind(2, casebase.performance_ids[i]).Bind(3, f.count);
+      insert->Bind(4, f.mean).Bind(5, f.m2).Bind(6, f.cycle_count).Bind(7, f.cycle_mean);
+      EXPECT_TRUE(insert->Run().ok());
+    }
   }
   EXPECT_TRUE(scope->Commit().ok());
   EXPECT_EQ(*c->QueryInt("PRAGMA user_version"), 1);
@@ -186,7 +199,7 @@ TEST(MigrationTest, AVersionOneLibraryMigratesBitForBit) {
     written.push_back(all[k]);
     written.push_back(forgotten[k]);
   }
-  WriteVersionOneLibrary(path, written);
+  std::map<std::string, EvaluationStats> written_stats = WriteVersionOneLibrary(path, written);
 
   // Read-only opens of version 1 are refused (migrating needs a write); the file is unchanged.
   std::string bytes = ReadFile(path);
@@ -210,7 +223,7 @@ TEST(MigrationTest, AVersionOneLibraryMigratesBitForBit) {
   {
     auto store = MustOpen(path);
     ASSERT_NE(store, nullptr);
-    EXPECT_EQ(store->schema_version(), 2);
+    EXPECT_EQ(store->schema_version(), 3);
     auto content = store->Read("hexapod");
     ASSERT_TRUE(content.ok()) << content.status().ToString();
     const auto& experiences = content->casebases.at(0).experiences;
@@ -218,6 +231,16 @@ TEST(MigrationTest, AVersionOneLibraryMigratesBitForBit) {
     for (std::size_t i = 0; i < sorted.size(); ++i) {
       EXPECT_EQ(experiences[i].experience_id, sorted[i].experience_id);
       ExpectSameExperience(sorted[i], experiences[i]);
+    }
+    // The evaluations moved bit for bit (migration 0003).
+    auto evaluations = store->ListEvaluations("hexapod", {});
+    ASSERT_TRUE(evaluations.ok()) << evaluations.status().ToString();
+    ASSERT_EQ(evaluations->size(), written_stats.size());
+    for (const EvaluationRecord& record : *evaluations) {
+      std::string key = record.configuration + "|" +
+                        record.context.Key(ReferenceHexapodSchema()) + "|" + record.setup;
+      ASSERT_TRUE(written_stats.count(key)) << key;
+      EXPECT_EQ(record.stats, written_stats[key]) << key;
     }
     // The digests moved unchanged: recording the complete ones again finds duplicates.
     std::vector<Experience> complete;
@@ -238,7 +261,8 @@ TEST(MigrationTest, AVersionOneLibraryMigratesBitForBit) {
     auto opened = Connection::Open(path, SQLITE_OPEN_READONLY, path);
     ASSERT_TRUE(opened.ok());
     EXPECT_EQ(*(*opened)->QueryInt("SELECT count(*) FROM sqlite_schema WHERE name IN "
-                                   "('experience_state', 'experience_performance')"),
+                                   "('experience_state', 'experience_performance', "
+                                   "'evaluation_stats')"),
               0);
     EXPECT_EQ((*(*opened)->QueryTexts("PRAGMA integrity_check")).at(0), "ok");
   }
@@ -314,6 +338,19 @@ TEST(MigrationTest, ACorruptBlobIsReportedNamingItsExperience) {
     EXPECT_EQ((*after)[i].stats, (*before)[i].stats);
   }
   EXPECT_EQ(store->Count("hexapod")->experiences, 40);
+  // A corrupt evaluation row is named too.
+  store.reset();
+  RawExec(path, "UPDATE evaluations SET stats = x'00' WHERE id = (SELECT min(id) FROM "
+                "evaluations)");
+  store = MustOpen(path);
+  ASSERT_NE(store, nullptr);
+  auto listed = store->ListEvaluations("hexapod", {});
+  ASSERT_FALSE(listed.ok());
+  EXPECT_EQ(listed.status().code(), StatusCode::kDataLoss);
+  EXPECT_NE(listed.status().message().find(": evaluation row 1: statistics values are corrupt: "
+                                           "1 bytes, expected a multiple of 40 up to 400"),
+            std::string::npos)
+      << listed.status().message();
 }
 
 TEST(MigrationTest, ValuesOfFeaturesAddedLaterAreNotGiven) {
