@@ -35,6 +35,13 @@ inline std::uint64_t SeedKey(float bound, std::size_t index) {
   return (std::uint64_t{bits} << 32) | (0xFFFFFFFFu - static_cast<std::uint32_t>(index));
 }
 
+inline float SeedBound(std::uint64_t key) {
+  float bound;
+  const auto bits = static_cast<std::uint32_t>(key >> 32);
+  std::memcpy(&bound, &bits, sizeof(bound));
+  return bound;
+}
+
 // The configurations evaluated exactly, and the pruning threshold they imply.
 class Pool {
  public:
@@ -222,23 +229,39 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   thread_local std::vector<std::uint64_t> seed_slots;  // SeedKey(bound, index in seed_places)
   thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> seed_places;  // block, slot
   auto SeedSlot = [&](std::uint64_t key) {
-    float bound;
-    const auto bits = static_cast<std::uint32_t>(key >> 32);
-    std::memcpy(&bound, &bits, sizeof(bound));
     const auto& [block, slot] =
         seed_places[0xFFFFFFFFu - static_cast<std::uint32_t>(key & 0xFFFFFFFFu)];
-    return Candidate{bound, block, slot};
+    return Candidate{SeedBound(key), block, slot};
   };
   auto evaluate_seeds = [&] {
     if (!slots_wait) {
       evaluate_pending(nullptr);
       return;
     }
-    std::make_heap(seed_slots.begin(), seed_slots.end());
-    while (!seed_slots.empty()) {
-      std::pop_heap(seed_slots.begin(), seed_slots.end());
-      const Candidate candidate = SeedSlot(seed_slots.back());
-      seed_slots.pop_back();
+    // Best first. The slots with a bound of at least 0.9 of the best come first, in a heap of
+    // their own: the threshold passes the rest after a few dozen slots on near queries, so the
+    // others are ordered only when it does not (the order is the same either way).
+    std::uint64_t best_key = 0;
+    for (std::uint64_t key : seed_slots) best_key = std::max(best_key, key);
+    const std::uint64_t pivot = SeedKey(0.9f * SeedBound(best_key), 0xFFFFFFFFu);
+    auto begin = seed_slots.begin();
+    auto end = std::partition(begin, seed_slots.end(), [pivot](std::uint64_t key) {
+      return key >= pivot;
+    });
+    const auto strong_end = end;  // pops leave the spent slots in [begin, strong_end)
+    bool rest_ordered = false;
+    std::make_heap(begin, end);
+    while (true) {
+      if (begin == end) {
+        if (rest_ordered || strong_end == seed_slots.end()) break;
+        rest_ordered = true;  // the rest, once the strong ones are spent
+        begin = strong_end;
+        end = seed_slots.end();
+        std::make_heap(begin, end);
+      }
+      std::pop_heap(begin, end);
+      --end;
+      const Candidate candidate = SeedSlot(*end);
       if (candidate.bound < pool.threshold() - kRankTie) break;
       const Block& block = *blocks[candidate.block];
       const std::uint32_t config = block.slot_configs[candidate.run];
