@@ -42,7 +42,7 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   // Snapshots are built from the write connection once; later writes update them.
   service->snapshots_ = std::make_unique<SnapshotRegistry>();
   service->batch_deltas_ = std::make_unique<SnapshotDeltas>();
-  service->applied_ = std::make_unique<SnapshotDeltas>();
+  service->applied_ = std::make_unique<std::vector<SnapshotDeltas>>();
   for (const auto& schema : service->schemas_) {
     BBLIB_RETURN_IF_ERROR(service->snapshots_->Build(*store, *schema));
   }
@@ -160,7 +160,7 @@ void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
   }
   snapshots_->Apply(store, incremental, &replaced_);
   // The delta's records too are freed after the answers (OnAnswered).
-  *applied_ = std::move(incremental);
+  applied_->push_back(std::move(incremental));
   // Other servers committed since the snapshots were last complete: re-read everything.
   if (catch_up > store.synced_changes()) RebuildAll(store);
   if (follower_) follower_->Observe(store.synced_changes());

@@ -142,10 +142,10 @@ class Service {
 
   // Writer-thread only: what the successful ops of the batch being committed changed.
   std::unique_ptr<SnapshotDeltas> batch_deltas_;
-  // Writer-thread only: the snapshots the last batch replaced and the deltas it applied, freed
-  // by OnAnswered after its submitters were woken (not between the commit and the answers).
+  // Writer-thread only: the snapshots the last batches replaced and the deltas they applied,
+  // freed by OnAnswered after their submitters were woken (not between commit and answers).
   std::vector<std::shared_ptr<const query::Snapshot>> replaced_;
-  std::unique_ptr<SnapshotDeltas> applied_;
+  std::unique_ptr<std::vector<SnapshotDeltas>> applied_;
   std::int64_t catch_up_to_ = 0;  // writer thread: a count the snapshots must reach
   std::unique_ptr<StoreFollower> follower_;  // shared libraries only
   bool shared_ = false;                      // the store's shared(): other servers may write

@@ -167,8 +167,21 @@ void WriteQueue::Run() {
     wake_at_ = kNoWake;  // working: Submit need not wake the writer
     return reached;
   };
+  // on_answered_ of the last batch, not run yet: it runs when the writer would otherwise wait
+  // (nothing queued, or caught up inside a batch), so operations already queued for the next
+  // batch are not delayed by it either; at the latest after the next batch's answers (so at
+  // most two batches' worth of it is ever pending). Called with `lock` held; unlocks around it.
+  bool answered_pending = false;
+  auto run_answered = [&] {
+    if (!answered_pending) return;
+    answered_pending = false;
+    lock.unlock();
+    on_answered_();
+    lock.lock();
+  };
   while (true) {
     lock.lock();
+    if (queued_ == 0) run_answered();
     if (idle_done) {
       wait_for_ops(1, nullptr);
     } else {
@@ -241,6 +254,12 @@ void WriteQueue::Run() {
           return &taken_ops.back();
         }
         if (limit != kNoWake || taken >= cap) break;
+        if (answered_pending) {  // caught up: the previous batch's hook first, then look again
+          auto hook_start = Clock::now();
+          run_answered();
+          waited += Clock::now() - hook_start;  // not the commit's fixed cost (GatherPolicy)
+          continue;
+        }
         auto wait_start = Clock::now();
         wait_for_ops(1, &deadline);  // the segment is open and not full: it gets the next one
         waited += Clock::now() - wait_start;
@@ -276,10 +295,12 @@ void WriteQueue::Run() {
       completion->results.assign(size, failure);
     }
     completion->Publish();  // one wake-up for the whole batch
-    if (on_answered_) on_answered_();
+    if (answered_pending) on_answered_();  // the batch before this one's, still pending
+    answered_pending = static_cast<bool>(on_answered_);
     idle_done = false;
   }
   lock.unlock();
+  if (answered_pending) on_answered_();
   if (!idle_done && on_idle_) on_idle_(*store_);
   final_cpu_ns_.store(ThreadCpuNs(CLOCK_THREAD_CPUTIME_ID));
   ended_.store(true, std::memory_order_release);

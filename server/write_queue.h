@@ -94,8 +94,10 @@ class WriteQueue {
   // (then every op of the batch fails and nothing is durable).
   using CommitHook = std::function<void(Store& store, bool committed, std::size_t batch_size)>;
   using IdleHook = std::function<void(Store&)>;
-  // Runs on the writer thread after each batch's submitters were woken: work that must not
-  // delay the answers (the server releases the snapshots the batch replaced there).
+  // Runs on the writer thread after each batch's submitters were woken, when the writer would
+  // otherwise wait (at the latest after the next batch's answers, and before Stop returns):
+  // work that must delay neither the answers nor the next batch (the server frees the
+  // snapshots the batch replaced there).
   using AnsweredHook = std::function<void()>;
 
   WriteQueue(std::unique_ptr<Store> store, WriteQueueOptions options, CommitHook on_commit,

@@ -1,7 +1,8 @@
 if(TARGET bblib_service)
   # The writer thread alone (no HTTP) on a real library file.
   bblib_add_test(NAME write_queue_test
-    SOURCES write_queue_test.cc write_queue_collect_test.cc forwarding_store.cc
+    SOURCES write_queue_test.cc write_queue_collect_test.cc write_queue_hook_test.cc
+    forwarding_store.cc
     ${PROJECT_SOURCE_DIR}/tests/storage/store_fixtures.cc
     LIBS bblib_service)
 endif()
