@@ -12,6 +12,9 @@
 #include "storage/casebase_table.h"
 #include "storage/file_check.h"
 #include "storage/migrator.h"
+#ifdef BBLIB_HAVE_POSTGRES
+#include "storage/postgres/pg_migrator.h"
+#endif
 #include "tests/storage/store_fixtures.h"
 #include "tests/testing/temp_dir.h"
 
@@ -21,6 +24,15 @@ namespace {
 namespace fs = std::filesystem;
 
 class ReopenTest : public StoreTest {};
+
+// The schema version a new library of `backend` has (each engine numbers its own migrations).
+int LatestVersionOf(Backend backend) {
+#ifdef BBLIB_HAVE_POSTGRES
+  if (backend == Backend::kPostgres) return pg::LatestSchemaVersion();
+#endif
+  (void)backend;
+  return LatestSchemaVersion();
+}
 
 void RawExec(const std::string& path, const std::string& sql) {
   sqlite3* db = nullptr;
@@ -42,7 +54,7 @@ TEST_P(ReopenTest, ReopenKeepsEverything) {
     ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(1, 50, "e", "op1")).ok());
     before = Dump(*store);
     uuid = store->uuid();
-    EXPECT_EQ(store->schema_version(), LatestSchemaVersion());
+    EXPECT_EQ(store->schema_version(), LatestVersionOf(GetParam()));
   }
   auto store = MustOpen(path);
   EXPECT_EQ(store->uuid(), uuid);
