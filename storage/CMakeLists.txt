@@ -31,6 +31,7 @@ add_library(bblib_storage
   sqlite_store_write.cc
   transaction.cc
   uuid.cc
+  value_migrations.cc
   wal_write_buffer.cc
   writer_lock.cc
   ${BBLIB_EMBEDDED_MIGRATIONS}

@@ -5,14 +5,11 @@
 // given. A BLOB may be shorter than the schema (features appended after the experience was
 // recorded, or written by a migration): the missing trailing positions are not given.
 //
-// Also the code step of migration 0002, which moves the values of a version-1 library out of
-// the tables experience_state and experience_performance into these columns, bit for bit (the
-// doubles SQLite returns, never through text).
+// value_migrations.h moves older libraries' value rows into these BLOBs.
 //
 // Likewise `evaluations.stats` (schema version 3): per performance feature, in schema order,
 // count (int64), mean, m2 (binary64), cycle_count (int64), cycle_mean (binary64), little-endian,
-// 40 bytes; a shorter BLOB leaves the trailing features empty. Migration 0003's code step
-// moves a version-2 library's evaluation_stats rows into it.
+// 40 bytes; a shorter BLOB leaves the trailing features empty.
 //
 // Plain functions; thread-compatible. A BLOB whose length is not a whole number of values, or
 // that holds more values than the schema has features, decodes to kDataLoss.
@@ -55,15 +52,5 @@ std::string CorruptExperience(const std::string& display, const std::string& ori
 
 // The message prefix naming an evaluation row whose statistics are corrupt.
 std::string CorruptEvaluation(const std::string& display, std::int64_t id);
-
-// The code step of migration 0002_experience_values.sql (run by Migrate after its SQL, inside
-// its transaction): fills experiences.state / performance from experience_state /
-// experience_performance and drops those two tables. kDataLoss for a value row whose feature
-// is not a feature of that role of the experience's case base.
-Status MoveExperienceValuesIntoBlobs(Connection* connection);
-// The code step of migration 0003_evaluation_stats_blob.sql: fills evaluations.stats from
-// evaluation_stats and drops that table (rows of a feature not of the evaluation's case base
-// were never read, and go with it).
-Status MoveEvaluationStatsIntoBlobs(Connection* connection);
 
 }  // namespace bblib

@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "storage/experience_values.h"
+#include "storage/value_migrations.h"
 #include "storage/transaction.h"
 
 namespace bblib {

@@ -1,5 +1,7 @@
-// SqliteStore: recording experiences, Apply (import and merge) and Forget.
+// SqliteStore: write batches (and their pending evaluations), recording experiences, Apply
+// (import and merge) and Forget.
 #include <algorithm>
+#include <exception>
 #include <set>
 #include <utility>
 
@@ -9,6 +11,70 @@
 #include "storage/transaction.h"
 
 namespace bblib {
+
+Result<std::vector<Status>> SqliteStore::WriteBatch(
+    const std::vector<std::function<Status(Store&)>>& ops) {
+  std::size_t i = 0;
+  return WriteBatchFrom([&]() { return i < ops.size() ? &ops[i++] : nullptr; });
+}
+
+Result<std::vector<Status>> SqliteStore::WriteBatchFrom(const BatchSource& next) {
+  BBLIB_RETURN_IF_ERROR(RequireWritable());
+  bool outermost = !connection_->InTransaction();
+  BBLIB_ASSIGN_OR_RETURN(WriteScope batch, WriteScope::Begin(connection_.get()));
+  // The per-batch shortcuts (sqlite_store.h) hold only inside this transaction.
+  struct BatchState {
+    SqliteStore* store;
+    bool active;
+    ~BatchState() {
+      if (!active) return;
+      store->pending_.Clear();  // written before the commit, or rolled back with the batch
+      store->in_batch_ = false;
+      store->batch_version_checked_ = false;
+      store->next_contribution_id_ = 0;
+    }
+  } state{this, outermost};
+  if (outermost) {
+    pending_.Clear();
+    in_batch_ = true;
+    batch_version_checked_ = false;
+    next_contribution_id_ = 0;
+  }
+  std::vector<Status> results;
+  while (const std::function<Status(Store&)>* op = next()) {
+    BBLIB_ASSIGN_OR_RETURN(WriteScope savepoint, WriteScope::Begin(connection_.get()));
+    // A failed op's savepoint rolls back its rows; the guard undoes its pending evaluations.
+    PendingEvaluations::Guard pending(&pending_);
+    Status status;
+    try {
+      status = (*op)(*this);
+    } catch (const std::exception& e) {
+      status = Internal(std::string("a batch operation threw: ") + e.what());
+    }
+    if (status.ok()) status = savepoint.Commit();
+    if (status.ok()) {
+      pending.Keep();
+      if (outermost) pending_.Settle();  // only the whole batch can fail from here on
+    }
+    results.push_back(std::move(status));
+  }
+  // Every touched evaluation once, with what all the operations did to it.
+  if (outermost) BBLIB_RETURN_IF_ERROR(FlushPendingEvaluations());
+  BBLIB_RETURN_IF_ERROR(batch.Commit());
+  return results;
+}
+
+Status SqliteStore::FlushPendingEvaluations() {
+  if (pending_.empty()) return Status::Ok();
+  return pending_.Flush(connection_.get(), [this](std::int64_t casebase_id,
+                                                  const EvaluationKey& key,
+                                                  const PendingEvaluations::Entry& entry) {
+    // The rows now hold the entry (a rollback drops this cache, as for any write).
+    EvaluationCache& cache = evaluations_[casebase_id];
+    if (cache.size() >= kMaxCachedEvaluations) cache.clear();
+    cache[key] = {entry.id, entry.stats};
+  });
+}
 
 Result<RecordReport> SqliteStore::RecordExperiences(const std::string& casebase,
                                                     const std::vector<Experience>& experiences) {

@@ -1,7 +1,8 @@
 # The storage suite: most tests run once per backend (SQLite, and PostgreSQL when a server is
 # configured, see store_fixtures.h); pg_test.cc holds the PostgreSQL-only tests.
 set(storage_test_sources store_fixtures.cc open_test.cc record_test.cc apply_test.cc
-    forget_test.cc batch_backup_test.cc content_test.cc migration_test.cc)
+    forget_test.cc batch_backup_test.cc content_test.cc migration_test.cc
+    value_blob_test.cc)
 if(BBLIB_POSTGRES)
   list(APPEND storage_test_sources pg_test.cc)
 endif()
