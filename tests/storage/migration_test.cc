@@ -25,30 +25,6 @@
 namespace bblib::testing {
 namespace {
 
-// Doubles equal bit for bit, or both NaN ("not given").
-bool Same(double a, double b) {
-  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
-
-void ExpectSameExperience(const Experience& want, const Experience& got) {
-  SCOPED_TRACE(want.experience_id);
-  EXPECT_EQ(got.origin, want.origin);
-  EXPECT_EQ(got.configuration, want.configuration);
-  EXPECT_EQ(got.setup, want.setup);
-  EXPECT_EQ(got.source, want.source);
-  EXPECT_EQ(got.outcome, want.outcome);
-  EXPECT_EQ(got.committed_at_ms, want.committed_at_ms);
-  ASSERT_EQ(got.state.size(), want.state.size());
-  ASSERT_EQ(got.performance.size(), want.performance.size());
-  for (std::size_t i = 0; i < want.state.size(); ++i) {
-    EXPECT_TRUE(Same(got.state[i], want.state[i])) << "state " << i << ": " << got.state[i];
-  }
-  for (std::size_t i = 0; i < want.performance.size(); ++i) {
-    EXPECT_TRUE(Same(got.performance[i].mean, want.performance[i].mean)) << "mean " << i;
-    EXPECT_TRUE(Same(got.performance[i].std, want.performance[i].std)) << "std " << i;
-  }
-}
 
 constexpr const char* kUuid = "aaaaaaaa-bbbb-4ccc-8ddd-eeeeeeeeeeee";
 

@@ -21,6 +21,11 @@
 
 namespace bblib::testing {
 
+// Doubles equal bit for bit, or both NaN ("not given").
+bool SameBits(double a, double b);
+// Expects `got` to hold `want`'s fields, its values bit for bit (SameBits).
+void ExpectSameExperience(const Experience& want, const Experience& got);
+
 // The engines the storage suite runs against.
 enum class Backend { kSqlite, kPostgres };
 std::string BackendName(const ::testing::TestParamInfo<Backend>& info);
