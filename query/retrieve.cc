@@ -228,6 +228,8 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
   const bool slots_wait = snapshot.configuration_count() > kFewConfigurations;
   thread_local std::vector<std::uint64_t> seed_slots;  // SeedKey(bound, index in seed_places)
   thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> seed_places;  // block, slot
+  seed_slots.clear();  // (evaluate_seeds empties them; this covers a query left by a throw)
+  seed_places.clear();
   auto SeedSlot = [&](std::uint64_t key) {
     const auto& [block, slot] =
         seed_places[0xFFFFFFFFu - static_cast<std::uint32_t>(key & 0xFFFFFFFFu)];
