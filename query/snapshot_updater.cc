@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <new>
 #include <cmath>
 #include <tuple>
 
@@ -253,22 +254,36 @@ void Snapshot::Updater::Publish(std::uint32_t index, std::vector<Slot> slots) {
 
 namespace {
 
-// Memory for a packed arena, page-aligned and asked for transparent huge pages before it is
-// touched (Linux, THP in "madvise" mode), so that the pruned scan's scattered blocks do not
-// each cost a TLB miss; elsewhere plain heap memory. Owns the memory; not copyable.
+// Memory for a packed arena. A large one (a snapshot build) is mapped page-aligned and asked
+// for transparent huge pages before it is touched (Linux, THP in "madvise" mode), so that the
+// pruned scan's scattered blocks do not each cost a TLB miss. A small one (an incremental
+// update packs the few blocks it rebuilt: tens of KiB per group commit) is heap memory: a
+// mapping of its own cost the writer an mmap, a page fault per 4 KiB page on the first write,
+// and an munmap when the last of its blocks was freed, about 10 us per operation of a group
+// commit (docs/performance.md "Session 8: the writer's snapshot update"), and a huge page
+// cannot back less than 2 MiB anyway. Owns the memory; not copyable. The bytes start
+// uninitialized: PackFresh writes every one of them.
 class ArenaBuffer {
  public:
+  // The smallest arena that is mapped (one transparent huge page).
+  static constexpr std::size_t kMapFrom = std::size_t{2} << 20;
+  // Heap arenas are aligned like the cache lines the scan loads (and like a mapping would be
+  // for its vector loads).
+  static constexpr std::align_val_t kHeapAlignment{64};
+
   explicit ArenaBuffer(std::size_t bytes) : bytes_(std::max<std::size_t>(bytes, 1)) {
 #ifdef __linux__
-    void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (p != MAP_FAILED) {
-      madvise(p, bytes_, MADV_HUGEPAGE);  // advice only: refused, it stays 4 KiB pages
-      data_ = static_cast<std::uint8_t*>(p);
-      mapped_ = true;
-      return;
+    if (bytes_ >= kMapFrom) {
+      void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (p != MAP_FAILED) {
+        madvise(p, bytes_, MADV_HUGEPAGE);  // advice only: refused, it stays 4 KiB pages
+        data_ = static_cast<std::uint8_t*>(p);
+        mapped_ = true;
+        return;
+      }
     }
 #endif
-    data_ = new std::uint8_t[bytes_];
+    data_ = static_cast<std::uint8_t*>(::operator new(bytes_, kHeapAlignment));
   }
   ~ArenaBuffer() {
 #ifdef __linux__
@@ -277,7 +292,7 @@ class ArenaBuffer {
       return;
     }
 #endif
-    delete[] data_;
+    ::operator delete(data_, bytes_, kHeapAlignment);
   }
   ArenaBuffer(const ArenaBuffer&) = delete;
   ArenaBuffer& operator=(const ArenaBuffer&) = delete;
