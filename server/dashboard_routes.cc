@@ -212,4 +212,18 @@ const std::vector<std::pair<std::string, std::string>>& SecurityHeaders() {
   return headers;
 }
 
+const std::vector<std::pair<std::string, std::string>>& ApiSecurityHeaders() {
+  static const std::vector<std::pair<std::string, std::string>> headers = {
+      {"Content-Security-Policy", "default-src 'none'; frame-ancestors 'none'"},
+      {"X-Content-Type-Options", "nosniff"},
+      {"Cross-Origin-Resource-Policy", "same-origin"},
+  };
+  return headers;
+}
+
+bool IsDocumentRoute(RouteId route) {
+  return route == RouteId::kDashboard || route == RouteId::kDashboardScript ||
+         route == RouteId::kDashboardStyle || route == RouteId::kPlot;
+}
+
 }  // namespace bblib

@@ -24,8 +24,23 @@ RouteReply PlotRoute(Service& service, const std::string& casebase, const std::s
 // kDashboard (/), kDashboardScript (/dashboard.js), kDashboardStyle (/dashboard.css).
 RouteReply DashboardAssetRoute(RouteId route);
 
-// The security headers of every response: the dashboard's Content-Security-Policy (scripts,
-// styles and requests to this origin only, no framing) and friends.
+// The security headers of the documents a browser renders (IsDocumentRoute: the dashboard's
+// page, script and style, the plots): the dashboard's Content-Security-Policy (scripts, styles
+// and requests to this origin only, no framing), nosniff, X-Frame-Options for browsers without
+// frame-ancestors, no referrer, same-origin resources only.
 const std::vector<std::pair<std::string, std::string>>& SecurityHeaders();
+
+// The security headers of every other response (the API's JSON, /metrics, errors and unknown
+// routes): nothing may load or frame it (`default-src 'none'; frame-ancestors 'none'`, stricter
+// than the documents' policy, since an answer needs nothing), nosniff (a browser never renders
+// it as markup), same-origin resources only (no cross-origin no-cors read). X-Frame-Options and
+// Referrer-Policy are left out: an answer that is never rendered has nothing to frame and no
+// link or subresource to send a referrer to (OWASP's REST Security Cheat Sheet; docs/server.md
+// "Security headers"). Five fewer header lines of about 250 bytes on every API answer.
+const std::vector<std::pair<std::string, std::string>>& ApiSecurityHeaders();
+
+// Whether the route serves a document a browser renders (SecurityHeaders) rather than an API
+// answer (ApiSecurityHeaders).
+bool IsDocumentRoute(RouteId route);
 
 }  // namespace bblib

@@ -72,13 +72,18 @@ const HeaderNames& Names() {
 // The security headers as a header map, made once: a new response's (empty) headers are
 // assigned a copy of it, which clones the tree without the case-insensitive comparisons of
 // five inserts (cpp-httplib's `ci` compares through tolower, a character at a time).
-const httplib::Headers& SecurityHeaderMap() {
-  static const httplib::Headers* const headers = [] {
+const httplib::Headers& SecurityHeaderMap(bool document) {
+  static const httplib::Headers* const documents = [] {
     auto* map = new httplib::Headers;
     for (const auto& [name, value] : SecurityHeaders()) map->emplace(name, value);
     return map;
   }();
-  return *headers;
+  static const httplib::Headers* const answers = [] {
+    auto* map = new httplib::Headers;
+    for (const auto& [name, value] : ApiSecurityHeaders()) map->emplace(name, value);
+    return map;
+  }();
+  return document ? *documents : *answers;
 }
 
 const std::string& HeaderValue(const httplib::Request& req, const std::string& key) {
@@ -155,10 +160,13 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   const RouteMatch& match = tls_request.match;
   // Constant names and values without CR or LF: what Response::set_header adds after checking.
   // The response has no header yet (cpp-httplib adds its own when it writes the response).
+  const bool document = match.kind == RouteMatch::Kind::kFound && IsDocumentRoute(match.route);
   if (res.headers.empty()) {
-    res.headers = SecurityHeaderMap();
+    res.headers = SecurityHeaderMap(document);
   } else {
-    for (const auto& [name, value] : SecurityHeaders()) res.headers.emplace(name, value);
+    for (const auto& [name, value] : document ? SecurityHeaders() : ApiSecurityHeaders()) {
+      res.headers.emplace(name, value);
+    }
   }
   if (!options.cors_origin.empty()) {
     res.set_header("Access-Control-Allow-Origin", options.cors_origin);

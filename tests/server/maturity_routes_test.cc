@@ -204,7 +204,28 @@ TEST(DashboardAssetsTest, PageNeedsNoTokenDataDoesAndHostIsChecked) {
   EXPECT_EQ(client.Get(kCb + "/plots/growth.svg")->status, 200);
   auto stats = client.Get(kCb + "/stats");
   EXPECT_EQ(stats->status, 200);
-  EXPECT_FALSE(stats->get_header_value("Content-Security-Policy").empty());
+  // An API answer is never rendered: the strict policy, nosniff and same-origin, nothing else
+  // (docs/server.md "Security headers"); the plots are documents and keep the full set.
+  auto expect_api_headers = [](const httplib::Result& r, const std::string& what) {
+    ASSERT_TRUE(r) << what;
+    EXPECT_EQ(r->get_header_value("Content-Security-Policy"),
+              "default-src 'none'; frame-ancestors 'none'") << what;
+    EXPECT_EQ(r->get_header_value("X-Content-Type-Options"), "nosniff") << what;
+    EXPECT_EQ(r->get_header_value("Cross-Origin-Resource-Policy"), "same-origin") << what;
+    EXPECT_FALSE(r->has_header("X-Frame-Options")) << what;
+    EXPECT_FALSE(r->has_header("Referrer-Policy")) << what;
+  };
+  expect_api_headers(stats, "stats");
+  expect_api_headers(client.Get("/v1/health"), "health");
+  expect_api_headers(client.Get("/metrics"), "metrics");
+  expect_api_headers(client.Get("/v1/no-such-route"), "404");
+  expect_api_headers(client.Post(kCb + "/query", "{", "application/json"), "400");
+  auto plot = client.Get(kCb + "/plots/growth.svg");
+  ASSERT_TRUE(plot);
+  EXPECT_NE(plot->get_header_value("Content-Security-Policy").find("script-src 'self'"),
+            std::string::npos);
+  EXPECT_EQ(plot->get_header_value("X-Frame-Options"), "DENY");
+  EXPECT_EQ(plot->get_header_value("Referrer-Policy"), "no-referrer");
   // The page is not served to a foreign Host (DNS rebinding).
   std::string raw = server.Raw("GET / HTTP/1.1\r\nHost: evil.example\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(raw.rfind("HTTP/1.1 403", 0), 0u) << raw.substr(0, 200);
