@@ -9,11 +9,20 @@
 namespace bblib {
 
 std::string FormatNumber(double value) {
-  if (value == 0) return "0";  // folds -0 into 0
+  std::string out;
+  AppendNumber(out, value);
+  return out;
+}
+
+void AppendNumber(std::string& out, double value) {
+  if (value == 0) {
+    out.push_back('0');  // folds -0 into 0
+    return;
+  }
   char buffer[32];
   auto [end, error] = std::to_chars(buffer, buffer + sizeof(buffer), value);
   BBLIB_CHECK(error == std::errc());
-  return std::string(buffer, end);
+  out.append(buffer, end);
 }
 
 bool IsValidUtf8(std::string_view text, std::size_t* bad_offset) {
@@ -52,27 +61,36 @@ bool IsValidUtf8(std::string_view text, std::size_t* bad_offset) {
 }
 
 std::string JsonQuote(std::string_view text) {
-  std::string out = "\"";
-  for (char c : text) {
-    auto byte = static_cast<unsigned char>(c);
+  std::string out;
+  out.reserve(text.size() + 2);
+  AppendJsonQuote(out, text);
+  return out;
+}
+
+void AppendJsonQuote(std::string& out, std::string_view text) {
+  out.push_back('"');
+  std::size_t run = 0;  // start of the characters not yet appended, which need no escape
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && c != '"' && c != '\\') continue;
+    out.append(text.data() + run, i - run);
+    run = i + 1;
     switch (c) {
       case '"': out += "\\\""; break;
       case '\\': out += "\\\\"; break;
       case '\n': out += "\\n"; break;
       case '\r': out += "\\r"; break;
       case '\t': out += "\\t"; break;
-      default:
-        if (byte < 0x20) {
-          char escaped[8];
-          std::snprintf(escaped, sizeof(escaped), "\\u%04x", byte);
-          out += escaped;
-        } else {
-          out.push_back(c);
-        }
+      default: {
+        char escaped[8];
+        std::snprintf(escaped, sizeof(escaped), "\\u%04x", byte);
+        out += escaped;
+      }
     }
   }
+  out.append(text.data() + run, text.size() - run);
   out.push_back('"');
-  return out;
 }
 
 }  // namespace bblib

@@ -91,26 +91,45 @@ Status Experience::Validate(const Schema& schema, bool require_complete) const {
 
 std::string Experience::ContentDigest(const Schema& schema,
                                       const std::string& configuration_hash) const {
+  // Appended in place (JsonQuote and FormatNumber would each make a temporary string): the
+  // bytes are those ExperienceTest.ContentDigestIsPinned pins.
   std::string text;
-  text.reserve(64 + 48 * (state.size() + performance.size()));
-  text += "{\"configuration\":" + JsonQuote(configuration_hash) +
-                     ",\"outcome\":" + JsonQuote(OutcomeName(outcome)) + ",\"performance\":{";
+  text.reserve(160 + configuration_hash.size() + setup.size() + source.size() +
+               40 * (state.size() + performance.size()));
+  text += "{\"configuration\":";
+  AppendJsonQuote(text, configuration_hash);
+  text += ",\"outcome\":";
+  AppendJsonQuote(text, OutcomeName(outcome));
+  text += ",\"performance\":{";
   bool first = true;
   for (std::size_t i = 0; i < performance.size(); ++i) {
     if (std::isnan(performance[i].mean)) continue;
-    if (!first) text += ",";
+    if (!first) text.push_back(',');
     first = false;
-    text += JsonQuote(schema.performance[i].name) + ":[" + FormatNumber(performance[i].mean) + ",";
-    text += std::isnan(performance[i].std) ? "null" : FormatNumber(performance[i].std);
-    text += "]";
+    AppendJsonQuote(text, schema.performance[i].name);
+    text += ":[";
+    AppendNumber(text, performance[i].mean);
+    text.push_back(',');
+    if (std::isnan(performance[i].std)) {
+      text += "null";
+    } else {
+      AppendNumber(text, performance[i].std);
+    }
+    text.push_back(']');
   }
-  text += "},\"setup\":" + JsonQuote(setup) + ",\"source\":" + JsonQuote(source) + ",\"state\":{";
+  text += "},\"setup\":";
+  AppendJsonQuote(text, setup);
+  text += ",\"source\":";
+  AppendJsonQuote(text, source);
+  text += ",\"state\":{";
   first = true;
   for (std::size_t i = 0; i < state.size(); ++i) {
     if (std::isnan(state[i])) continue;
-    if (!first) text += ",";
+    if (!first) text.push_back(',');
     first = false;
-    text += JsonQuote(schema.state[i].name) + ":" + FormatNumber(state[i]);
+    AppendJsonQuote(text, schema.state[i].name);
+    text.push_back(':');
+    AppendNumber(text, state[i]);
   }
   text += "}}";
   return Sha256Hex(text);

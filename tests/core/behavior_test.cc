@@ -185,5 +185,34 @@ TEST(ExperienceTest, ValidationAndDigest) {
   EXPECT_FALSE(SetupMatches("sim", "real"));
 }
 
+
+// The digest is an experience's identity in every library (duplicates, merges): its bytes may
+// never change. Pinned on values that exercise each branch of the canonical text: escapes in the
+// setup and source, a missing state value and a missing performance mean (both left out), a
+// missing cycle std (null), -0 (written 0), exponents, integral and 17-digit values.
+TEST(ExperienceTest, ContentDigestIsPinned) {
+  Schema schema = ReferenceHexapodSchema();
+  Experience e;
+  e.experience_id = "pin-1";
+  e.configuration = "c";
+  e.setup = "sim:\"quoted\"\\tab\t";
+  e.source = "op\n3\x01";
+  e.state = {0.04, kAbsent, -0.0, 1e-7};
+  e.performance.assign(10, PerformanceValue{1.0, 0.5});
+  e.performance[1] = PerformanceValue{kAbsent, kAbsent};
+  e.performance[2] = PerformanceValue{-123.456789012345678, kAbsent};
+  e.performance[3] = PerformanceValue{2.5e21, 0.1 + 0.2};
+  e.outcome = Outcome::kFailure;
+  EXPECT_EQ(e.ContentDigest(schema, "h\"ash"),
+            "50b7e70fee7c7b030d6b8d5841ee1f5d42615a44fe742b1692d639108845f9ed");
+  Experience plain;
+  plain.setup = "real";
+  plain.source = "s";
+  plain.state = {0.1, 2, 3, 0.25};
+  plain.performance.assign(10, PerformanceValue{45.2, 3.1});
+  EXPECT_EQ(plain.ContentDigest(schema, std::string(64, 'a')),
+            "def637979fbc6b644adfceb49d592c838c37ede2719c680e789402eb1ec115b6");
+}
+
 }  // namespace
 }  // namespace bblib

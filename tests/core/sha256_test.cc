@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
 
 #include "core/behavior.h"
@@ -36,6 +37,51 @@ TEST(CanonicalTest, NumbersInShortestRoundTripForm) {
   EXPECT_EQ(FormatNumber(0.1 + 0.2), "0.30000000000000004");
   EXPECT_EQ(FormatNumber(1e-7), "1e-07");
   EXPECT_EQ(JsonQuote("a\"b\\c\n\x01"), "\"a\\\"b\\\\c\\n\\u0001\"");
+}
+
+// Every byte, alone and between plain runs, against the character-at-a-time form JsonQuote had
+// before it appended runs (content digests depend on these bytes), and AppendJsonQuote /
+// AppendNumber append exactly JsonQuote / FormatNumber.
+TEST(CanonicalTest, QuotingEveryByteMatchesTheCharacterAtATimeForm) {
+  auto reference = [](std::string_view text) {
+    std::string out = "\"";
+    for (char c : text) {
+      auto byte = static_cast<unsigned char>(c);
+      switch (c) {
+        case '"': out += "\\\""; break;
+        case '\\': out += "\\\\"; break;
+        case '\n': out += "\\n"; break;
+        case '\r': out += "\\r"; break;
+        case '\t': out += "\\t"; break;
+        default:
+          if (byte < 0x20) {
+            char escaped[8];
+            std::snprintf(escaped, sizeof(escaped), "\\u%04x", byte);
+            out += escaped;
+          } else {
+            out.push_back(c);
+          }
+      }
+    }
+    return out + "\"";
+  };
+  std::string all;
+  for (int b = 0; b < 256; ++b) {
+    const std::string one(1, static_cast<char>(b));
+    EXPECT_EQ(JsonQuote(one), reference(one)) << b;
+    EXPECT_EQ(JsonQuote("ab" + one + "cd" + one), reference("ab" + one + "cd" + one)) << b;
+    all += one;
+  }
+  EXPECT_EQ(JsonQuote(all), reference(all));
+  EXPECT_EQ(JsonQuote(""), "\"\"");
+  std::string out = "x";
+  AppendJsonQuote(out, all);
+  EXPECT_EQ(out, "x" + JsonQuote(all));
+  for (double v : {0.0, -0.0, 50.0, 0.51, 1e-7, -123.456789012345678, 2.5e21, 0.1 + 0.2}) {
+    std::string number = "y";
+    AppendNumber(number, v);
+    EXPECT_EQ(number, "y" + FormatNumber(v)) << v;
+  }
 }
 
 }  // namespace
