@@ -28,12 +28,28 @@ namespace {
 // appends about 90 frames (about 2.7 per experience: the rows, their index pages and the touched
 // evaluations), so with the default the writer checkpointed inside every ~11th commit under
 // load. With 16 384 pages (64 MiB at the 4 KiB page size) the server's idle checkpoint
-// (Checkpoint(), TRUNCATE, after 500 ms without writes) does the work, and under continuous
+// (Checkpoint(), RESTART, after 500 ms without writes) does the work, and under continuous
 // load a checkpoint still runs once the WAL passes 16 384 pages (about every 6 000 experiences),
 // which bounds the WAL to about 64 MiB while no reader pins old frames. Durability is unchanged:
 // every commit still syncs the WAL (synchronous FULL by default); only when the WAL is copied
 // into the main file changes.
 constexpr int kWalAutocheckpointPages = 16384;
+
+// The WAL file is kept and written over, not emptied: the idle checkpoint is RESTART (every
+// frame into the main file, and the next commit writes from the start of the same file), and
+// PRAGMA journal_size_limit cuts a WAL that has grown past the bound (a reader pinned old
+// frames) back to it when it restarts. Overwriting blocks the file already has is cheaper than
+// appending new ones: on this machine's ext4, for a group commit's 54 pages, write 35-39 us of
+// CPU instead of 66-69, fdatasync 57-64 us instead of 95-120 and 0.30-0.40 ms instead of
+// 0.52-0.59 ms of wall time (an append also makes the file system allocate blocks and journal
+// the new size); SQLite's documentation says the same of WAL reuse. The file then stays at
+// most about the bound (64 MiB at 4 KiB pages); the last connection's close still checkpoints
+// and deletes it. (Until session 8 the idle checkpoint was TRUNCATE: every burst of writes
+// appended again.)
+std::int64_t WalSizeLimit(std::int64_t page_size) {
+  constexpr std::int64_t kWalHeader = 32, kFrameHeader = 24;  // SQLite's WAL format
+  return kWalHeader + kWalAutocheckpointPages * (page_size + kFrameHeader);
+}
 
 bool Exists(const std::string& path) {
   struct stat info {};
@@ -127,6 +143,9 @@ Status SqliteStore::Initialize(const std::string& path, const OpenOptions& optio
       if (mode.empty() || mode[0] != "wal") return Internal(path + ": cannot enable WAL mode");
       BBLIB_RETURN_IF_ERROR(connection_->Exec("PRAGMA wal_autocheckpoint = " +
                                               std::to_string(kWalAutocheckpointPages)));
+      BBLIB_ASSIGN_OR_RETURN(std::int64_t page_size, connection_->QueryInt("PRAGMA page_size"));
+      BBLIB_RETURN_IF_ERROR(connection_->Exec("PRAGMA journal_size_limit = " +
+                                              std::to_string(WalSizeLimit(page_size))));
     }
     BBLIB_RETURN_IF_ERROR(connection_->Exec(options.sync == SyncMode::kFull
                                                 ? "PRAGMA synchronous = FULL"
@@ -211,8 +230,9 @@ Status SqliteStore::Checkpoint() {
   if (connection_->InTransaction()) {
     return FailedPrecondition("cannot checkpoint " + path_ + " inside a write batch");
   }
-  // Answers (busy, wal frames, checkpointed frames); busy = 1 means readers kept part of it.
-  BBLIB_ASSIGN_OR_RETURN(auto rows, connection_->QueryTexts("PRAGMA wal_checkpoint(TRUNCATE)"));
+  // RESTART, not TRUNCATE: the next commit writes over the file (WalSizeLimit above). Answers
+  // (busy, wal frames, checkpointed frames); busy = 1 means readers kept part of it.
+  BBLIB_ASSIGN_OR_RETURN(auto rows, connection_->QueryTexts("PRAGMA wal_checkpoint(RESTART)"));
   return Status::Ok();
 }
 

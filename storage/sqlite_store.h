@@ -65,8 +65,10 @@ class SqliteStore final : public Store {
       const std::vector<std::function<Status(Store&)>>& ops) override;
   Result<std::vector<Status>> WriteBatchFrom(const BatchSource& next) override;
   Status Backup(const std::string& out_path) override;
-  // PRAGMA wal_checkpoint(TRUNCATE): moves the WAL into the main file and empties it. Busy
-  // readers make it partial, which is not an error; inside a transaction it is refused.
+  // PRAGMA wal_checkpoint(RESTART): moves the WAL into the main file, and the next commit
+  // writes over the same file from its start (cheaper than appending; journal_size_limit keeps
+  // it bounded). Busy readers make it partial, which is not an error; inside a transaction it
+  // is refused.
   Status Checkpoint() override;
 
  private:

@@ -161,17 +161,48 @@ TEST_P(BackupTest, ACopyMadeWhileAnotherConnectionWritesIsConsistent) {
   EXPECT_EQ(n, counts->experiences);
 }
 
-TEST(CheckpointTest, EmptiesTheWalAndKeepsEverything) {
+// The checkpoint moves every frame into the main file and keeps the WAL file, which the next
+// commits write over from its start instead of appending (sqlite_store.cc, WalSizeLimit).
+TEST(CheckpointTest, MovesTheWalIntoTheFileAndTheNextCommitsWriteOverIt) {
   TempDir dir;
   std::string path = dir.File("lib.db");
   auto store = MustOpen(path);
   Populate(*store);
   ASSERT_TRUE(store->RecordExperiences("hexapod", RandomExperiences(95, 100, "e", "op1")).ok());
-  ASSERT_GT(std::filesystem::file_size(path + "-wal"), 0u);
+  const auto wal_size = std::filesystem::file_size(path + "-wal");
+  ASSERT_GT(wal_size, 0u);
   std::string before = Dump(*store);
+  auto first = store->Count("hexapod");
+  ASSERT_TRUE(first.ok());
   ASSERT_TRUE(store->Checkpoint().ok());
-  EXPECT_EQ(std::filesystem::file_size(path + "-wal"), 0u);
+  // Everything is in the main file: a reader of the main file alone (the WAL copied away
+  // would be needed otherwise) sees it all.
+  {
+    TempDir copy;
+    std::filesystem::copy_file(path, copy.File("lib.db"));
+    OpenOptions read_only;
+    read_only.read_only = true;
+    auto alone = OpenStore(copy.File("lib.db"), read_only);
+    ASSERT_TRUE(alone.ok()) << alone.status().ToString();
+    EXPECT_EQ(Dump(**alone), before);
+  }
+  EXPECT_EQ(std::filesystem::file_size(path + "-wal"), wal_size);  // kept, not emptied
   EXPECT_EQ(Dump(*store), before);
+  // Smaller commits than the first: written over the start of the file, which does not grow.
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(store
+                    ->RecordExperiences("hexapod", RandomExperiences(96 + i, 10,
+                                                                     "r" + std::to_string(i),
+                                                                     "op1"))
+                    .ok());
+    EXPECT_EQ(std::filesystem::file_size(path + "-wal"), wal_size) << i;
+  }
+  store.reset();
+  auto reopened = MustOpen(path);
+  auto counts = reopened->Count("hexapod");
+  ASSERT_TRUE(counts.ok());
+  EXPECT_EQ(counts->experiences, first->experiences + 30);
+  store = std::move(reopened);
   auto inside = store->WriteBatch({[](Store& s) { return s.Checkpoint(); }});
   ASSERT_TRUE(inside.ok());
   EXPECT_EQ((*inside)[0].code(), StatusCode::kFailedPrecondition);
