@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <vector>
 
 #include "query/scan.h"
@@ -206,6 +207,39 @@ void BlockScans::Begin(const Snapshot& snapshot) {
     epoch_ = 1;
   }
   used_ = 0;
+  block_count_ = snapshot.block_count();
+  order_made_ = false;
+}
+
+namespace {
+
+// The exact phase's block order as a heap comparison: a block pops before those with a lower
+// bound, and before those of a higher index at the same bound.
+bool VisitedAfter(const std::pair<double, std::uint32_t>& x,
+                  const std::pair<double, std::uint32_t>& y) {
+  return x.first != y.first ? x.first < y.first : x.second > y.second;
+}
+
+}  // namespace
+
+bool BlockScans::Ordered(std::size_t i, const std::function<float(std::uint32_t)>& block_bound,
+                         std::uint32_t* block, double* bound) {
+  if (!order_made_) {
+    order_made_ = true;
+    order_heap_.clear();
+    ordered_.clear();
+    for (std::uint32_t b = 0; b < block_count_; ++b) order_heap_.emplace_back(block_bound(b), b);
+    std::make_heap(order_heap_.begin(), order_heap_.end(), VisitedAfter);
+  }
+  while (ordered_.size() <= i && !order_heap_.empty()) {
+    std::pop_heap(order_heap_.begin(), order_heap_.end(), VisitedAfter);
+    ordered_.push_back(order_heap_.back());
+    order_heap_.pop_back();
+  }
+  if (i >= ordered_.size()) return false;
+  *bound = ordered_[i].first;
+  *block = ordered_[i].second;
+  return true;
 }
 
 const float* BlockScans::Get(const Snapshot& snapshot, const PreparedQuery& query,
@@ -251,22 +285,36 @@ std::optional<ConfigResult> EvaluateConfiguration(
     // few of them.)
     thread_local std::vector<std::pair<double, std::uint32_t>> order;
     thread_local std::vector<float> run_scan;
-    order.clear();
-    for (std::uint32_t b : holders) order.emplace_back(block_bound(b), b);
-    // A heap, not a sort: most holders of a large configuration are never visited.
-    auto weaker = [](const auto& x, const auto& y) {
-      return x.first != y.first ? x.first < y.first : x.second > y.second;
-    };
-    std::make_heap(order.begin(), order.end(), weaker);
+    // A configuration in at least half the blocks walks the query's shared order of all
+    // blocks (BlockScans::Ordered), skipping those it is not in; the others a heap of their
+    // own blocks (a heap, not a sort: most holders of a large configuration are never
+    // visited). Both visit its blocks in the same order.
+    const bool shared_order = 2 * holders.size() >= snapshot.block_count();
+    std::size_t next = 0;
+    if (!shared_order) {
+      order.clear();
+      for (std::uint32_t b : holders) order.emplace_back(block_bound(b), b);
+      std::make_heap(order.begin(), order.end(), VisitedAfter);
+    }
     float best = -2.0f;
-    while (!order.empty()) {
-      std::pop_heap(order.begin(), order.end(), weaker);
-      const auto [bound, b] = order.back();
-      order.pop_back();
+    while (true) {
+      double bound;
+      std::uint32_t b;
+      if (shared_order) {
+        if (!block_scans.Ordered(next++, block_bound, &b, &bound)) break;
+      } else {
+        if (order.empty()) break;
+        std::pop_heap(order.begin(), order.end(), VisitedAfter);
+        std::tie(bound, b) = order.back();
+        order.pop_back();
+      }
+      // (In the shared order, a block the configuration is not in ends the walk as well: the
+      // blocks after it are bounded by its bound.)
       if (bound < static_cast<double>(best) - static_cast<double>(kCandidateMargin)) break;
       const Block& block = *snapshot.blocks()[b];
-      if (run_scan.size() < block.capacity) run_scan.resize(block.capacity);
       const auto [runs, runs_end] = block.Runs(config);
+      if (runs == runs_end) continue;  // (the shared order only)
+      if (run_scan.size() < block.capacity) run_scan.resize(block.capacity);
       const float* values = static_cast<std::size_t>(runs_end - runs) >= kScannedRuns
                                 ? block_scans.Get(snapshot, query, b)
                                 : run_scan.data();

@@ -45,9 +45,20 @@ class BlockScans {
   void Begin(const Snapshot& snapshot);
   // The scan values of block `b`'s slots under `query` (ScanBlock without lanes).
   const float* Get(const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t b);
+  // The i-th block of the snapshot in the exact phase's visiting order (highest `block_bound`
+  // first, then the lowest index), with its bound in `*bound`; false past the last block. Made
+  // on first use in a query and extended as far as asked (a heap of every block's bound), so
+  // that configurations with runs in most blocks share one order instead of each making a heap
+  // of its own blocks (a library of ten configurations tried in a thousand contexts: 79 blocks
+  // each, of which the first six or so are visited).
+  bool Ordered(std::size_t i, const std::function<float(std::uint32_t)>& block_bound,
+               std::uint32_t* block, double* bound);
 
  private:
   std::uint32_t epoch_ = 0;
+  std::size_t block_count_ = 0;
+  bool order_made_ = false;
+  std::vector<std::pair<double, std::uint32_t>> order_heap_, ordered_;
   std::vector<std::uint32_t> stamp_, slice_;  // per block: scanned in this epoch, into slice
   std::vector<std::vector<float>> slices_;    // reused across queries; never reallocated
   std::size_t used_ = 0;
