@@ -52,5 +52,10 @@ struct PreparedQuery {
 // "field" detail is a JSON pointer into the query body (by feature name).
 Result<PreparedQuery> PrepareQuery(const QueryRequest& request, const Schema& schema,
                                    const std::vector<std::string>& setups);
+// The same into `*out`, whose vectors are emptied and refilled (their capacity kept: a querying
+// thread's PreparedQuery costs no allocation after its first queries). On failure `*out` is
+// left partly filled and must not be used.
+Status PrepareQueryInto(const QueryRequest& request, const Schema& schema,
+                        const std::vector<std::string>& setups, PreparedQuery* out);
 
 }  // namespace bblib::query

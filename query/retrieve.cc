@@ -88,8 +88,11 @@ class Pool {
 
 Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
                         const RetrieveOptions& options, RetrieveStats* stats) {
-  BBLIB_ASSIGN_OR_RETURN(PreparedQuery query,
-                         PrepareQuery(request, snapshot.schema(), snapshot.setups()));
+  // The thread's prepared query, refilled: its vectors keep their capacity across queries.
+  thread_local PreparedQuery prepared;
+  BBLIB_RETURN_IF_ERROR(
+      PrepareQueryInto(request, snapshot.schema(), snapshot.setups(), &prepared));
+  const PreparedQuery& query = prepared;
   RetrieveStats local;
   RetrieveStats& counters = stats ? *stats : local;
   counters = {};
