@@ -59,6 +59,29 @@ SortedKeys SortByName(const std::vector<Feature>& features) {
   return out;
 }
 
+// SortByName of a schema's features, kept per thread for the last schema seen: a query answer
+// is encoded for the same schema again and again. The cache is used only when the names are
+// those it was made from (compared each time: a schema may be freed and another allocated at
+// its address), so it never depends on the schema's identity.
+template <typename Feature>
+class SortedKeysCache {
+ public:
+  const SortedKeys& Get(const std::vector<Feature>& features) {
+    bool same = names_.size() == features.size();
+    for (std::size_t i = 0; same && i < features.size(); ++i) same = names_[i] == features[i].name;
+    if (!same) {
+      keys_ = SortByName(features);
+      names_.clear();
+      for (const Feature& f : features) names_.push_back(f.name);
+    }
+    return keys_;
+  }
+
+ private:
+  std::vector<std::string> names_;
+  SortedKeys keys_;
+};
+
 void AppendInt(std::string& out, std::int64_t value) {
   char text[24];
   auto [end, error] = std::to_chars(text, text + sizeof(text), value);
@@ -255,8 +278,10 @@ void AppendChoice(std::string& out, const Choice& choice) {
 
 std::string EncodeAnswer(const Answer& answer, const Schema& schema) {
   // Keys in ascending order at every level.
-  const SortedKeys state = SortByName(schema.state);
-  const SortedKeys performance = SortByName(schema.performance);
+  thread_local SortedKeysCache<StateFeature> state_keys;
+  thread_local SortedKeysCache<PerformanceFeature> performance_keys;
+  const SortedKeys& state = state_keys.Get(schema.state);
+  const SortedKeys& performance = performance_keys.Get(schema.performance);
   std::string out;
   out.reserve(1024 + 640 * answer.candidates.size() + 96 * answer.rejected.size());
 

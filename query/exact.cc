@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
+#include <cstring>
 #include <vector>
 
 #include "query/scan.h"
@@ -213,11 +213,28 @@ void BlockScans::Begin(const Snapshot& snapshot) {
 
 namespace {
 
-// The exact phase's block order as a heap comparison: a block pops before those with a lower
-// bound, and before those of a higher index at the same bound.
-bool VisitedAfter(const std::pair<double, std::uint32_t>& x,
-                  const std::pair<double, std::uint32_t>& y) {
-  return x.first != y.first ? x.first < y.first : x.second > y.second;
+// A block in the exact phase's visiting order as one integer: its bound's bits, mapped so that
+// they order as the float does (negatives inverted, positives above them; -0 counts as +0),
+// above the complement of its index, so that the heaps compare integers: a higher bound
+// first, then the lower index.
+std::uint64_t BlockKey(float bound, std::uint32_t block) {
+  const float value = bound + 0.0f;  // -0 becomes +0
+  std::uint32_t bits;
+  std::memcpy(&bits, &value, sizeof(bits));
+  bits = (bits & 0x80000000u) != 0 ? ~bits : bits | 0x80000000u;
+  return (std::uint64_t{bits} << 32) | (0xFFFFFFFFu - block);
+}
+
+float KeyBound(std::uint64_t key) {
+  auto bits = static_cast<std::uint32_t>(key >> 32);
+  bits = (bits & 0x80000000u) != 0 ? bits & 0x7FFFFFFFu : ~bits;
+  float bound;
+  std::memcpy(&bound, &bits, sizeof(bound));
+  return bound;
+}
+
+std::uint32_t KeyBlock(std::uint64_t key) {
+  return 0xFFFFFFFFu - static_cast<std::uint32_t>(key & 0xFFFFFFFFu);
 }
 
 }  // namespace
@@ -228,17 +245,17 @@ bool BlockScans::Ordered(std::size_t i, const std::function<float(std::uint32_t)
     order_made_ = true;
     order_heap_.clear();
     ordered_.clear();
-    for (std::uint32_t b = 0; b < block_count_; ++b) order_heap_.emplace_back(block_bound(b), b);
-    std::make_heap(order_heap_.begin(), order_heap_.end(), VisitedAfter);
+    for (std::uint32_t b = 0; b < block_count_; ++b) order_heap_.push_back(BlockKey(block_bound(b), b));
+    std::make_heap(order_heap_.begin(), order_heap_.end());
   }
   while (ordered_.size() <= i && !order_heap_.empty()) {
-    std::pop_heap(order_heap_.begin(), order_heap_.end(), VisitedAfter);
+    std::pop_heap(order_heap_.begin(), order_heap_.end());
     ordered_.push_back(order_heap_.back());
     order_heap_.pop_back();
   }
   if (i >= ordered_.size()) return false;
-  *bound = ordered_[i].first;
-  *block = ordered_[i].second;
+  *bound = KeyBound(ordered_[i]);
+  *block = KeyBlock(ordered_[i]);
   return true;
 }
 
@@ -283,7 +300,7 @@ std::optional<ConfigResult> EvaluateConfiguration(
     // margin, holds neither e_max nor a tie, and neither do the blocks after it. (A
     // configuration tried in a thousand contexts has runs in most blocks; near queries read a
     // few of them.)
-    thread_local std::vector<std::pair<double, std::uint32_t>> order;
+    thread_local std::vector<std::uint64_t> order;  // BlockKey
     thread_local std::vector<float> run_scan;
     // A configuration in at least half the blocks walks the query's shared order of all
     // blocks (BlockScans::Ordered), skipping those it is not in; the others a heap of their
@@ -293,8 +310,8 @@ std::optional<ConfigResult> EvaluateConfiguration(
     std::size_t next = 0;
     if (!shared_order) {
       order.clear();
-      for (std::uint32_t b : holders) order.emplace_back(block_bound(b), b);
-      std::make_heap(order.begin(), order.end(), VisitedAfter);
+      for (std::uint32_t b : holders) order.push_back(BlockKey(block_bound(b), b));
+      std::make_heap(order.begin(), order.end());
     }
     float best = -2.0f;
     while (true) {
@@ -304,8 +321,9 @@ std::optional<ConfigResult> EvaluateConfiguration(
         if (!block_scans.Ordered(next++, block_bound, &b, &bound)) break;
       } else {
         if (order.empty()) break;
-        std::pop_heap(order.begin(), order.end(), VisitedAfter);
-        std::tie(bound, b) = order.back();
+        std::pop_heap(order.begin(), order.end());
+        bound = KeyBound(order.back());
+        b = KeyBlock(order.back());
         order.pop_back();
       }
       // (In the shared order, a block the configuration is not in ends the walk as well: the

@@ -58,7 +58,7 @@ class BlockScans {
   std::uint32_t epoch_ = 0;
   std::size_t block_count_ = 0;
   bool order_made_ = false;
-  std::vector<std::pair<double, std::uint32_t>> order_heap_, ordered_;
+  std::vector<std::uint64_t> order_heap_, ordered_;  // exact.cc's BlockKey
   std::vector<std::uint32_t> stamp_, slice_;  // per block: scanned in this epoch, into slice
   std::vector<std::vector<float>> slices_;    // reused across queries; never reallocated
   std::size_t used_ = 0;
