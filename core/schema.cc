@@ -35,8 +35,20 @@ int StateFeature::Bin(double value) const {
 }
 
 double StateFeature::BinCenter(int bin) const {
-  double center = min + bin * step;
-  return std::clamp(center, min, max);
+  // min + bin * step in decimal, so that a center prints as the number it is (0.04, not
+  // 0.040000000000000036, which -0.3 + 17 * 0.02 gives in binary): with K = 10^d for the
+  // fewest decimals d <= 15 such that min and step are the doubles nearest to decimals of d
+  // places (round(min K) / K == min, the same for step: both divisions are correctly rounded),
+  // the center is (round(min K) + bin round(step K)) / K, an exact integer over a power of ten
+  // and so the double nearest that decimal. Otherwise (a step like 1/3), in binary.
+  double scale = 1;
+  for (int d = 0; d <= 15; ++d, scale *= 10) {
+    const double rm = std::round(min * scale), rs = std::round(step * scale);
+    if (rm / scale != min || rs / scale != step) continue;
+    if (std::fabs(rm) + std::fabs(bin * rs) >= 0x1p53) break;  // not an exact integer
+    return std::clamp((rm + bin * rs) / scale, min, max);
+  }
+  return std::clamp(min + bin * step, min, max);
 }
 
 double StateFeature::Normalize(double value) const {

@@ -30,7 +30,8 @@ struct StateFeature {
   int MaxBin() const;
   // Bin index floor((v - min) / step + 0.5) in double precision, clamped to [0, N].
   int Bin(double value) const;
-  // Reference value of a bin: min + index * step, clamped to [min, max].
+  // Reference value of a bin: min + index * step, clamped to [min, max], computed in decimal
+  // when min and step have at most 15 decimals (so 0.04, not 0.040000000000000036).
   double BinCenter(int bin) const;
   // clamp((v - min) / (max - min), 0, 1).
   double Normalize(double value) const;

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
+#include "core/canonical.h"
 #include "core/context.h"
 #include "core/units.h"
 
@@ -112,6 +114,32 @@ TEST(DiscretizationTest, BinsAtEdgesAndRangeEnds) {
   EXPECT_EQ(roughness.Bin(1.0), 10);
   EXPECT_DOUBLE_EQ(roughness.BinCenter(10), 1.0);
   EXPECT_EQ(hazard.Bin(NAN), 0);
+}
+
+// Centers are the decimals they stand for: each bin's center prints with at most the decimals
+// of min and step (-0.3 + 17 * 0.02 is 0.040000000000000036 in binary; the center is 0.04), and
+// discretizes back to its bin. A step with no short decimal form keeps the binary formula.
+TEST(DiscretizationTest, CentersAreTheirDecimals) {
+  Schema schema = ReferenceHexapodSchema();
+  const StateFeature& hazard = schema.state[0];  // -0.3..0.3 step 0.02
+  EXPECT_EQ(hazard.BinCenter(17), 0.04);
+  EXPECT_EQ(FormatNumber(hazard.BinCenter(17)), "0.04");
+  EXPECT_NE(-0.3 + 17 * 0.02, 0.04);  // what the binary formula gives
+  EXPECT_EQ(FormatNumber(hazard.BinCenter(19)), "0.08");
+  for (const StateFeature& f : schema.state) {
+    for (int bin = 0; bin <= f.MaxBin(); ++bin) {
+      const std::string text = FormatNumber(f.BinCenter(bin));
+      const auto point = text.find('.');
+      const std::size_t decimals = point == std::string::npos ? 0 : text.size() - point - 1;
+      EXPECT_LE(decimals, 2u) << f.name << " bin " << bin << ": " << text;
+      EXPECT_EQ(f.Bin(f.BinCenter(bin)), bin) << f.name;
+      EXPECT_NEAR(f.BinCenter(bin), f.min + bin * f.step, 1e-12) << f.name;
+    }
+  }
+  StateFeature third{"x", "m", 0, 1, 1.0 / 3, 1, {}};
+  EXPECT_EQ(third.BinCenter(2), 2 * (1.0 / 3));
+  StateFeature wide{"y", "m", -1e6, 1e6, 0.125, 1, {}};
+  EXPECT_EQ(wide.BinCenter(8000001), 0.125);
 }
 
 TEST(DiscretizationTest, UnevenRangeClampsTheLastCenter) {

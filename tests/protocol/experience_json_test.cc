@@ -194,12 +194,13 @@ TEST(EvaluationJsonTest, EncodesContextCentersAndFeatureStatistics) {
   record.stats.features.resize(schema.performance.size());
   record.stats.features[0] = FeatureStats::FromAggregate(53, 45, 3, 0.5);
   std::string text = EncodeEvaluationJson(record, schema);
-  // Bin centers min + index * step: step_hazard bin 17 is -0.3 + 17 * 0.02.
+  // Bin centers min + index * step in decimal: step_hazard bin 17 is 0.04 (in binary,
+  // -0.3 + 17 * 0.02 is 0.040000000000000036).
   EXPECT_EQ(record.context.bins[0], 17);
   EXPECT_NE(text.find(R"("context":{"roughness":0.1,"slope_x":5.0,"slope_y":0.0,"step_hazard":)"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find(R"("step_hazard":0.040000000000000036})"), std::string::npos) << text;
+  EXPECT_NE(text.find(R"("step_hazard":0.04})"), std::string::npos) << text;
   EXPECT_EQ(-0.3 + 17 * 0.02, 0.040000000000000036);
   EXPECT_NE(
       text.find(R"("velocity_x":{"cycle_std":0.5,"mean":45.0,"n":53,"std":3.0,"unit":"mm/s"})"),

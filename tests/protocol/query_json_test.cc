@@ -150,7 +150,7 @@ TEST(QueryJsonTest, EncodesTheAnswerAsTheSpecShowsIt) {
   std::string json = EncodeAnswer(SampleAnswer(), kSchema);
   EXPECT_EQ(json,
             R"({"candidates":[{"configuration":"planar_rigid_test3","evaluation":{"context":)"
-            R"({"roughness":0.1,"slope_x":5.0,"slope_y":0.0,"step_hazard":0.040000000000000036},"failures":0,"n":53,)"
+            R"({"roughness":0.1,"slope_x":5.0,"slope_y":0.0,"step_hazard":0.04},"failures":0,"n":53,)"
             R"("setup":"sim"},"similarity":0.93,"state_similarity":0.97,"task_similarity":0.96}],)"
             R"("choice":{"behaviors":{"planar_pattern":1.0},"configuration":"planar_rigid_test3",)"
             R"("merge_type":"wta","parameters":{"walking_speed":{"SpeedX":50.0}},"topology":"topology_0"},)"
