@@ -214,13 +214,21 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
     res.set_header("Connection", "close");
     return HR::Handled;
   }
+  // The route is known: cpp-httplib now reads the body and picks the handler by matching the
+  // path against each registered regex. Ours is one handler for every path, and
+  // std::regex_match(".*") costs about 33 ns per character (1.1 us for
+  // /v1/casebases/hexapod/experiences), so the handlers are registered for "/" and the path is
+  // set to "/" here: the match is then about 0.1 us. cpp-httplib 0.11.4 reads req.path after
+  // this handler only to match it (no mount points are set), and `req` is its non-const local
+  // object; Handle and Log use the route matched above, never req.path.
+  const_cast<httplib::Request&>(req).path.assign(1, '/');
   return HR::Unhandled;
 }
 
 void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& res) {
   const RouteMatch& match = tls_request.match;
-  if (match.kind != RouteMatch::Kind::kFound) {
-    SendError(res, 404, "not_found", "no such route: " + req.path, {});
+  if (match.kind != RouteMatch::Kind::kFound) {  // PreRoute answers those itself
+    SendError(res, 404, "not_found", "no such route", {});
     return;
   }
   RouteReply reply = HandleRoute(*service, *metrics, match, req.method, req.body,
@@ -278,9 +286,10 @@ void HttpServer::Impl::Configure() {
   server.set_pre_routing_handler(
       [this](const httplib::Request& req, httplib::Response& res) { return PreRoute(req, res); });
   auto handler = [this](const httplib::Request& req, httplib::Response& res) { Handle(req, res); };
-  server.Get(".*", handler);
-  server.Post(".*", handler);
-  server.Delete(".*", handler);
+  // PreRoute has matched the route and set the path to "/" (see there).
+  server.Get("/", handler);
+  server.Post("/", handler);
+  server.Delete("/", handler);
   server.set_exception_handler(
       [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         SendError(res, 500, "internal", "internal error", {});
