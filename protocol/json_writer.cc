@@ -38,6 +38,36 @@ void AppendJsonNumber(std::string& out, double value) {
     out.append(text, end + 2);
     return;
   }
+  if (value >= 1e-4 && value < 1e7) {
+    // A decimal of at most eight places (0.12, 3.1, 0.00390625), the common non-integral
+    // value of answers: with m = round(value 10^8) less its trailing zeros, m / 10^d (d <= 8
+    // places) is correctly rounded (m and 10^d are exact doubles below 2^53), so when it equals
+    // `value` the decimal reads back as `value`. No other decimal of at most 15 significant
+    // digits does (two of them are never the same double: DBL_DIG is 15), so its digits are the
+    // shortest round-trip digits below, and the layout is the second or third one there:
+    // fixed, d places. (For such a decimal value 10^8 is within 0.25 of m: m < 10^15.)
+    static constexpr double kPowers[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8};
+    static constexpr std::uint64_t kIntPowers[] = {1, 10, 100, 1000, 10000, 100000, 1000000,
+                                                   10000000, 100000000};
+    auto m = static_cast<std::uint64_t>(std::llround(value * 1e8));
+    int d = 8;
+    while (d > 0 && m % 10 == 0) {
+      m /= 10;
+      --d;
+    }
+    if (d > 0 && static_cast<double>(m) / kPowers[d] == value) {
+      std::uint64_t fraction = m % kIntPowers[d];
+      auto [end, error] = std::to_chars(p, text + sizeof(text), m / kIntPowers[d]);
+      (void)error;  // below 10^7
+      *end = '.';
+      for (int i = d; i > 0; --i) {
+        end[i] = static_cast<char>('0' + fraction % 10);
+        fraction /= 10;
+      }
+      out.append(text, end + 1 + d);
+      return;
+    }
+  }
   // Shortest round-trip digits d1.d2...dk e E, then nlohmann::json's layout (its
   // dtoa_impl::format_buffer with min_exp -4 and max_exp 15): with n = E + 1 the position of
   // the decimal point after the first digit,

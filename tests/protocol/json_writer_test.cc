@@ -183,6 +183,44 @@ TEST(JsonWriterTest, NumbersAreTheTextsOfTheFormerWriter) {
   }
 }
 
+// The short-decimal path (values of at most eight decimal places in [1e-4, 1e7)) against the
+// reference: such decimals of every length and magnitude, their neighbouring doubles (which
+// must not be taken for them), values at the range's ends, and random doubles of the range.
+TEST(JsonWriterTest, ShortDecimalsAndTheirNeighboursAreTheFormerTexts) {
+  std::vector<double> values = {1e-4, std::nextafter(1e-4, 0.0), std::nextafter(1e-4, 1.0),
+                                1e7, std::nextafter(1e7, 0.0), 9999999.99999999, 0.99999999,
+                                0.00390625, 0.0625, 0.1, 0.2, 0.3, 0.7, 3.1, 45.2, 0.12, 0.08,
+                                0.07999999999999999, 0.08000000000000002, 1.00000001,
+                                0.30000000000000004, 2.675, 1e-3, 0.00012345678};
+  std::mt19937_64 rng(23);
+  for (int i = 0; i < 400000; ++i) {
+    const int places = 1 + static_cast<int>(rng() % 9);  // 9: beyond the path's eight
+    const double scale = std::pow(10.0, places);
+    const auto digits = static_cast<double>(rng() % static_cast<std::uint64_t>(1e12));
+    double value = std::fmod(digits, 1e7 * scale) / scale;
+    switch (i % 4) {
+      case 1: value = std::nextafter(value, 0.0); break;
+      case 2: value = std::nextafter(value, 1e9); break;
+      case 3: value = std::ldexp(static_cast<double>(rng() >> 11), -53) * std::pow(10.0, static_cast<int>(rng() % 12) - 4); break;
+      default: break;
+    }
+    values.push_back(value);
+    values.push_back(-value);
+  }
+  int fast = 0;
+  for (double value : values) {
+    std::string reference;
+    ReferenceNumber(reference, value);
+    ASSERT_EQ(Number(value), reference) << value;
+    const std::size_t point = reference.find('.');
+    fast += reference.find('e') == std::string::npos && reference.size() - point - 1 <= 8 &&
+                    reference.substr(point) != ".0"
+                ? 1
+                : 0;
+  }
+  EXPECT_GT(fast, 150000);  // the decimals of at most eight places (a quarter, both signs)
+}
+
 TEST(JsonWriterTest, StringsAreEscapedLikeTheTreeEncoder) {
   std::string ascii;  // every printable ASCII byte (the copied-as-is path stops at " and \)
   for (char c = 0x20; c < 0x7f; ++c) ascii.push_back(c);
