@@ -9,6 +9,8 @@
 //
 //   build-bench/bin/http_bench [--seconds 1.5] [--repeats 3] [--connections 32] [--dir DIR]
 //                              [--only ingest|group|echo|writer|query] [--client httplib|raw]
+// Each row's process CPU per answered request (all threads: server, writer and load generator)
+// is printed above it, and the query N / echo ratio of requests/s and of that CPU at the end.
 // --only ingest runs (a), (b) and (c) with the experience body (no query library); --only group
 // runs (a) alone and --only echo (c) alone, for a profiler; --only writer posts pre-decoded
 // experiences to the Service from --connections threads, without HTTP, with synchronous FULL
@@ -319,13 +321,15 @@ int Run(const Args& args) {
   const std::string query_body = QueryBody();
   const std::string queries = "/v1/casebases/hexapod/query";
   auto query_of = [&query_body](int, std::uint64_t) { return query_body; };
-  // A query row's load: `args.client` for the echo of the query body and the queries alike.
+  // A query row's load: `args.client` for the echo of the query body and the queries alike,
+  // with the process's CPU per answered request (printed above the row, appended to `cpu_us`).
   auto query_load = [&args](int port, const std::string& path, int connections,
                             std::chrono::milliseconds time,
-                            std::function<std::string(int, std::uint64_t)> body) {
+                            std::function<std::string(int, std::uint64_t)> body,
+                            std::vector<double>* cpu_us) {
     LoadSpec spec{port, path, connections, time, 1'000'000, std::move(body)};
     spec.client = args.client;
-    return RunLoad(spec);
+    return RunLoadCpu(spec, cpu_us);
   };
   {
     BenchServer building(query_db, SyncMode::kNormal, 256, threads);
@@ -357,13 +361,35 @@ int Run(const Args& args) {
 
   Series s_ingest, s_naive, s_echo_ingest, s_echo_query, s_query1, s_query32;
   std::vector<double> cpu_ingest, cpu_naive, cpu_echo;
+  // CPU per request (all threads) of the query rows: the echo of the query body, 1 and N
+  // connections, the prefer_real false rows (one vector for both).
+  std::vector<double> cpu_echo_query, cpu_query1, cpu_query32, cpu_no_prefer;
   const std::string experiences = "/v1/casebases/hexapod/experiences";
+  // query N / echo over the repeats, requests/s and CPU per request: on 2 shared cores both
+  // rows are CPU-bound, so the CPU ratio is the steadier figure of the two.
+  auto print_query_ratios = [&] {
+    std::printf("  cpu per request (all threads): echo of the query body %.1f us, query N %.1f us "
+                "(query N / echo %.3f)\n",
+                Median(cpu_echo_query), Median(cpu_query32),
+                Median(cpu_query32) / std::max(1e-9, Median(cpu_echo_query)));
+  };
   if (args.only == "query") {
     for (int r = 0; r < args.repeats; ++r) {
-      PrintRow("(c) echo, query body", query_load(echo.port(), "/echo", n, duration, query_of));
-      PrintRow("(d) query, N connections", query_load(query.port(), queries, n, duration, query_of));
+      LoadResult cq = query_load(echo.port(), "/echo", n, duration, query_of, &cpu_echo_query);
+      PrintRow("(c) echo, query body", cq);
+      s_echo_query.Add(cq);
+      LoadResult dn = query_load(query.port(), queries, n, duration, query_of, &cpu_query32);
+      PrintRow("(d) query, N connections", dn);
+      s_query32.Add(dn);
     }
-    return 0;
+    std::printf("medians over %d repeats\n", args.repeats);
+    std::printf("  (c) echo, query body       %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms\n",
+                Median(s_echo_query.rps), Median(s_echo_query.p50), Median(s_echo_query.p99));
+    std::printf("  (d) query, N connections   %9.0f req/s  p50 %7.3f ms  p99 %7.3f ms\n",
+                Median(s_query32.rps), Median(s_query32.p50), Median(s_query32.p99));
+    print_query_ratios();
+    PrintTarget("query N / echo", Median(s_query32.rps) / Median(s_echo_query.rps), ">=", 0.7);
+    return s_echo_query.errors + s_query32.errors == 0 ? 0 : 1;
   }
   for (int r = 0; r < args.repeats; ++r) {
     std::printf("repeat %d\n", r + 1);
@@ -380,19 +406,19 @@ int Run(const Args& args) {
         RunLoadCpu({echo.port(), "/echo", n, duration, 1'000'000, ingest_body}, &cpu_echo);
     PrintRow("(c) echo, experience body", c);
     s_echo_ingest.Add(c);
-    LoadResult cq = query_load(echo.port(), "/echo", n, duration, query_of);
+    LoadResult cq = query_load(echo.port(), "/echo", n, duration, query_of, &cpu_echo_query);
     PrintRow("(c) echo, query body", cq);
     s_echo_query.Add(cq);
-    LoadResult d1 = query_load(query.port(), queries, 1, duration, query_of);
+    LoadResult d1 = query_load(query.port(), queries, 1, duration, query_of, &cpu_query1);
     PrintRow("(d) query, 1 connection", d1);
     s_query1.Add(d1);
-    LoadResult dn = query_load(query.port(), queries, n, duration, query_of);
+    LoadResult dn = query_load(query.port(), queries, n, duration, query_of, &cpu_query32);
     PrintRow("(d) query, N connections", dn);
     s_query32.Add(dn);
     PrintRow("query, prefer_real false, 1",
-             query_load(query.port(), queries, 1, duration / 2, no_prefer_of));
+             query_load(query.port(), queries, 1, duration / 2, no_prefer_of, &cpu_no_prefer));
     PrintRow("query, prefer_real false, N",
-             query_load(query.port(), queries, n, duration / 2, no_prefer_of));
+             query_load(query.port(), queries, n, duration / 2, no_prefer_of, &cpu_no_prefer));
   }
 
   std::printf("medians over %d repeats\n", args.repeats);
@@ -411,6 +437,8 @@ int Run(const Args& args) {
               naive.MeanBatch());
   std::printf("  cpu per request (all threads): ingest %.1f us, naive %.1f us, echo %.1f us\n",
               Median(cpu_ingest), Median(cpu_naive), Median(cpu_echo));
+  print_query_ratios();
+  std::printf("  cpu per request (all threads): query 1 connection %.1f us\n", Median(cpu_query1));
   std::printf("targets\n");
   PrintTarget("ingest / naive", Median(s_ingest.rps) / Median(s_naive.rps), ">=", 3);
   PrintTarget("ingest / echo", Median(s_ingest.rps) / Median(s_echo_ingest.rps), ">=", 0.5);
