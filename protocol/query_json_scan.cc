@@ -199,12 +199,20 @@ bool IsNormalized(std::string_view name) {
 // instead of once per looked-up key: the first feature (in schema order) whose normalized name
 // or alias equals the normalized key. Names that are already normalized (the usual case) are
 // compared in place, without a copy.
+// One per thread and kind of feature, remade for each query (Reset), its vectors keeping their
+// capacity: no allocation per query once a thread has seen the schema's size.
 class FeatureNames {
  public:
+  FeatureNames() = default;
+  FeatureNames(const FeatureNames&) = delete;
+  FeatureNames& operator=(const FeatureNames&) = delete;
+
   template <typename Feature>
-  explicit FeatureNames(const std::vector<Feature>& features) {
+  void Reset(const std::vector<Feature>& features) {
     std::size_t count = 0;
     for (const auto& f : features) count += 1 + f.aliases.size();
+    owned_.clear();
+    keys_.clear();
     owned_.reserve(count);  // keys_ point into owned_: no reallocation
     keys_.reserve(count);
     for (std::size_t i = 0; i < features.size(); ++i) {
@@ -212,8 +220,6 @@ class FeatureNames {
       for (const auto& alias : features[i].aliases) Add(alias, i);
     }
   }
-  FeatureNames(const FeatureNames&) = delete;
-  FeatureNames& operator=(const FeatureNames&) = delete;
 
   // Whether a feature matches `raw`; its index in `*index`.
   bool Find(std::string_view raw, std::size_t* index) const {
@@ -283,13 +289,20 @@ bool ReadTerms(Scanner& s, const FeatureNames& names, std::size_t feature_count,
                std::vector<std::pair<std::string_view, Term>>* terms, Read read_term) {
   if (!s.Consume('{')) return false;
   if (s.Consume('}')) return true;
-  std::vector<bool> seen(feature_count, false);
+  // The features seen: bit i of `seen` (with more than 64 features, `seen_more`).
+  std::uint64_t seen = 0;
+  std::vector<bool> seen_more(feature_count > 64 ? feature_count : 0, false);
   do {
     std::string_view key;
     std::size_t index = 0;
     if (!s.String(&key) || !s.Consume(':') || !names.Find(key, &index)) return false;
-    if (seen[index]) return false;
-    seen[index] = true;
+    if (feature_count > 64) {
+      if (seen_more[index]) return false;
+      seen_more[index] = true;
+    } else {
+      if ((seen >> index) & 1) return false;
+      seen |= std::uint64_t{1} << index;
+    }
     Term term;
     if (!read_term(index, &term)) return false;
     terms->emplace_back(key, term);
@@ -302,9 +315,10 @@ bool ReadTerms(Scanner& s, const FeatureNames& names, std::size_t feature_count,
 }
 
 bool ReadState(Scanner& s, const Schema& schema, QueryRequest* q) {
-  const FeatureNames names(schema.state);
-  std::vector<std::pair<std::string_view, StateTerm>> terms;
-  terms.reserve(schema.state.size());
+  thread_local FeatureNames names;
+  names.Reset(schema.state);
+  thread_local std::vector<std::pair<std::string_view, StateTerm>> terms;
+  terms.clear();
   bool ok = ReadTerms(s, names, schema.state.size(), &terms,
                       [&](std::size_t index, StateTerm* term) {
     term->feature = index;
@@ -327,14 +341,16 @@ bool ReadState(Scanner& s, const Schema& schema, QueryRequest* q) {
     return true;
   });
   if (!ok) return false;
+  q->state.reserve(terms.size());
   for (const auto& [key, term] : terms) q->state.push_back(term);
   return true;
 }
 
 bool ReadTask(Scanner& s, const Schema& schema, QueryRequest* q) {
-  const FeatureNames names(schema.performance);
-  std::vector<std::pair<std::string_view, TaskTerm>> terms;
-  terms.reserve(schema.performance.size());
+  thread_local FeatureNames names;
+  names.Reset(schema.performance);
+  thread_local std::vector<std::pair<std::string_view, TaskTerm>> terms;
+  terms.clear();
   bool ok = ReadTerms(s, names, schema.performance.size(), &terms,
                       [&](std::size_t index, TaskTerm* term) {
     term->feature = index;
@@ -356,6 +372,7 @@ bool ReadTask(Scanner& s, const Schema& schema, QueryRequest* q) {
     return term->value.has_value() || schema.performance[index].kind != PerformanceKind::kAction;
   });
   if (!ok) return false;
+  q->task.reserve(terms.size());
   for (const auto& [key, term] : terms) q->task.push_back(term);
   return true;
 }

@@ -39,6 +39,9 @@ void Describe(const Snapshot& snapshot, const PreparedQuery& query, const Config
               Answer& answer) {
   const Schema& schema = snapshot.schema();
   const Slot& slot = snapshot.blocks()[r.block]->slots[r.slot];
+  answer.predicted.reserve(schema.performance.size());
+  answer.explain_state.reserve(query.state_features.size());
+  answer.explain_task.reserve(query.task_features.size());
   for (std::size_t j = 0; j < schema.performance.size(); ++j) {
     const FeatureStats& stats = slot.stats[j];
     if (stats.empty()) continue;
@@ -94,6 +97,7 @@ Answer BuildAnswer(const Snapshot& snapshot, const PreparedQuery& query,
 
   // Steps 6-7: survivors of criticism; the best k within the relative threshold.
   std::vector<std::size_t> chosen;  // positions in pool
+  chosen.reserve(std::min(pool.size(), static_cast<std::size_t>(request.k)));
   double best = -1;
   for (std::size_t p = 0; p < pool.size(); ++p) {
     if (pool[p].rejected) continue;
@@ -110,6 +114,7 @@ Answer BuildAnswer(const Snapshot& snapshot, const PreparedQuery& query,
                                "failure rate " + FormatRate(pool[p].failure_rate) + " > " +
                                    FormatRate(request.max_failure_rate)});
   }
+  answer.candidates.reserve(chosen.size());
   for (std::size_t p : chosen) answer.candidates.push_back(ToCandidate(snapshot, pool[p]));
 
   if (chosen.empty()) {

@@ -93,6 +93,18 @@ float CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t e
     const bool yields = is_sim[setup[t]] && (run_setups[t] & real_bits) != 0;
     return admitted_setup[setup[t]] && !yields;
   };
+  if (end - begin == 1 && (!prefer_real || query.real_bits_exact)) {
+    // A run of one slot (a configuration tried once in each context): what the general paths
+    // below compute for it, without their per-run arrays.
+    if (!admits(begin)) return scan_best;
+    if (scan == nullptr) {
+      candidates.push_back(begin);
+      return scan_best;
+    }
+    scan_best = std::max(scan_best, scan[begin]);
+    if (scan[begin] >= scan_best - margin) candidates.push_back(begin);
+    return scan_best;
+  }
   if (scan != nullptr && (!prefer_real || query.real_bits_exact)) {
     // Chunks of kChunk slots: the chunk's maximum scan value first (MaxOf), then the admitted
     // test only in chunks that can hold the best admitted value or a candidate; most slots of
