@@ -286,6 +286,16 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     seed_slots.clear();
     seed_places.clear();
   };
+  // Per configuration, for scan()'s offers by configuration: its best bound and slot in the
+  // current block (valid where best_stamp[c] == block_stamp), and the configurations seen.
+  thread_local std::vector<std::uint32_t> best_stamp, best_slot, touched;
+  thread_local std::vector<float> best_bound;
+  thread_local std::uint32_t block_stamp = 0;
+  if (!slots_wait && best_stamp.size() < snapshot.configuration_count()) {
+    best_stamp.resize(snapshot.configuration_count(), 0);
+    best_slot.resize(snapshot.configuration_count(), 0);
+    best_bound.resize(snapshot.configuration_count(), 0);
+  }
   // Scans one block: fp32 Sim_e of every slot (Sim <= Sim^State prunes the block), then the
   // product bound per slot, then per configuration the exact phase when its bound can reach
   // the threshold. With `lanes` (pruning), lanes whose bound is below the cut are not read.
@@ -330,6 +340,19 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     const std::uint32_t size = blocks[b]->size;
     const float slot_cut = std::nextafter(static_cast<float>(pool.threshold() - kRankTie),
                                           -std::numeric_limits<float>::infinity());
+    // Without slots_wait (a library of few configurations), each configuration's best slot of
+    // the block (the first of the highest bound) is offered once after the block's slots,
+    // which is what offering them one by one leaves waiting: one offer per configuration of the
+    // block instead of one per slot (a seed block's 128 slots of about ten configurations).
+    const bool by_configuration = !slots_wait;
+    if (by_configuration) {
+      if (++block_stamp == 0) {
+        std::fill(best_stamp.begin(), best_stamp.end(), 0);
+        block_stamp = 1;
+      }
+      touched.clear();
+    }
+    const std::uint32_t* slot_configs = blocks[b]->slot_configs.data();
     for (std::uint32_t lane_begin = 0; lane_begin < size; lane_begin += kLane) {
       const float* p = product + lane_begin;
       float lane_max = p[0];
@@ -338,13 +361,28 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
       for (std::uint32_t j = lane_begin; j < std::min(size, lane_begin + kLane); ++j) {
         const float bound = product[j];
         if (!(bound >= slot_cut) || bound < 0) continue;
-        if (defer && slots_wait) {
+        if (by_configuration) {
+          const std::uint32_t config = slot_configs[j];
+          if (evaluated[config] == epoch) continue;
+          if (best_stamp[config] != block_stamp) {
+            best_stamp[config] = block_stamp;
+            best_bound[config] = bound;
+            best_slot[config] = j;
+            touched.push_back(config);
+          } else if (bound > best_bound[config]) {
+            best_bound[config] = bound;
+            best_slot[config] = j;
+          }
+        } else if (defer) {
           seed_slots.push_back(SeedKey(bound, seed_places.size()));
           seed_places.emplace_back(b, j);
         } else {
           offer(b, j, bound);
         }
       }
+    }
+    if (by_configuration) {
+      for (std::uint32_t config : touched) offer(b, best_slot[config], best_bound[config]);
     }
     if (!defer) evaluate_pending(sims.data());
   };
