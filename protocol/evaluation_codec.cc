@@ -1,5 +1,7 @@
 // Encoders of what the server answers: evaluations, counts, the store's reports, error bodies.
 #include <algorithm>
+#include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -75,65 +77,154 @@ std::string EncodeCountsJson(const Counts& counts) {
 namespace protocol {
 namespace {
 
-// Feature indexes in the byte order of their names (the tree encoder's sorted keys); the names
-// are compared where they are (no copies: this runs on every ingest answer).
-template <typename Feature>
-std::vector<std::size_t> ByName(const std::vector<Feature>& features) {
-  std::vector<std::size_t> order(features.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return features[a].name < features[b].name; });
-  return order;
+// A schema's key text for the record report, made once per thread for the last schema seen
+// (an ingest answer is encoded for the same schema again and again): the features in the byte
+// order of their names (the tree encoder's sorted keys) with each name already quoted and
+// followed by ':' (`"velocity_x":`), and each unit quoted. It is used only when the names and
+// units are those it was made from (compared every time: a schema may be freed and another
+// allocated at its address), so it never depends on the schema's identity.
+class ReportKeys {
+ public:
+  struct Key {
+    std::size_t index;
+    std::string quoted;  // "name":
+    std::string unit;    // "unit" (performance features)
+  };
+  void Update(const Schema& schema) {
+    if (Same(schema)) return;
+    state_ = Make(schema.state, false);
+    performance_ = Make(schema.performance, true);
+    state_names_.clear();
+    for (const auto& f : schema.state) state_names_.push_back(f.name);
+    performance_names_.clear();
+    for (const auto& f : schema.performance) performance_names_.push_back(f.name + '\n' + f.unit);
+  }
+  const std::vector<Key>& state() const { return state_; }
+  const std::vector<Key>& performance() const { return performance_; }
+
+ private:
+  bool Same(const Schema& schema) const {
+    if (schema.state.size() != state_names_.size() ||
+        schema.performance.size() != performance_names_.size()) {
+      return false;
+    }
+    for (std::size_t i = 0; i < schema.state.size(); ++i) {
+      if (schema.state[i].name != state_names_[i]) return false;
+    }
+    for (std::size_t i = 0; i < schema.performance.size(); ++i) {
+      const std::string& known = performance_names_[i];
+      const auto& f = schema.performance[i];
+      if (known.size() != f.name.size() + 1 + f.unit.size() ||
+          known.compare(0, f.name.size(), f.name) != 0 || known[f.name.size()] != '\n' ||
+          known.compare(f.name.size() + 1, std::string::npos, f.unit) != 0) {
+        return false;
+      }
+    }
+    return true;
+  }
+  template <typename Feature>
+  static std::vector<Key> Make(const std::vector<Feature>& features, bool units) {
+    std::vector<Key> keys;
+    for (std::size_t i = 0; i < features.size(); ++i) {
+      Key key{i, {}, {}};
+      AppendJsonString(key.quoted, features[i].name);
+      key.quoted.push_back(':');
+      if constexpr (requires { features[i].unit; }) {
+        if (units) AppendJsonString(key.unit, features[i].unit);
+      }
+      keys.push_back(std::move(key));
+    }
+    std::sort(keys.begin(), keys.end(), [&](const Key& a, const Key& b) {
+      return features[a.index].name < features[b.index].name;
+    });
+    return keys;
+  }
+  std::vector<Key> state_, performance_;
+  std::vector<std::string> state_names_, performance_names_;  // what they were made from
+};
+
+void AppendInteger(std::string& out, std::int64_t value) {
+  char text[24];
+  auto [end, error] = std::to_chars(text, text + sizeof(text), value);
+  (void)error;  // 24 characters hold any int64
+  out.append(text, end);
 }
 
-// EncodeEvaluation's output written by the streaming writer (keys in sorted order).
-void WriteEvaluation(JsonWriter& out, const EvaluationRecord& record, const Schema& schema,
-                     const std::vector<std::size_t>& state_order,
-                     const std::vector<std::size_t>& performance_order) {
-  out.BeginObject();
-  out.Key("configuration").String(record.configuration);
-  out.Key("configuration_hash").String(record.configuration_hash);
-  out.Key("context").BeginObject();
-  for (std::size_t i : state_order) {
-    if (record.context.Has(i)) out.Key(schema.state[i].name).Value(record.context.Value(schema, i));
+// EncodeEvaluation's output (keys in sorted order), written straight into `out`.
+void AppendEvaluation(std::string& out, const EvaluationRecord& record, const Schema& schema,
+                      const ReportKeys& keys) {
+  out += "{\"configuration\":";
+  AppendJsonString(out, record.configuration);
+  out += ",\"configuration_hash\":";
+  AppendJsonString(out, record.configuration_hash);
+  out += ",\"context\":{";
+  bool first = true;
+  for (const auto& key : keys.state()) {
+    if (!record.context.Has(key.index)) continue;
+    if (!first) out.push_back(',');
+    first = false;
+    out += key.quoted;
+    AppendJsonNumber(out, record.context.Value(schema, key.index));
   }
-  out.EndObject();
-  out.Key("failures").Int(record.stats.failures);
-  out.Key("n").Int(record.stats.n);
-  out.Key("performance").BeginObject();
-  for (std::size_t i : performance_order) {
-    if (i >= record.stats.features.size()) continue;
-    const FeatureStats& f = record.stats.features[i];
+  out += "},\"failures\":";
+  AppendInteger(out, record.stats.failures);
+  out += ",\"n\":";
+  AppendInteger(out, record.stats.n);
+  out += ",\"performance\":{";
+  first = true;
+  for (const auto& key : keys.performance()) {
+    if (key.index >= record.stats.features.size()) continue;
+    const FeatureStats& f = record.stats.features[key.index];
     if (f.empty()) continue;
-    out.Key(schema.performance[i].name).BeginObject();
-    if (f.cycle_count > 0) out.Key("cycle_std").Value(f.cycle_mean);
+    if (!first) out.push_back(',');
+    first = false;
+    out += key.quoted;
+    out.push_back('{');
+    if (f.cycle_count > 0) {
+      out += "\"cycle_std\":";
+      AppendJsonNumber(out, f.cycle_mean);
+      out.push_back(',');
+    }
     // The std over evaluations is sqrt(m2 / n) (SPEC section 2).
-    out.Key("mean").Value(f.mean).Key("n").Int(f.count).Key("std").Value(f.Std());
-    out.Key("unit").String(schema.performance[i].unit);
-    out.EndObject();
+    out += "\"mean\":";
+    AppendJsonNumber(out, f.mean);
+    out += ",\"n\":";
+    AppendInteger(out, f.count);
+    out += ",\"std\":";
+    AppendJsonNumber(out, f.Std());
+    out += ",\"unit\":";
+    out += key.unit;
+    out.push_back('}');
   }
-  out.EndObject();
-  out.Key("setup").String(record.setup);
-  out.EndObject();
+  out += "},\"setup\":";
+  AppendJsonString(out, record.setup);
+  out.push_back('}');
 }
 
 }  // namespace
 }  // namespace protocol
 
-// On every ingest request's answer: the streaming writer (json_writer.h) writes what the tree
-// encoder would, without building a tree.
+// On every ingest request's answer: the text the tree encoder would make, appended straight
+// into one string (no tree, no JsonWriter state per value, the keys' text made once per
+// schema). ReportJsonTest.RecordReportEqualsTheTreeEncoder compares the two.
 std::string EncodeRecordReportJson(std::int64_t stored, std::int64_t duplicates,
                                    const std::vector<EvaluationRecord>& evaluations,
                                    const Schema& schema) {
-  const auto state_order = protocol::ByName(schema.state);
-  const auto performance_order = protocol::ByName(schema.performance);
-  protocol::JsonWriter out(512 + 768 * evaluations.size());
-  out.BeginObject().Key("duplicates").Int(duplicates).Key("evaluations").BeginArray();
-  for (const auto& record : evaluations) {
-    protocol::WriteEvaluation(out, record, schema, state_order, performance_order);
+  thread_local protocol::ReportKeys keys;
+  keys.Update(schema);
+  std::string out;
+  out.reserve(64 + 1024 * evaluations.size());
+  out += "{\"duplicates\":";
+  protocol::AppendInteger(out, duplicates);
+  out += ",\"evaluations\":[";
+  for (std::size_t i = 0; i < evaluations.size(); ++i) {
+    if (i > 0) out.push_back(',');
+    protocol::AppendEvaluation(out, evaluations[i], schema, keys);
   }
-  out.EndArray().Key("stored").Int(stored).EndObject();
-  return out.Take();
+  out += "],\"stored\":";
+  protocol::AppendInteger(out, stored);
+  out.push_back('}');
+  return out;
 }
 
 std::string EncodeApplyReportJson(const ApplyReportFields& fields,

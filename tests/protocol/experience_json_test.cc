@@ -2,9 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
+#include <random>
 #include <string>
 
 #include "protocol/json_codec.h"
+#include "protocol/json_tree.h"
+#include "protocol/json_writer.h"
 #include "storage/store.h"  // the report structs only (header-only use)
 
 namespace bblib {
@@ -251,6 +255,103 @@ TEST(ReportJsonTest, EncodesTheStoresReports) {
   RecordReport record;
   record.stored = 4;
   EXPECT_EQ(EncodeRecordReport(record, schema), R"({"duplicates":0,"evaluations":[],"stored":4})");
+}
+
+// The record report as session 7's encoder wrote it, with protocol::JsonWriter (kept here as
+// the reference of the direct encoder that replaced it).
+std::string ReferenceRecordReport(std::int64_t stored, std::int64_t duplicates,
+                                  const std::vector<EvaluationRecord>& evaluations,
+                                  const Schema& schema) {
+  auto by_name = [](const auto& features) {
+    std::vector<std::size_t> order(features.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return features[a].name < features[b].name; });
+    return order;
+  };
+  const auto state_order = by_name(schema.state);
+  const auto performance_order = by_name(schema.performance);
+  protocol::JsonWriter out;
+  out.BeginObject().Key("duplicates").Int(duplicates).Key("evaluations").BeginArray();
+  for (const auto& record : evaluations) {
+    out.BeginObject();
+    out.Key("configuration").String(record.configuration);
+    out.Key("configuration_hash").String(record.configuration_hash);
+    out.Key("context").BeginObject();
+    for (std::size_t i : state_order) {
+      if (record.context.Has(i)) out.Key(schema.state[i].name).Value(record.context.Value(schema, i));
+    }
+    out.EndObject();
+    out.Key("failures").Int(record.stats.failures);
+    out.Key("n").Int(record.stats.n);
+    out.Key("performance").BeginObject();
+    for (std::size_t i : performance_order) {
+      if (i >= record.stats.features.size()) continue;
+      const FeatureStats& f = record.stats.features[i];
+      if (f.empty()) continue;
+      out.Key(schema.performance[i].name).BeginObject();
+      if (f.cycle_count > 0) out.Key("cycle_std").Value(f.cycle_mean);
+      out.Key("mean").Value(f.mean).Key("n").Int(f.count).Key("std").Value(f.Std());
+      out.Key("unit").String(schema.performance[i].unit);
+      out.EndObject();
+    }
+    out.EndObject();
+    out.Key("setup").String(record.setup);
+    out.EndObject();
+  }
+  out.EndArray().Key("stored").Int(stored).EndObject();
+  return out.Take();
+}
+
+// The ingest answer's direct encoder writes exactly what session 7's JsonWriter encoder did, and
+// the same JSON as the tree encoder (nlohmann-json; it may spell a number with more digits,
+// which reads back as the same double): random evaluations (missing context values, empty
+// features, with and without cycle stds, names and strings that need escaping), and two
+// schemas in turn on the same thread (its cached key text must follow the names and units).
+TEST(ReportJsonTest, RecordReportEqualsTheTreeEncoder) {
+  Schema reference = ReferenceHexapodSchema();
+  Schema other = reference;
+  other.state[1].name = "slope\"x";
+  other.performance[2].name = "a_first";
+  other.performance[3].unit = "m/s\\";
+  std::mt19937_64 random(8);
+  auto uniform = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(random);
+  };
+  for (int round = 0; round < 200; ++round) {
+    const Schema& schema = round % 3 == 2 ? other : reference;
+    std::vector<EvaluationRecord> records(static_cast<std::size_t>(round % 4));
+    for (auto& record : records) {
+      record.configuration = round % 5 == 0 ? "c\n\"q\"" : "planar_" + std::to_string(round);
+      record.configuration_hash = std::string(64, 'a' + static_cast<char>(round % 6));
+      record.setup = round % 2 ? "sim" : "real:\u00e9";
+      std::vector<double> state;
+      for (const auto& f : schema.state) {
+        state.push_back(uniform(0, 1) < 0.2 ? kAbsent : uniform(f.min, f.max));
+      }
+      record.context = Context::Discretize(schema, state);
+      record.stats.n = static_cast<std::int64_t>(random() % 1000) + 1;
+      record.stats.failures = record.stats.n / 3;
+      record.stats.features.resize(schema.performance.size());
+      for (auto& f : record.stats.features) {
+        const double pick = uniform(0, 1);
+        if (pick < 0.2) continue;  // empty: left out
+        f = FeatureStats::FromAggregate(static_cast<std::int64_t>(random() % 50) + 1,
+                                        uniform(-200, 200), uniform(0, 5),
+                                        pick < 0.6 ? uniform(0, 2) : 0);
+        if (pick >= 0.6) f.cycle_count = 0;
+      }
+    }
+    const std::int64_t stored = round, duplicates = round % 7;
+    const std::string direct = EncodeRecordReportJson(stored, duplicates, records, schema);
+    ASSERT_EQ(direct, ReferenceRecordReport(stored, duplicates, records, schema)) << round;
+    const std::string tree = "{\"duplicates\":" + std::to_string(duplicates) +
+                             ",\"evaluations\":" + EncodeEvaluationsJson(records, schema) +
+                             ",\"stored\":" + std::to_string(stored) + "}";
+    auto direct_tree = protocol::ParseJson(direct), reference_tree = protocol::ParseJson(tree);
+    ASSERT_TRUE(direct_tree.ok() && reference_tree.ok()) << round;
+    ASSERT_EQ(*direct_tree, *reference_tree) << round;
+  }
 }
 
 }  // namespace
