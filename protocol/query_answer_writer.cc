@@ -82,6 +82,35 @@ class SortedKeysCache {
   SortedKeys keys_;
 };
 
+// The text of each state feature's bin centers (AppendJsonNumber of BinCenter), made on first
+// use and kept per thread while the state features are equal to those it was made for (every
+// field compared on each answer, so it depends only on their content).
+class BinCenterTexts {
+ public:
+  void Use(const std::vector<StateFeature>& features) {
+    if (features_ == features) return;
+    features_ = features;
+    texts_.assign(features.size(), {});
+  }
+  void Append(std::string& out, std::size_t feature, int bin) {
+    const StateFeature& f = features_[feature];
+    if (bin < 0 || bin > f.MaxBin() || bin >= kMaxCachedBins) {
+      AppendJsonNumber(out, f.BinCenter(bin));
+      return;
+    }
+    std::vector<std::string>& texts = texts_[feature];
+    if (texts.empty()) texts.resize(static_cast<std::size_t>(std::min(f.MaxBin(), kMaxCachedBins - 1)) + 1);
+    std::string& text = texts[static_cast<std::size_t>(bin)];
+    if (text.empty()) AppendJsonNumber(text, f.BinCenter(bin));
+    out += text;
+  }
+
+ private:
+  static constexpr int kMaxCachedBins = 4096;
+  std::vector<StateFeature> features_;
+  std::vector<std::vector<std::string>> texts_;  // per feature, per bin; empty: not made yet
+};
+
 void AppendInt(std::string& out, std::int64_t value) {
   char text[24];
   auto [end, error] = std::to_chars(text, text + sizeof(text), value);
@@ -115,8 +144,8 @@ void AppendTerms(std::string& out, const std::vector<ExplainTerm>& terms, const 
   out.push_back('}');
 }
 
-void AppendCandidate(std::string& out, const Candidate& c, const Schema& schema,
-                     const SortedKeys& state) {
+void AppendCandidate(std::string& out, const Candidate& c, const SortedKeys& state,
+                     BinCenterTexts& centers) {
   out += "{\"configuration\":";
   AppendJsonString(out, c.configuration);
   out += ",\"evaluation\":{\"context\":{";
@@ -128,7 +157,7 @@ void AppendCandidate(std::string& out, const Candidate& c, const Schema& schema,
     if (!first) out.push_back(',');
     first = false;
     out += state.Key(i);
-    AppendJsonNumber(out, schema.state[i].BinCenter(bins[i]));
+    centers.Append(out, i, bins[i]);
   }
   out += "},\"failures\":";
   AppendInt(out, c.evaluation.failures);
@@ -282,13 +311,15 @@ std::string EncodeAnswer(const Answer& answer, const Schema& schema) {
   thread_local SortedKeysCache<PerformanceFeature> performance_keys;
   const SortedKeys& state = state_keys.Get(schema.state);
   const SortedKeys& performance = performance_keys.Get(schema.performance);
+  thread_local BinCenterTexts centers;
+  if (!answer.candidates.empty()) centers.Use(schema.state);
   std::string out;
   out.reserve(1024 + 640 * answer.candidates.size() + 96 * answer.rejected.size());
 
   out += "{\"candidates\":[";
   for (std::size_t i = 0; i < answer.candidates.size(); ++i) {
     if (i > 0) out.push_back(',');
-    AppendCandidate(out, answer.candidates[i], schema, state);
+    AppendCandidate(out, answer.candidates[i], state, centers);
   }
   out += "],\"choice\":";
   if (answer.choice) {

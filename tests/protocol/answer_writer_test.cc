@@ -304,6 +304,29 @@ TEST(AnswerWriterTest, EqualsTheJsonWriterEncoderOnAnEmptyAnswerAndAnotherSchema
   }
 }
 
+// EncodeAnswer keeps per thread what it made for the last schema (sorted keys, bin center
+// texts): schemas that alternate, with the same names but other bins, or other names, must each
+// be written as the reference writes them.
+TEST(AnswerWriterTest, AlternatingSchemasAreEachWrittenAsTheReferenceWritesThem) {
+  std::vector<Schema> schemas(4, ReferenceHexapodSchema());
+  schemas[1].state[0].step /= 2;  // the same names, other centers
+  schemas[1].state[2].min -= 5;
+  schemas[2].state[3].name = "a_first";  // another order
+  schemas[2].performance[1].name = "zz";
+  schemas[3].state.pop_back();  // fewer features
+  schemas[3].performance.pop_back();
+  std::vector<AnswerGenerator> generators;
+  for (std::size_t k = 0; k < schemas.size(); ++k) {
+    generators.emplace_back(static_cast<std::uint32_t>(500 + k), schemas[k]);
+  }
+  for (int i = 0; i < 2000; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i * 7 + i / 5) % schemas.size();
+    const Answer answer = generators[k].Make();
+    ASSERT_EQ(EncodeAnswer(answer, schemas[k]), ReferenceEncodeAnswer(answer, schemas[k]))
+        << "answer " << i << " of schema " << k;
+  }
+}
+
 // The parameters as the reference writes them (the tree encoder), taken out of the answer.
 std::string EncodedParameters(const std::map<std::string, double>& parameters, bool reference) {
   Answer answer;
