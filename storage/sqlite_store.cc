@@ -43,9 +43,9 @@ constexpr int kWalAutocheckpointPages = 16384;
 // CPU instead of 66-69, fdatasync 57-64 us instead of 95-120 and 0.30-0.40 ms instead of
 // 0.52-0.59 ms of wall time (an append also makes the file system allocate blocks and journal
 // the new size); SQLite's documentation says the same of WAL reuse. The file then stays at
-// most about the bound (64 MiB at 4 KiB pages); the last connection's close still checkpoints
-// and deletes it. (Until session 8 the idle checkpoint was TRUNCATE: every burst of writes
-// appended again.)
+// most about the bound (33 MiB at the 2 KiB pages of new libraries); the last connection's
+// close still checkpoints and deletes it. (Until session 8 the idle checkpoint was TRUNCATE:
+// every burst of writes appended again.)
 std::int64_t WalSizeLimit(std::int64_t page_size) {
   constexpr std::int64_t kWalHeader = 32, kFrameHeader = 24;  // SQLite's WAL format
   return kWalHeader + kWalAutocheckpointPages * (page_size + kFrameHeader);
