@@ -273,12 +273,25 @@ bool BlockScans::Ordered(std::size_t i, const std::function<float(std::uint32_t)
 
 const float* BlockScans::Get(const Snapshot& snapshot, const PreparedQuery& query,
                              std::uint32_t b) {
-  if (stamp_[b] == epoch_) return slices_[slice_[b]].data();
-  if (used_ == slices_.size()) slices_.emplace_back();
+  float max;
+  return Get(snapshot, query, b, &max);
+}
+
+const float* BlockScans::Get(const Snapshot& snapshot, const PreparedQuery& query,
+                             std::uint32_t b, float* max) {
+  if (stamp_[b] == epoch_) {
+    *max = maxima_[slice_[b]];
+    return slices_[slice_[b]].data();
+  }
+  if (used_ == slices_.size()) {
+    slices_.emplace_back();
+    maxima_.push_back(0);
+  }
   std::vector<float>& slice = slices_[used_];
   const BlockRef& ref = snapshot.refs()[b];
   if (slice.size() < ref.capacity) slice.resize(ref.capacity);
-  ScanBlock(ref, *snapshot.blocks()[b], query, slice.data());
+  *max = ScanBlock(ref, *snapshot.blocks()[b], query, slice.data());
+  maxima_[used_] = *max;
   stamp_[b] = epoch_;
   slice_[b] = static_cast<std::uint32_t>(used_++);
   return slice.data();

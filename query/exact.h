@@ -45,6 +45,11 @@ class BlockScans {
   void Begin(const Snapshot& snapshot);
   // The scan values of block `b`'s slots under `query` (ScanBlock without lanes).
   const float* Get(const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t b);
+  // The same, with ScanBlock's return value (the scan's maximum) in `*max`: the query's seed
+  // blocks are scanned here, so that the exact phase, which visits the best blocks first,
+  // finds their scans made.
+  const float* Get(const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t b,
+                   float* max);
   // The i-th block of the snapshot in the exact phase's visiting order (highest `block_bound`
   // first, then the lowest index), with its bound in `*bound`; false past the last block. Made
   // on first use in a query and extended as far as asked (a heap of every block's bound), so
@@ -61,6 +66,7 @@ class BlockScans {
   std::vector<std::uint64_t> order_heap_, ordered_;  // exact.cc's BlockKey
   std::vector<std::uint32_t> stamp_, slice_;  // per block: scanned in this epoch, into slice
   std::vector<std::vector<float>> slices_;    // reused across queries; never reallocated
+  std::vector<float> maxima_;                 // per slice, ScanBlock's return value
   std::size_t used_ = 0;
 };
 

@@ -326,11 +326,19 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     }
     // Most blocks hold no configuration that can reach the threshold: the block's maximum,
     // computed by the scan, decides.
-    const float block_bound = ScanBlock(ref, *blocks[b], query, sims.data(), lane_bounds, cut);
+    // (A seed of the full scan is scanned into block_scans, where the exact phase looks for
+    // its blocks' scans: the same values.)
+    float block_bound;
+    const float* block_sims = sims.data();
+    if (defer && lanes == nullptr) {
+      block_sims = block_scans.Get(snapshot, query, b, &block_bound);
+    } else {
+      block_bound = ScanBlock(ref, *blocks[b], query, sims.data(), lane_bounds, cut);
+    }
     if (block_bound + kScanSlack < pool.threshold() - kRankTie) return;
     // Then the product bound per slot (Sim <= (Sim_e + slack) * (Sim^Task_e + slack) of some
     // slot), first for the block, then per configuration.
-    if (TaskScan(ref, query, sims.data(), products.data(), lane_bounds, cut) <
+    if (TaskScan(ref, query, block_sims, products.data(), lane_bounds, cut) <
         pool.threshold() - kRankTie) {
       return;
     }
@@ -384,7 +392,7 @@ Result<Answer> Retrieve(const Snapshot& snapshot, const QueryRequest& request,
     if (by_configuration) {
       for (std::uint32_t config : touched) offer(b, best_slot[config], best_bound[config]);
     }
-    if (!defer) evaluate_pending(sims.data());
+    if (!defer) evaluate_pending(block_sims);
   };
 
   // Bounds in two levels: one per group of kBoxGroup blocks (Snapshot::group_boxes), and the
