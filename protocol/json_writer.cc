@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 #include "core/canonical.h"
 
@@ -65,6 +66,19 @@ void AppendJsonNumber(std::string& out, double value) {
         fraction /= 10;
       }
       out.append(text, end + 1 + d);
+      return;
+    }
+  }
+  if (value >= 1e-4 && value < 1e15) {
+    // Not integral (taken above), so the layout below is the second or third: the shortest
+    // digits in fixed notation. to_chars without a format writes the shortest digits in fixed
+    // notation where that is not longer than the scientific one (C++ [charconv.to.chars]),
+    // which in this range is always so from 1e-3 on (k digits: at most k + 4 characters
+    // against at least k + 4) and below 1e-3 but for one significant digit ("2e-04", a decimal
+    // of four places, taken above). Whatever it writes in scientific notation goes on below.
+    auto [end, error] = std::to_chars(p, text + sizeof(text), value);
+    if (error == std::errc() && std::memchr(p, 'e', static_cast<std::size_t>(end - p)) == nullptr) {
+      out.append(text, end);
       return;
     }
   }

@@ -183,9 +183,10 @@ TEST(JsonWriterTest, NumbersAreTheTextsOfTheFormerWriter) {
   }
 }
 
-// The short-decimal path (values of at most eight decimal places in [1e-4, 1e7)) against the
-// reference: such decimals of every length and magnitude, their neighbouring doubles (which
-// must not be taken for them), values at the range's ends, and random doubles of the range.
+// The short-decimal path (values of at most eight decimal places in [1e-4, 1e7)) and the
+// fixed-notation path (other non-integral values in [1e-4, 1e15)) against the reference: such
+// decimals of every length and magnitude, their neighbouring doubles (which must not be taken
+// for them), values at the ranges' ends, and random doubles of every magnitude there.
 TEST(JsonWriterTest, ShortDecimalsAndTheirNeighboursAreTheFormerTexts) {
   std::vector<double> values = {1e-4, std::nextafter(1e-4, 0.0), std::nextafter(1e-4, 1.0),
                                 1e7, std::nextafter(1e7, 0.0), 9999999.99999999, 0.99999999,
@@ -206,6 +207,11 @@ TEST(JsonWriterTest, ShortDecimalsAndTheirNeighboursAreTheFormerTexts) {
     }
     values.push_back(value);
     values.push_back(-value);
+  }
+  // Non-integral values of every magnitude in [1e-4, 1e15) (the fixed-notation path).
+  for (int i = 0; i < 200000; ++i) {
+    const double magnitude = std::pow(10.0, -4.0 + 19.0 * static_cast<double>(rng() >> 11) * 0x1.0p-53);
+    values.push_back(magnitude * (1 + static_cast<double>(rng() % 1000) / 1000));
   }
   int fast = 0;
   for (double value : values) {
