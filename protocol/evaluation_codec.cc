@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/canonical.h"
@@ -88,59 +89,48 @@ class ReportKeys {
   struct Key {
     std::size_t index;
     std::string quoted;  // "name":
-    std::string unit;    // "unit" (performance features)
+    std::string unit;    // "unit"
   };
   void Update(const Schema& schema) {
-    if (Same(schema)) return;
-    state_ = Make(schema.state, false);
-    performance_ = Make(schema.performance, true);
-    state_names_.clear();
-    for (const auto& f : schema.state) state_names_.push_back(f.name);
-    performance_names_.clear();
-    for (const auto& f : schema.performance) performance_names_.push_back(f.name + '\n' + f.unit);
+    if (Same(schema.state, state_) && Same(schema.performance, performance_)) return;
+    state_ = Make(schema.state);
+    performance_ = Make(schema.performance);
   }
-  const std::vector<Key>& state() const { return state_; }
-  const std::vector<Key>& performance() const { return performance_; }
+  const std::vector<Key>& state() const { return state_.keys; }
+  const std::vector<Key>& performance() const { return performance_.keys; }
 
  private:
-  bool Same(const Schema& schema) const {
-    if (schema.state.size() != state_names_.size() ||
-        schema.performance.size() != performance_names_.size()) {
-      return false;
-    }
-    for (std::size_t i = 0; i < schema.state.size(); ++i) {
-      if (schema.state[i].name != state_names_[i]) return false;
-    }
-    for (std::size_t i = 0; i < schema.performance.size(); ++i) {
-      const std::string& known = performance_names_[i];
-      const auto& f = schema.performance[i];
-      if (known.size() != f.name.size() + 1 + f.unit.size() ||
-          known.compare(0, f.name.size(), f.name) != 0 || known[f.name.size()] != '\n' ||
-          known.compare(f.name.size() + 1, std::string::npos, f.unit) != 0) {
+  struct Made {
+    std::vector<Key> keys;
+    std::vector<std::pair<std::string, std::string>> from;  // each feature's name and unit
+  };
+  template <typename Feature>
+  static bool Same(const std::vector<Feature>& features, const Made& made) {
+    if (features.size() != made.from.size()) return false;
+    for (std::size_t i = 0; i < features.size(); ++i) {
+      if (features[i].name != made.from[i].first || features[i].unit != made.from[i].second) {
         return false;
       }
     }
     return true;
   }
   template <typename Feature>
-  static std::vector<Key> Make(const std::vector<Feature>& features, bool units) {
-    std::vector<Key> keys;
+  static Made Make(const std::vector<Feature>& features) {
+    Made made;
     for (std::size_t i = 0; i < features.size(); ++i) {
       Key key{i, {}, {}};
       AppendJsonString(key.quoted, features[i].name);
       key.quoted.push_back(':');
-      if constexpr (requires { features[i].unit; }) {
-        if (units) AppendJsonString(key.unit, features[i].unit);
-      }
-      keys.push_back(std::move(key));
+      AppendJsonString(key.unit, features[i].unit);
+      made.keys.push_back(std::move(key));
+      made.from.emplace_back(features[i].name, features[i].unit);
     }
-    std::sort(keys.begin(), keys.end(), [&](const Key& a, const Key& b) {
+    std::sort(made.keys.begin(), made.keys.end(), [&](const Key& a, const Key& b) {
       return features[a.index].name < features[b.index].name;
     });
-    return keys;
+    return made;
   }
-  std::vector<Key> state_, performance_;
-  std::vector<std::string> state_names_, performance_names_;  // what they were made from
+  Made state_, performance_;
 };
 
 void AppendInteger(std::string& out, std::int64_t value) {

@@ -27,10 +27,10 @@ namespace {
 // (PRAGMA wal_autocheckpoint; SQLite's default is 1 000). A group commit of 32 experiences
 // appends about 90 frames (about 2.7 per experience: the rows, their index pages and the touched
 // evaluations), so with the default the writer checkpointed inside every ~11th commit under
-// load. With 16 384 pages (64 MiB at the 4 KiB page size) the server's idle checkpoint
-// (Checkpoint(), RESTART, after 500 ms without writes) does the work, and under continuous
-// load a checkpoint still runs once the WAL passes 16 384 pages (about every 6 000 experiences),
-// which bounds the WAL to about 64 MiB while no reader pins old frames. Durability is unchanged:
+// load. With 16 384 pages (33 MiB at the 2 KiB pages of new libraries, 64 MiB at 4 KiB) the
+// server's idle checkpoint (Checkpoint(), RESTART, after 500 ms without writes) does the work,
+// and under continuous load a checkpoint still runs once the WAL passes 16 384 pages (about
+// every 6 000 experiences), which bounds the WAL to that size while no reader pins old frames. Durability is unchanged:
 // every commit still syncs the WAL (synchronous FULL by default); only when the WAL is copied
 // into the main file changes.
 constexpr int kWalAutocheckpointPages = 16384;
