@@ -1,6 +1,7 @@
 #include "server/http_server.h"
 
 #include <httplib.h>
+#include <pthread.h>
 #include <sys/socket.h>
 
 #include <chrono>
@@ -44,6 +45,25 @@ namespace {
 // Bind() listens again with this backlog (Linux updates a listening socket's backlog in place;
 // net.core.somaxconn caps it). See docs/server.md.
 constexpr int kListenBacklog = 1024;
+
+// cpp-httplib's thread pool with its workers named "bblib-http" (for `top -H`, perf and gdb):
+// each job is wrapped so that a worker names itself once, when it runs its first connection.
+// A job is one accepted connection (all its keep-alive requests), so the wrapper costs one
+// allocation per connection, not per request. Thread-safety and failure as httplib::ThreadPool.
+class NamedThreadPool : public httplib::ThreadPool {
+ public:
+  explicit NamedThreadPool(std::size_t threads) : httplib::ThreadPool(threads) {}
+  void enqueue(std::function<void()> fn) override {
+    httplib::ThreadPool::enqueue([fn = std::move(fn)] {
+      thread_local bool named = false;
+      if (!named) {
+        (void)pthread_setname_np(pthread_self(), "bblib-http");
+        named = true;
+      }
+      fn();
+    });
+  }
+};
 
 // Per-request state from the pre-routing handler to the handler and the logger. cpp-httplib
 // serves one request at a time on a worker thread, from headers to logging.
@@ -282,7 +302,7 @@ void HttpServer::Impl::Configure() {
   // A global guard above every route's cap; the pre-routing handler enforces the route's own.
   server.set_payload_max_length(options.import_body_cap + 1);
   std::size_t threads = options.threads;
-  server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  server.new_task_queue = [threads] { return new NamedThreadPool(threads); };
   server.set_pre_routing_handler(
       [this](const httplib::Request& req, httplib::Response& res) { return PreRoute(req, res); });
   auto handler = [this](const httplib::Request& req, httplib::Response& res) { Handle(req, res); };

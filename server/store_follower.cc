@@ -1,5 +1,7 @@
 #include "server/store_follower.h"
 
+#include <pthread.h>
+
 #include <cstdio>
 #include <utility>
 
@@ -38,6 +40,7 @@ void StoreFollower::Stop() {
 }
 
 void StoreFollower::Run() {
+  (void)pthread_setname_np(pthread_self(), "bblib-follower");  // for top -H, perf and gdb
   bool failing = false;  // report the first failure of a streak only
   while (true) {
     {

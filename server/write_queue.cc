@@ -145,6 +145,8 @@ std::uint64_t WriteQueue::writer_wakeups() const {
 
 void WriteQueue::Run() {
   using Clock = std::chrono::steady_clock;
+  // Named for `top -H`, perf and gdb (Linux allows 15 characters).
+  (void)pthread_setname_np(pthread_self(), "bblib-writer");
   const std::size_t cap = std::max<std::size_t>(1, options_.max_batch);
   bool idle_done = true;  // nothing written yet: nothing to checkpoint
   GatherPolicy policy(options_.adaptive_wait_cap);

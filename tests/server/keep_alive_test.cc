@@ -3,6 +3,7 @@
 // requests so that a client reconnects instead of failing. See docs/server.md.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <latch>
 #include <mutex>
@@ -11,11 +12,34 @@
 #include <vector>
 
 #include "tests/server/server_fixture.h"
+#include "tests/testing/temp_dir.h"
 
 namespace bblib {
 namespace {
 
 using testing::TestServer;
+
+// The pool's workers name themselves "bblib-http" (for top -H, perf and gdb) when they serve
+// their first connection; each connection holds a worker while it is open.
+TEST(KeepAliveTest, WorkersAreNamedWhenTheyServe) {
+  auto named = [] {
+    auto names = testing::ThreadNames();
+    return std::count(names.begin(), names.end(), "bblib-http");
+  };
+  const auto before = named();
+  HttpOptions options;
+  options.threads = 4;
+  TestServer server(options);
+  std::vector<httplib::Client> clients;
+  for (int c = 0; c < 3; ++c) {
+    clients.push_back(server.Client());
+    clients.back().set_keep_alive(true);  // the connection, and so its worker, stays open
+    auto response = clients.back().Get("/v1/health");
+    ASSERT_TRUE(response);
+    EXPECT_EQ(response->status, 200);
+  }
+  EXPECT_EQ(named(), before + 3);
+}
 
 // Without the larger backlog of HttpServer::Bind(), cpp-httplib listens with a backlog of 5: of
 // 192 connections opened together some overflow the accept queue, and the kernel resets a part

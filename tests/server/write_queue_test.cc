@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <algorithm>
 #include <future>
 #include <map>
 #include <mutex>
@@ -16,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/storage/store_fixtures.h"
+#include "tests/testing/temp_dir.h"
 
 namespace bblib {
 namespace {
@@ -197,6 +199,21 @@ TEST_F(WriteQueueTest, StopDrainsTheQueueAndRefusesLaterWrites) {
 // it answered last.
 using std::chrono::microseconds;
 using std::chrono::milliseconds;
+
+// The writer thread is named, for top -H, perf and gdb; once it ends the name is gone.
+TEST_F(WriteQueueTest, TheWriterThreadIsNamed) {
+  auto writers = [] {
+    auto names = testing::ThreadNames();
+    return std::count(names.begin(), names.end(), "bblib-writer");
+  };
+  const auto before = writers();
+  StartQueue(WriteQueueOptions{});
+  // The thread names itself as it starts: the first batch has run after it did.
+  ASSERT_TRUE(queue_->Submit([](Store&) { return Status::Ok(); }).ok());
+  EXPECT_EQ(writers(), before + 1);
+  queue_->Stop();
+  EXPECT_EQ(writers(), before);
+}
 
 TEST(GatherPolicyTest, WaitsForTheAnsweredWritersAtMostTheCommitsFixedCost) {
   GatherPolicy policy(microseconds(5000));

@@ -38,4 +38,15 @@ void WriteFile(const std::string& path, const std::string& content) {
   BBLIB_CHECK(out.good());
 }
 
+std::vector<std::string> ThreadNames() {
+  std::vector<std::string> names;
+  std::error_code error;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", error)) {
+    std::ifstream in(task.path() / "comm");
+    std::string name;
+    if (std::getline(in, name)) names.push_back(name);
+  }
+  return names;
+}
+
 }  // namespace bblib::testing

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace bblib::testing {
 
@@ -23,5 +24,9 @@ class TempDir {
 // Reads a whole file (test helper; aborts the test process when it cannot).
 std::string ReadFile(const std::string& path);
 void WriteFile(const std::string& path, const std::string& content);
+
+// The names of this process's threads (Linux /proc/self/task/*/comm), for tests that check the
+// server names its threads.
+std::vector<std::string> ThreadNames();
 
 }  // namespace bblib::testing
