@@ -2,7 +2,9 @@
 // not checkpoint at SQLite's default 1 000 pages (the server's idle checkpoint does that work),
 // yet a checkpoint still runs inside a commit once the WAL passes 16 384 pages
 // (sqlite_store.cc, kWalAutocheckpointPages), so the file stays bounded; everything written is
-// there after close and reopen.
+// there after close and reopen. A WAL that a reader let grow past the bound is cut back to it
+// (PRAGMA journal_size_limit) once the reader is gone and the WAL restarts.
+#include <sqlite3.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -25,7 +27,8 @@ TEST(WalBoundTest, CommitsCheckpointOnlyPastTheBoundAndTheWalStaysBounded) {
   testing::TempDir dir;
   const std::string path = dir.File("library.db");
   constexpr std::int64_t kBoundPages = 16384;
-  constexpr std::int64_t kFrame = 4096 + 24;  // page size + WAL frame header (SQLite WAL format)
+  // The page size of new libraries + the WAL frame header (SQLite WAL format).
+  constexpr std::int64_t kFrame = OpenOptions::kNewLibraryPageSize + 24;
   std::int64_t largest = 0;         // the -wal file's largest size seen after a commit
   std::int64_t largest_commit = 0;  // the most one commit grew it
   int reused = 0;                   // commits after the first that did not grow it (reset WAL)
@@ -60,6 +63,53 @@ TEST(WalBoundTest, CommitsCheckpointOnlyPastTheBoundAndTheWalStaysBounded) {
   ASSERT_TRUE(counts.ok());
   EXPECT_GT(counts->experiences, 0);
   EXPECT_EQ(counts->experiences, 500 * batches);
+}
+
+// A reader that holds one read transaction keeps every frame written after it started: no
+// checkpoint may reset the WAL, which grows past the bound. Once the reader is gone, the idle
+// checkpoint (RESTART) moves everything into the database and the next commit starts the WAL
+// over; journal_size_limit then cuts the file back to the bound. Without that pragma the file
+// keeps the size the reader let it reach.
+TEST(WalBoundTest, AWalThatAReaderLetGrowIsCutBackToTheBound) {
+  testing::TempDir dir;
+  const std::string path = dir.File("library.db");
+  constexpr std::int64_t kPage = OpenOptions::kNewLibraryPageSize;
+  constexpr std::int64_t kBound = 32 + 16384 * (kPage + 24);  // WalSizeLimit in sqlite_store.cc
+  constexpr int kPerBatch = 500;
+  auto store = testing::MustOpen(path);
+  ASSERT_NE(store, nullptr);
+  testing::Populate(*store);
+  sqlite3* reader = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(path.c_str(), &reader, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(reader, "BEGIN; SELECT count(*) FROM experiences;", nullptr, nullptr,
+                         nullptr),
+            SQLITE_OK);
+  int batches = 0;
+  auto write_batch = [&] {
+    auto experiences = testing::RandomExperiences(static_cast<std::uint64_t>(batches),
+                                                  kPerBatch, "g" + std::to_string(batches) + "-",
+                                                  "wal");
+    ++batches;
+    auto report = store->RecordExperiences("hexapod", experiences);
+    ASSERT_TRUE(report.ok()) << report.status().ToString();
+    ASSERT_EQ(report->stored, kPerBatch);
+  };
+  while (FileSize(path + "-wal") < kBound + kBound / 4 && batches < 2000) write_batch();
+  const std::int64_t grown = FileSize(path + "-wal");
+  ASSERT_GE(grown, kBound + kBound / 4) << "the reader did not pin the WAL";
+  ASSERT_EQ(sqlite3_exec(reader, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_close(reader), SQLITE_OK);
+
+  ASSERT_TRUE(store->Checkpoint().ok());
+  write_batch();  // restarts the WAL at its beginning: the file is cut to the bound
+  EXPECT_LE(FileSize(path + "-wal"), kBound) << "grown to " << grown;
+  EXPECT_GT(FileSize(path + "-wal"), 0);  // kept for reuse, not deleted
+  store.reset();
+  auto reopened = testing::MustOpen(path);
+  ASSERT_NE(reopened, nullptr);
+  auto counts = reopened->Count("hexapod");
+  ASSERT_TRUE(counts.ok());
+  EXPECT_EQ(counts->experiences, static_cast<std::int64_t>(kPerBatch) * batches);
 }
 
 }  // namespace
