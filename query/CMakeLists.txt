@@ -3,11 +3,16 @@ add_library(bblib_query
   answer_builder.cc
   answer_table.cc
   block.cc
+  block_scans.cc
   cell_codes.cc
   exact.cc
+  exact_candidates.cc
   parameters.cc
   prepared_query.cc
   retrieve.cc
+  retrieve_candidates.cc
+  retrieve_pruned.cc
+  retrieve_scan.cc
   scan.cc
   snapshot.cc
   snapshot_holder.cc

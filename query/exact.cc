@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <vector>
 
+#include "query/exact_candidates.h"
 #include "query/scan.h"
 
 namespace bblib::query {
@@ -62,122 +62,6 @@ double TaskSimilarity(const Snapshot& snapshot, const PreparedQuery& query, cons
 
 namespace {
 
-// The margin below the best admitted scan value within which a slot can still be or tie with
-// e_max: each scan value is within kScanSlack of its exact one.
-constexpr float kCandidateMargin = static_cast<float>(2 * kScanSlack + kStateTie) + 1e-6f;
-
-// Step 1 for one run of a configuration (slots [begin, end) of `block`): appends to
-// `candidates` the admitted slots that can be or tie with e_max among them (all admitted slots
-// without `scan`). Returns the best admitted scan value (-2 without `scan` or admitted slots).
-float CollectCandidates(const Block& block, std::uint32_t begin, std::uint32_t end,
-                        const PreparedQuery& query, const float* scan,
-                        std::vector<std::uint32_t>& candidates) {
-  const bool prefer_real = query.request->prefer_real;
-
-  // Step 1: admitted evaluations; with prefer_real a sim one yields to a real one of the
-  // same context. Slots of a configuration are sorted by bins, so twins are adjacent runs,
-  // and each slot carries the setups of its run (Block::context_setups): a slot is decided on
-  // its own (`admits`). With more than 63 setups the runs are walked instead.
-  // Reads only the block's contiguous per-slot arrays, and keeps the best admitted scan value
-  // on the way.
-  thread_local std::vector<std::uint8_t> admitted_mask;
-  admitted_mask.resize(end - begin);
-  const std::uint16_t* setup = block.setup.data();
-  const std::uint8_t* admitted_setup = query.admitted.data();
-  const std::uint8_t* is_sim = query.is_sim.data();
-  float scan_best = -2.0f;
-  const float margin = kCandidateMargin;
-  const std::uint64_t real_bits = prefer_real ? query.admitted_real_bits : 0;
-  const std::uint64_t* run_setups = block.context_setups.data();
-  auto admits = [&](std::uint32_t t) {
-    const bool yields = is_sim[setup[t]] && (run_setups[t] & real_bits) != 0;
-    return admitted_setup[setup[t]] && !yields;
-  };
-  if (end - begin == 1 && (!prefer_real || query.real_bits_exact)) {
-    // A run of one slot (a configuration tried once in each context): what the general paths
-    // below compute for it, without their per-run arrays.
-    if (!admits(begin)) return scan_best;
-    if (scan == nullptr) {
-      candidates.push_back(begin);
-      return scan_best;
-    }
-    scan_best = std::max(scan_best, scan[begin]);
-    if (scan[begin] >= scan_best - margin) candidates.push_back(begin);
-    return scan_best;
-  }
-  if (scan != nullptr && (!prefer_real || query.real_bits_exact)) {
-    // Chunks of kChunk slots: the chunk's maximum scan value first (MaxOf), then the admitted
-    // test only in chunks that can hold the best admitted value or a candidate; most slots of
-    // a large configuration are in neither.
-    constexpr std::uint32_t kChunk = 16;
-    const std::uint32_t chunks = (end - begin + kChunk - 1) / kChunk;
-    thread_local std::vector<float> chunk_max;
-    thread_local std::vector<std::uint8_t> decided;
-    chunk_max.assign(chunks, -2.0f);
-    decided.assign(chunks, 0);
-    for (std::uint32_t c = 0; c < chunks; ++c) {
-      const std::uint32_t lo = begin + c * kChunk, hi = std::min(end, lo + kChunk);
-      chunk_max[c] = MaxOf(scan + lo, hi - lo);
-    }
-    auto decide = [&](std::uint32_t c) {
-      if (decided[c]) return;
-      decided[c] = 1;
-      const std::uint32_t lo = begin + c * kChunk, hi = std::min(end, lo + kChunk);
-      for (std::uint32_t t = lo; t < hi; ++t) admitted_mask[t - begin] = admits(t);
-    };
-    for (std::uint32_t c = 0; c < chunks; ++c) {
-      if (chunk_max[c] <= scan_best) continue;  // no slot here can raise the best
-      decide(c);
-      const std::uint32_t lo = begin + c * kChunk, hi = std::min(end, lo + kChunk);
-      for (std::uint32_t t = lo; t < hi; ++t) {
-        if (admitted_mask[t - begin]) scan_best = std::max(scan_best, scan[t]);
-      }
-    }
-    const float scan_floor = scan_best - margin;
-    for (std::uint32_t c = 0; c < chunks; ++c) {
-      if (chunk_max[c] < scan_floor) continue;
-      decide(c);
-      const std::uint32_t lo = begin + c * kChunk, hi = std::min(end, lo + kChunk);
-      for (std::uint32_t t = lo; t < hi; ++t) {
-        if (admitted_mask[t - begin] && scan[t] >= scan_floor) candidates.push_back(t);
-      }
-    }
-  } else {
-    if (!prefer_real || query.real_bits_exact) {
-      for (std::uint32_t t = begin; t < end; ++t) {
-        const bool admitted = admits(t);
-        admitted_mask[t - begin] = admitted;
-        if (admitted && scan != nullptr) scan_best = std::max(scan_best, scan[t]);
-      }
-    } else {
-      for (std::uint32_t run = begin; run < end;) {
-        std::uint32_t run_end = run + 1;
-        while (run_end < end && block.same_context[run_end]) ++run_end;
-        bool has_real = false;
-        for (std::uint32_t t = run; t < run_end; ++t) {
-          has_real = has_real || (admitted_setup[setup[t]] && query.is_real[setup[t]]);
-        }
-        for (std::uint32_t t = run; t < run_end; ++t) {
-          const bool admitted = admitted_setup[setup[t]] && !(has_real && is_sim[setup[t]]);
-          admitted_mask[t - begin] = admitted;
-          if (admitted && scan != nullptr) scan_best = std::max(scan_best, scan[t]);
-        }
-        run = run_end;
-      }
-    }
-    // The candidates for e_max: only slots whose scan Sim_e is within the margin of the best
-    // admitted scan value can reach best - kStateTie exactly; without `scan` every admitted
-    // slot.
-    const float scan_floor = scan != nullptr ? scan_best - margin : -2.0f;
-    for (std::uint32_t j = begin; j < end; ++j) {
-      if (admitted_mask[j - begin] && (scan == nullptr || scan[j] >= scan_floor)) {
-        candidates.push_back(j);
-      }
-    }
-  }
-  return scan_best;
-}
-
 // Runs of up to this many slots are scanned from their slot-major bins (one cache line a slot),
 // longer ones from the feature-major hot state (one line a feature for up to 16 slots): a
 // configuration tried in a few contexts has runs of one or two slots in each of its blocks,
@@ -208,94 +92,6 @@ void ScanRun(const Snapshot& snapshot, const Block& block, std::uint32_t begin,
 constexpr std::size_t kScannedRuns = 4;
 
 }  // namespace
-
-void BlockScans::Begin(const Snapshot& snapshot) {
-  if (stamp_.size() < snapshot.block_count()) {
-    stamp_.resize(snapshot.block_count(), 0);
-    slice_.resize(snapshot.block_count(), 0);
-  }
-  if (++epoch_ == 0) {
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    epoch_ = 1;
-  }
-  used_ = 0;
-  block_count_ = snapshot.block_count();
-  order_made_ = false;
-}
-
-namespace {
-
-// A block in the exact phase's visiting order as one integer: its bound's bits, mapped so that
-// they order as the float does (negatives inverted, positives above them; -0 counts as +0),
-// above the complement of its index, so that the heaps compare integers: a higher bound
-// first, then the lower index.
-std::uint64_t BlockKey(float bound, std::uint32_t block) {
-  const float value = bound + 0.0f;  // -0 becomes +0
-  std::uint32_t bits;
-  std::memcpy(&bits, &value, sizeof(bits));
-  bits = (bits & 0x80000000u) != 0 ? ~bits : bits | 0x80000000u;
-  return (std::uint64_t{bits} << 32) | (0xFFFFFFFFu - block);
-}
-
-float KeyBound(std::uint64_t key) {
-  auto bits = static_cast<std::uint32_t>(key >> 32);
-  bits = (bits & 0x80000000u) != 0 ? bits & 0x7FFFFFFFu : ~bits;
-  float bound;
-  std::memcpy(&bound, &bits, sizeof(bound));
-  return bound;
-}
-
-std::uint32_t KeyBlock(std::uint64_t key) {
-  return 0xFFFFFFFFu - static_cast<std::uint32_t>(key & 0xFFFFFFFFu);
-}
-
-}  // namespace
-
-bool BlockScans::Ordered(std::size_t i, const std::function<float(std::uint32_t)>& block_bound,
-                         std::uint32_t* block, double* bound) {
-  if (!order_made_) {
-    order_made_ = true;
-    order_heap_.clear();
-    ordered_.clear();
-    for (std::uint32_t b = 0; b < block_count_; ++b) order_heap_.push_back(BlockKey(block_bound(b), b));
-    std::make_heap(order_heap_.begin(), order_heap_.end());
-  }
-  while (ordered_.size() <= i && !order_heap_.empty()) {
-    std::pop_heap(order_heap_.begin(), order_heap_.end());
-    ordered_.push_back(order_heap_.back());
-    order_heap_.pop_back();
-  }
-  if (i >= ordered_.size()) return false;
-  *bound = KeyBound(ordered_[i]);
-  *block = KeyBlock(ordered_[i]);
-  return true;
-}
-
-const float* BlockScans::Get(const Snapshot& snapshot, const PreparedQuery& query,
-                             std::uint32_t b) {
-  float max;
-  return Get(snapshot, query, b, &max);
-}
-
-const float* BlockScans::Get(const Snapshot& snapshot, const PreparedQuery& query,
-                             std::uint32_t b, float* max) {
-  if (stamp_[b] == epoch_) {
-    *max = maxima_[slice_[b]];
-    return slices_[slice_[b]].data();
-  }
-  if (used_ == slices_.size()) {
-    slices_.emplace_back();
-    maxima_.push_back(0);
-  }
-  std::vector<float>& slice = slices_[used_];
-  const BlockRef& ref = snapshot.refs()[b];
-  if (slice.size() < ref.capacity) slice.resize(ref.capacity);
-  *max = ScanBlock(ref, *snapshot.blocks()[b], query, slice.data());
-  maxima_[used_] = *max;
-  stamp_[b] = epoch_;
-  slice_[b] = static_cast<std::uint32_t>(used_++);
-  return slice.data();
-}
 
 std::optional<ConfigResult> EvaluateConfiguration(
     const Snapshot& snapshot, const PreparedQuery& query, std::uint32_t block_index,
