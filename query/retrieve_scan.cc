@@ -15,15 +15,6 @@ namespace bblib::query {
 // the threshold. With `lanes` (pruning), lanes whose bound is below the cut are not read.
 // With `defer` (the seeds) the block's candidate slots wait in seed_slots.
 void Search::Visit(std::uint32_t b, const LaneSet* lanes, bool defer) {
-  std::vector<std::uint32_t>& evaluated = evaluated_;
-  const std::uint32_t epoch = epoch_;
-  std::vector<std::uint64_t>& seed_slots = seed_slots_;
-  auto& seed_places = seed_places_;
-  std::vector<std::uint32_t>& best_stamp = best_stamp_;
-  std::vector<std::uint32_t>& best_slot = best_slot_;
-  std::vector<std::uint32_t>& touched = touched_;
-  std::vector<float>& best_bound = best_bound_;
-  std::uint32_t& block_stamp = block_stamp_;
   const BlockRef& ref = refs_[b];
   if (!query_.all_admitted && !(ref.setup_bits & query_.admitted_bits)) {
     ++counters_.blocks_skipped;
@@ -77,13 +68,21 @@ void Search::Visit(std::uint32_t b, const LaneSet* lanes, bool defer) {
   // block instead of one per slot (a seed block's 128 slots of about ten configurations).
   const bool by_configuration = !slots_wait_;
   if (by_configuration) {
-    if (++block_stamp == 0) {
-      std::fill(best_stamp.begin(), best_stamp.end(), 0);
-      block_stamp = 1;
+    if (++block_stamp_ == 0) {
+      std::fill(best_stamp_.begin(), best_stamp_.end(), 0);
+      block_stamp_ = 1;
     }
-    touched.clear();
+    touched_.clear();
   }
   const std::uint32_t* slot_configs = blocks_[b]->slot_configs.data();
+  // Locals for the loop (none of these arrays is resized during a query): its stores and calls
+  // cannot change them, so they stay in registers, as when they were thread_locals.
+  const std::uint32_t epoch = epoch_;
+  const std::uint32_t block_stamp = block_stamp_;
+  const std::uint32_t* evaluated = evaluated_.data();
+  std::uint32_t* best_stamp = best_stamp_.data();
+  std::uint32_t* best_slot = best_slot_.data();
+  float* best_bound = best_bound_.data();
   for (std::uint32_t lane_begin = 0; lane_begin < size; lane_begin += kLane) {
     const float* p = product + lane_begin;
     float lane_max = p[0];
@@ -99,21 +98,21 @@ void Search::Visit(std::uint32_t b, const LaneSet* lanes, bool defer) {
           best_stamp[config] = block_stamp;
           best_bound[config] = bound;
           best_slot[config] = j;
-          touched.push_back(config);
+          touched_.push_back(config);
         } else if (bound > best_bound[config]) {
           best_bound[config] = bound;
           best_slot[config] = j;
         }
       } else if (defer) {
-        seed_slots.push_back(SeedKey(bound, seed_places.size()));
-        seed_places.emplace_back(b, j);
+        seed_slots_.push_back(SeedKey(bound, seed_places_.size()));
+        seed_places_.emplace_back(b, j);
       } else {
         Offer(b, j, bound);
       }
     }
   }
   if (by_configuration) {
-    for (std::uint32_t config : touched) Offer(b, best_slot[config], best_bound[config]);
+    for (std::uint32_t config : touched_) Offer(b, best_slot[config], best_bound[config]);
   }
   if (!defer) EvaluatePending(block_sims);
 }

@@ -4,11 +4,11 @@
 // block's scan and its candidates), retrieve_candidates.cc (the candidates' exact evaluation),
 // retrieve_pruned.cc (the pruned scan). Internal to query/; not thread-safe: one per query, on
 // the querying thread, with that thread's SearchBuffers.
-// The stages were lambdas of one function. Visit, FullScan and PrunedScan (the loops over blocks
-// and slots) first bind the members they use to locals of the names that function had, so that
-// their loops are its code and read those from registers: a member is reloaded through `this`
-// after every call and store, and a SearchBuffers member through one more pointer than the
-// thread_locals they were.
+// The stages were lambdas of one function. FullScan and PrunedScan (that function's own loops)
+// first bind the members they use to locals of its names, and Visit binds those of its slot loop,
+// so that the loops are its code and read those from registers: a member is reloaded through
+// `this` after every call and store, and a SearchBuffers member through one more pointer than
+// the thread_locals they were.
 #pragma once
 
 #include <algorithm>
