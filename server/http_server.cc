@@ -6,7 +6,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
+#include <memory>
 #include <utility>
 
 #include "core/canonical.h"
@@ -127,6 +129,14 @@ std::string ErrorBody(const std::string& code, const std::string& message,
   return out;
 }
 
+// The answer's body size: the body, or the Content-Length of one sent by a content provider
+// (PreRoute's answers that close the connection).
+std::size_t BytesOut(const httplib::Response& res) {
+  if (!res.body.empty() || !res.has_header("Content-Length")) return res.body.size();
+  return static_cast<std::size_t>(std::strtoull(res.get_header_value("Content-Length").c_str(),
+                                                nullptr, 10));
+}
+
 void SendJson(httplib::Response& res, int status, const std::string& body) {
   res.status = status;
   res.set_content(body, "application/json");
@@ -167,13 +177,45 @@ struct HttpServer::Impl {
         auth{options.token, options.read_token} {}
 
   httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
+  httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
   void Handle(const httplib::Request& req, httplib::Response& res);
   void Log(const httplib::Request& req, const httplib::Response& res);
   void Configure();
 };
 
+// A request answered here leaves its body unread on the connection, so the answer must end
+// the connection: kept alive, cpp-httplib would parse the body as the next request when it
+// arrives (a 400, or a request the body spells, past the Host and token checks that refused
+// this one). cpp-httplib 0.11.4 decides to keep a connection before routing, from the request's
+// headers only, and closes it when writing an answer fails. So the answer is sent by a content
+// provider that writes all of it and then reports failure: the client gets the whole answer,
+// with "Connection: close", and the server closes the socket after it. Requests without a body
+// keep their connection.
 httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Request& req,
                                                             httplib::Response& res) {
+  using HR = httplib::Server::HandlerResponse;
+  HR outcome = Admit(req, res);
+  if (outcome != HR::Handled || res.body.empty()) return outcome;
+  const std::string& length = HeaderValue(req, Names().content_length);
+  if (HeaderValue(req, Names().transfer_encoding).empty() && (length.empty() || length == "0")) {
+    return outcome;  // no body: nothing is left unread
+  }
+  auto answer = std::make_shared<std::string>(std::move(res.body));
+  res.body.clear();
+  std::string type = res.get_header_value("Content-Type");
+  res.headers.erase("Content-Type");  // set again by set_content_provider
+  res.set_header("Connection", "close");
+  res.set_content_provider(
+      answer->size(), type, [answer](std::size_t offset, std::size_t size, httplib::DataSink& sink) {
+        sink.write(answer->data() + offset, size);
+        return false;  // all written: the failure makes cpp-httplib close the connection
+      });
+  return outcome;
+}
+
+// The checks before the body is read; Handled with the answer in `res` when one fails.
+httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request& req,
+                                                         httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
   tls_request.start = std::chrono::steady_clock::now();
   router.MatchInto(req.method, req.path, &tls_request.match);  // reuses the thread's strings
@@ -230,9 +272,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
                                       HeaderValue(req, Names().content_length), match.body_cap)) {
     SendError(res, failure->http_status, failure->http_status == 413 ? "too_large" : "bad_body",
               failure->status.message(), {});
-    // The body is not read: close the connection rather than parse it as the next request.
-    res.set_header("Connection", "close");
-    return HR::Handled;
+    return HR::Handled;  // PreRoute closes the connection: the body is not read
   }
   // The route is known: cpp-httplib now reads the body and picks the handler by matching the
   // path against each registered regex. Ours is one handler for every path, and
@@ -286,7 +326,7 @@ void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response&
   std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", &utc);
   std::fprintf(stderr, "ts=%s method=%s route=%s status=%d bytes_in=%zu bytes_out=%zu ms=%.3f\n",
                when, req.method.c_str(), JsonQuote(route).c_str(), res.status, req.body.size(),
-               res.body.size(), seconds * 1e3);
+               BytesOut(res), seconds * 1e3);
 }
 
 void HttpServer::Impl::Configure() {
@@ -316,11 +356,19 @@ void HttpServer::Impl::Configure() {
       });
   server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     // cpp-httplib's own failures (400 for a malformed request, 413 over the global cap ...).
-    if (res.body.empty()) {
+    // PreRoute's answers that close the connection have their body in a content provider.
+    if (res.body.empty() && !res.content_provider_) {
       SendError(res, res.status, res.status == 413 ? "too_large" : "bad_request",
                 res.status == 413 ? "the body is too large" : "malformed request", {});
     }
     (void)req;
+  });
+  // cpp-httplib adds "Keep-Alive: timeout, max" to every answer that the request did not ask to
+  // close; PreRoute's answers that close the connection say "Connection: close" alone.
+  server.set_post_routing_handler([](const httplib::Request&, httplib::Response& res) {
+    if (res.content_provider_ && res.get_header_value("Connection") == "close") {
+      res.headers.erase("Keep-Alive");
+    }
   });
   server.set_logger(
       [this](const httplib::Request& req, const httplib::Response& res) { Log(req, res); });

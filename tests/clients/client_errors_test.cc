@@ -139,7 +139,8 @@ TEST(ClientAuthTest, ReadOnlyServerRefusesWritesAsForbidden) {
   auto put = c->PutBehavior("hexapod", testing::PatternBehavior());
   EXPECT_TRUE(client::IsAuthError(put.status())) << put.status().ToString();
   EXPECT_EQ(Detail(put.status(), "error"), "read_only");
-  EXPECT_TRUE(c->ListBehaviors("hexapod").ok());
+  auto listed = c->ListBehaviors("hexapod");
+  EXPECT_TRUE(listed.ok()) << listed.status().ToString();
 }
 
 TEST(ClientAuthTest, UnknownPrefixIsNotFound) {

@@ -1,5 +1,11 @@
 // The HTTP API in-process: every route, its status codes and error bodies, and that a refused
 // request leaves the library unchanged.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -313,6 +319,103 @@ TEST(HttpTest, FramingAndHostAreCheckedBeforeTheBody) {
   EXPECT_NE(local.find("HTTP/1.1 200"), std::string::npos) << local;
   EXPECT_EQ(local.find("Access-Control-Allow-Origin"), std::string::npos);
   EXPECT_EQ(server.service().Count("hexapod")->behaviors, 0);
+}
+
+// One raw connection to the server: what a client that sends a body after its headers sees.
+class RawConnection {
+ public:
+  explicit RawConnection(int port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<std::uint16_t>(port));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ = fd_ >= 0 && ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
+  }
+  ~RawConnection() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool connected() const { return connected_; }
+  void Send(const std::string& bytes) {
+    (void)::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL);
+  }
+  // What arrives within `wait` (less if the server closes); `closed` tells whether it did.
+  std::string Read(std::chrono::milliseconds wait, bool* closed) {
+    std::string out;
+    *closed = false;
+    auto deadline = std::chrono::steady_clock::now() + wait;
+    while (true) {
+      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) break;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) break;
+      char buffer[4096];
+      ssize_t n = ::recv(fd_, buffer, sizeof(buffer), 0);
+      if (n <= 0) {
+        *closed = true;
+        break;
+      }
+      out.append(buffer, static_cast<std::size_t>(n));
+    }
+    return out;
+  }
+
+ private:
+  int fd_;
+  bool connected_ = false;
+};
+
+// A request refused before its body is read (PreRoute: wrong host, route or method, missing or
+// wrong token, a read-only server) leaves the body on the connection. The answer must close
+// it: kept alive, the server parsed the body, arriving after the answer, as the next request
+// (a 400 "malformed request" for a JSON body, seen in ClientAuthTest under load; a body that
+// spells a request was answered: request smuggling past the token check).
+TEST(HttpTest, ARequestRefusedBeforeItsBodyClosesTheConnection) {
+  HttpOptions options;
+  options.token = "write-secret";
+  TestServer server(options);
+  const std::string port = std::to_string(server.port());
+  const std::string host = "Host: 127.0.0.1:" + port + "\r\n";
+  const std::string smuggled = "GET /v1/casebases HTTP/1.1\r\n" + host + "\r\n";
+  struct Case {
+    std::string request_line, headers;
+    int status;
+  };
+  const std::vector<Case> cases = {
+      {"POST /v1/casebases/hexapod/behaviors", host, 401},  // no token
+      {"POST /v1/casebases/hexapod/behaviors", host + "Authorization: Bearer x\r\n", 403},
+      {"POST /v1/nowhere", host, 404},
+      {"PUT /v1/casebases/hexapod/behaviors", host, 405},
+      {"POST /v1/casebases/hexapod/behaviors", "Host: evil.example:" + port + "\r\n", 403},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.request_line + " -> " + std::to_string(c.status));
+    RawConnection connection(server.port());
+    ASSERT_TRUE(connection.connected());
+    connection.Send(c.request_line + " HTTP/1.1\r\n" + c.headers +
+                    "Content-Length: " + std::to_string(smuggled.size()) + "\r\n\r\n");
+    bool closed = false;
+    std::string answer = connection.Read(std::chrono::milliseconds(300), &closed);
+    EXPECT_EQ(answer.rfind("HTTP/1.1 " + std::to_string(c.status), 0), 0u) << answer;
+    EXPECT_NE(answer.find("Connection: close"), std::string::npos) << answer;
+    EXPECT_EQ(answer.find("Keep-Alive"), std::string::npos) << answer;
+    EXPECT_NE(answer.find("\"error\""), std::string::npos) << answer;  // the error body, whole
+    // The body comes after the answer; it must not be taken for a request.
+    connection.Send(smuggled);
+    std::string after = connection.Read(std::chrono::milliseconds(300), &closed);
+    EXPECT_EQ(after.find("HTTP/1.1"), std::string::npos) << "the body was answered: " << after;
+  }
+  // A refused request without a body keeps its connection: the next request is answered.
+  RawConnection connection(server.port());
+  ASSERT_TRUE(connection.connected());
+  connection.Send("GET /v1/nowhere HTTP/1.1\r\n" + host + "\r\n");
+  bool closed = false;
+  std::string first = connection.Read(std::chrono::milliseconds(300), &closed);
+  EXPECT_EQ(first.rfind("HTTP/1.1 404", 0), 0u) << first;
+  EXPECT_EQ(first.find("Connection: close"), std::string::npos) << first;
+  connection.Send("GET /v1/health HTTP/1.1\r\n" + host + "\r\n");
+  std::string second = connection.Read(std::chrono::milliseconds(300), &closed);
+  EXPECT_EQ(second.rfind("HTTP/1.1 200", 0), 0u) << second;
 }
 
 TEST(HttpTest, ReadOnlyServerRefusesWrites) {
