@@ -338,12 +338,13 @@ class RawConnection {
   void Send(const std::string& bytes) {
     (void)::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL);
   }
-  // What arrives within `wait` (less if the server closes); `closed` tells whether it did.
-  std::string Read(std::chrono::milliseconds wait, bool* closed) {
+  // One answer: its headers and Content-Length bytes of body, or what came before the server
+  // closed the connection (`closed`), or before `wait` passed.
+  std::string ReadAnswer(bool* closed, std::chrono::milliseconds wait = std::chrono::seconds(5)) {
     std::string out;
     *closed = false;
     auto deadline = std::chrono::steady_clock::now() + wait;
-    while (true) {
+    while (!Complete(out)) {
       auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
           deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) break;
@@ -361,6 +362,15 @@ class RawConnection {
   }
 
  private:
+  static bool Complete(const std::string& answer) {
+    std::size_t end = answer.find("\r\n\r\n");
+    if (end == std::string::npos) return false;
+    std::size_t field = answer.find("Content-Length: ");
+    if (field == std::string::npos || field > end) return true;
+    std::size_t length = std::stoul(answer.substr(field + 16));
+    return answer.size() >= end + 4 + length;
+  }
+
   int fd_;
   bool connected_ = false;
 };
@@ -395,26 +405,28 @@ TEST(HttpTest, ARequestRefusedBeforeItsBodyClosesTheConnection) {
     connection.Send(c.request_line + " HTTP/1.1\r\n" + c.headers +
                     "Content-Length: " + std::to_string(smuggled.size()) + "\r\n\r\n");
     bool closed = false;
-    std::string answer = connection.Read(std::chrono::milliseconds(300), &closed);
+    std::string answer = connection.ReadAnswer(&closed);
     EXPECT_EQ(answer.rfind("HTTP/1.1 " + std::to_string(c.status), 0), 0u) << answer;
     EXPECT_NE(answer.find("Connection: close"), std::string::npos) << answer;
     EXPECT_EQ(answer.find("Keep-Alive"), std::string::npos) << answer;
     EXPECT_NE(answer.find("\"error\""), std::string::npos) << answer;  // the error body, whole
     // The body comes after the answer; it must not be taken for a request.
     connection.Send(smuggled);
-    std::string after = connection.Read(std::chrono::milliseconds(300), &closed);
+    // Closed at once; kept alive, the body's request was answered within milliseconds.
+    std::string after = connection.ReadAnswer(&closed, std::chrono::seconds(1));
     EXPECT_EQ(after.find("HTTP/1.1"), std::string::npos) << "the body was answered: " << after;
+    EXPECT_TRUE(closed);
   }
   // A refused request without a body keeps its connection: the next request is answered.
   RawConnection connection(server.port());
   ASSERT_TRUE(connection.connected());
   connection.Send("GET /v1/nowhere HTTP/1.1\r\n" + host + "\r\n");
   bool closed = false;
-  std::string first = connection.Read(std::chrono::milliseconds(300), &closed);
+  std::string first = connection.ReadAnswer(&closed);
   EXPECT_EQ(first.rfind("HTTP/1.1 404", 0), 0u) << first;
   EXPECT_EQ(first.find("Connection: close"), std::string::npos) << first;
   connection.Send("GET /v1/health HTTP/1.1\r\n" + host + "\r\n");
-  std::string second = connection.Read(std::chrono::milliseconds(300), &closed);
+  std::string second = connection.ReadAnswer(&closed);
   EXPECT_EQ(second.rfind("HTTP/1.1 200", 0), 0u) << second;
 }
 

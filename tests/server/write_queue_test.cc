@@ -5,9 +5,9 @@
 // waits for the writers answered last at most a commit's measured fixed cost.
 #include "server/write_queue.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <algorithm>
 #include <future>
 #include <map>
 #include <mutex>
