@@ -218,6 +218,11 @@ paths:
   /metrics:
     get:
       summary: Prometheus metrics (text format 0.0.4)
+      description: >-
+        Requests by route, method and status; request latency by route; group-commit batch
+        sizes and commit durations; the library's counts by case base
+        (bblib_library_experiences and the other counts of /v1/health) and bblib_library_up.
+        docs/server.md lists every series.
       responses:
         "200":
           description: metrics

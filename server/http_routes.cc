@@ -264,6 +264,9 @@ RouteReply HandleRoute(Service& service, Metrics& metrics, const RouteMatch& m,
     case RouteId::kMetrics: {
       RouteReply reply;
       reply.body = metrics.Render();
+      // The counts of /v1/health (cached until a commit); none while the database is down.
+      auto health = service.GetHealth();
+      reply.body += Metrics::RenderLibrary(health.ok() ? &health->casebases : nullptr);
       reply.content_type = "text/plain; version=0.0.4";
       return reply;
     }

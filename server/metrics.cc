@@ -31,14 +31,10 @@ void Metrics::ObserveRequest(const std::string& route, const std::string& method
   Observe(at->second.latency, kLatencyBuckets.data(), kLatencyBuckets.size(), seconds);
 }
 
-void Metrics::ObserveBatch(std::size_t operations) {
+void Metrics::ObserveBatch(std::size_t operations, double commit_seconds) {
   std::lock_guard<std::mutex> lock(mutex_);
   Observe(batches_, kBatchBuckets.data(), kBatchBuckets.size(), static_cast<double>(operations));
-}
-
-void Metrics::SetGauge(const std::string& name, const std::string& labels, double value) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  gauges_[{name, labels}] = value;
+  Observe(commits_, kLatencyBuckets.data(), kLatencyBuckets.size(), commit_seconds);
 }
 
 namespace {
@@ -101,14 +97,42 @@ std::string Metrics::Render() const {
   out += "# TYPE bblib_group_commit_batch_size histogram\n";
   RenderHistogram(out, "bblib_group_commit_batch_size", "", batches_.buckets, kBatchBuckets.data(),
                   kBatchBuckets.size(), batches_.count, batches_.sum);
-  std::string last;
-  for (const auto& [key, value] : gauges_) {
-    if (key.first != last) {
-      out += "# TYPE " + key.first + " gauge\n";
-      last = key.first;
+  out += "# HELP bblib_commit_duration_seconds Wall time of each committed write transaction "
+         "beyond its operations: BEGIN, savepoints, COMMIT with its fsync (disk sync latency "
+         "shows here).\n";
+  out += "# TYPE bblib_commit_duration_seconds histogram\n";
+  RenderHistogram(out, "bblib_commit_duration_seconds", "", commits_.buckets,
+                  kLatencyBuckets.data(), kLatencyBuckets.size(), commits_.count, commits_.sum);
+  return out;
+}
+
+std::string Metrics::RenderLibrary(const std::vector<std::pair<std::string, Counts>>* casebases) {
+  std::string out =
+      "# HELP bblib_library_up 1 when the library's counts below are current, 0 when its "
+      "database could not be counted.\n# TYPE bblib_library_up gauge\n";
+  out += casebases != nullptr ? "bblib_library_up 1\n" : "bblib_library_up 0\n";
+  if (casebases == nullptr) return out;
+  struct Kind {
+    const char* name;
+    const char* help;
+    std::int64_t Counts::*count;
+  };
+  static constexpr Kind kKinds[] = {
+      {"behaviors", "Behaviors (parameter sets and graphs)", &Counts::behaviors},
+      {"configurations", "Configurations", &Counts::configurations},
+      {"contexts", "Discretized contexts", &Counts::contexts},
+      {"evaluations", "Evaluations (configuration, setup, context)", &Counts::evaluations},
+      {"experiences", "Experiences recorded", &Counts::experiences},
+      {"aggregates", "Imported aggregates", &Counts::aggregates},
+      {"failures", "Failures summed over the evaluations", &Counts::failures},
+  };
+  for (const Kind& kind : kKinds) {
+    const std::string name = std::string("bblib_library_") + kind.name;
+    out += "# HELP " + name + " " + kind.help + ", by case base.\n# TYPE " + name + " gauge\n";
+    for (const auto& [casebase, counts] : *casebases) {
+      out += name + "{casebase=\"" + Label(casebase) + "\"} " +
+             std::to_string(counts.*kind.count) + "\n";
     }
-    std::string braces = key.second.empty() ? "" : "{" + key.second + "}";
-    out += key.first + braces + " " + FormatNumber(value) + "\n";
   }
   return out;
 }

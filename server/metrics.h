@@ -1,5 +1,6 @@
 // Prometheus metrics of the server: requests by route and status, request latency histograms
-// by route, group-commit batch sizes, and gauges the caller sets (library counts). Rendered in
+// by route, group-commit batch sizes and commit durations; and the library's counts as gauges
+// (RenderLibrary). Rendered in
 // the Prometheus text exposition format (version 0.0.4). Thread-safe (one mutex; updates are
 // a few map operations per request).
 #pragma once
@@ -13,6 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/counts.h"
+
 namespace bblib {
 
 class Metrics {
@@ -24,11 +27,18 @@ class Metrics {
 
   void ObserveRequest(const std::string& route, const std::string& method, int status,
                       double seconds);
-  void ObserveBatch(std::size_t operations);
-  // Sets a gauge such as bblib_library_evaluations{casebase="hexapod"}.
-  void SetGauge(const std::string& name, const std::string& labels, double value);
-
+  // A committed write batch: its operations, and its commit time in seconds (the writer's time
+  // beyond the operations' own: BEGIN, savepoints, COMMIT with its fsync; WriteQueue's
+  // CommitHook).
+  void ObserveBatch(std::size_t operations, double commit_seconds);
   std::string Render() const;
+
+  // The library's contents by case base as gauges, one per count of /v1/health
+  // (bblib_library_experiences{casebase="hexapod"}, ...), and bblib_library_up: 1, or 0 and no
+  // counts when the library could not be counted (`casebases` null: its database is
+  // unavailable), so a scrape never shows stale counts. The /metrics route appends it to
+  // Render()'s text, from Service::GetHealth (counted again only after a commit).
+  static std::string RenderLibrary(const std::vector<std::pair<std::string, Counts>>* casebases);
 
  private:
   struct Histogram {
@@ -48,7 +58,7 @@ class Metrics {
   mutable std::mutex mutex_;
   std::map<std::string, RouteStats, std::less<>> routes_;
   Histogram batches_;
-  std::map<std::pair<std::string, std::string>, double> gauges_;
+  Histogram commits_;  // commit durations (kLatencyBuckets)
 };
 
 }  // namespace bblib

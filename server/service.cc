@@ -57,7 +57,9 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   }
   service->writer_ = std::make_unique<WriteQueue>(
       std::move(store), options.queue,
-      [self](Store& s, bool committed, std::size_t size) { self->OnCommit(s, committed, size); },
+      [self](Store& s, bool committed, std::size_t size, std::chrono::nanoseconds commit_time) {
+        self->OnCommit(s, committed, size, commit_time);
+      },
       [](Store& s) { (void)s.Checkpoint(); }, [self] { self->OnAnswered(); });
   if (service->follower_) {
     service->follower_->Start([self](std::int64_t c) { return self->CatchUp(c); });
@@ -133,7 +135,8 @@ void Service::RebuildAll(Store& store) {
   }
 }
 
-void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
+void Service::OnCommit(Store& store, bool committed, std::size_t batch_size,
+                       std::chrono::nanoseconds commit_time) {
   SnapshotDeltas deltas;
   deltas.swap(*batch_deltas_);
   std::int64_t catch_up = std::exchange(catch_up_to_, 0);
@@ -144,7 +147,9 @@ void Service::OnCommit(Store& store, bool committed, std::size_t batch_size) {
     ~CountCommit() { commits->fetch_add(1, std::memory_order_release); }
   } count_commit{&commits_};
   if (!committed) return;
-  if (metrics_ != nullptr) metrics_->ObserveBatch(batch_size);
+  if (metrics_ != nullptr) {
+    metrics_->ObserveBatch(batch_size, std::chrono::duration<double>(commit_time).count());
+  }
   bool schemas_changed = false;
   for (const auto& [casebase, delta] : deltas) schemas_changed = schemas_changed || delta.rebuild;
   if (schemas_changed) (void)RefreshSchemas(store);

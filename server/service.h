@@ -119,7 +119,8 @@ class Service {
   // Runs `op` on the writer; `delta` collects what to apply to the snapshots after the commit
   // (kept only when the op succeeds).
   Status Write(const std::function<Status(Store&, SnapshotDeltas*)>& op);
-  void OnCommit(Store& store, bool committed, std::size_t batch_size);
+  void OnCommit(Store& store, bool committed, std::size_t batch_size,
+                std::chrono::nanoseconds commit_time);
   // Writer thread, after a batch was answered: frees what OnCommit replaced.
   void OnAnswered();
   // Follower: has the writer catch up with `changes` (other servers' commits).

@@ -280,7 +280,9 @@ void WriteQueue::Run() {
     }
     const std::size_t size = taken;
     bool committed = results.ok();
-    if (on_commit_) on_commit_(*store_, committed, size);
+    const auto commit_time = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::max<Clock::duration>(Clock::duration{0}, batch_time - ops_time));
+    if (on_commit_) on_commit_(*store_, committed, size, commit_time);
     lock.lock();
     if (committed) {
       ++batches_;

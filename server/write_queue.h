@@ -91,8 +91,12 @@ class WriteQueue {
   using Operation = std::function<Status(Store&)>;
   // Runs on the writer thread after each batch, before its submitters are answered, with the
   // write store (reads there see the commit): `committed` is false when the commit failed
-  // (then every op of the batch fails and nothing is durable).
-  using CommitHook = std::function<void(Store& store, bool committed, std::size_t batch_size)>;
+  // (then every op of the batch fails and nothing is durable). `commit_time` is the batch's
+  // wall time in the writer beyond its operations' own and beyond waiting for operations:
+  // BEGIN, the savepoints, COMMIT with its fsync, and a checkpoint SQLite runs inside the
+  // commit (what GatherPolicy calls the fixed cost; the server's /metrics histogram of it).
+  using CommitHook = std::function<void(Store& store, bool committed, std::size_t batch_size,
+                                        std::chrono::nanoseconds commit_time)>;
   using IdleHook = std::function<void(Store&)>;
   // Runs on the writer thread after each batch's submitters were woken, when the writer would
   // otherwise wait (at the latest after the next batch's answers, and before Stop returns):

@@ -6,6 +6,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cstdlib>
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -465,6 +467,57 @@ TEST(HttpTest, MetricsCountRequests) {
             std::string::npos)
       << text;
   EXPECT_NE(text.find("bblib_http_request_duration_seconds_bucket"), std::string::npos);
+}
+
+// Every committed write batch shows in /metrics: its size and its commit duration, counted
+// before the write is answered (the commit hook runs first).
+TEST(HttpTest, MetricsShowEachCommittedBatchAndItsCommitDuration) {
+  TestServer server;
+  Seed(server);
+  auto client = server.Client();
+  auto count = [&](const std::string& name) {
+    auto metrics = client.Get("/metrics");
+    EXPECT_EQ(metrics->status, 200);
+    std::size_t at = metrics->body.find("\n" + name + " ");
+    return at == std::string::npos ? -1.0 : std::atof(metrics->body.c_str() + at + name.size() + 2);
+  };
+  const double before = count("bblib_commit_duration_seconds_count");
+  ASSERT_GE(before, 1);  // the seed's writes
+  EXPECT_EQ(count("bblib_group_commit_batch_size_count"), before);
+  for (int i = 0; i < 3; ++i) {
+    auto posted = client.Post("/v1/casebases/hexapod/experiences",
+                              ExperienceJson("m" + std::to_string(i), 40 + i), "application/json");
+    ASSERT_EQ(posted->status, 201) << posted->body;
+  }
+  EXPECT_EQ(count("bblib_commit_duration_seconds_count"), before + 3);
+  EXPECT_EQ(count("bblib_group_commit_batch_size_count"), before + 3);
+  EXPECT_GT(count("bblib_commit_duration_seconds_sum"), 0);
+}
+
+// /metrics carries the library's counts, equal to /v1/health's, and they follow a write.
+TEST(HttpTest, MetricsCarryTheLibraryCountsOfHealth) {
+  TestServer server;
+  Seed(server);
+  auto client = server.Client();
+  auto check = [&]() -> std::int64_t {
+    json counts = Body(client.Get("/v1/health"))["casebases"]["hexapod"];
+    auto metrics = client.Get("/metrics");
+    EXPECT_EQ(metrics->status, 200);
+    EXPECT_NE(metrics->body.find("\nbblib_library_up 1\n"), std::string::npos);
+    EXPECT_FALSE(counts.empty());
+    if (counts.empty()) return -1;
+    for (const auto& [kind, value] : counts.items()) {
+      const std::string line = "\nbblib_library_" + kind + "{casebase=\"hexapod\"} " +
+                               std::to_string(value.get<std::int64_t>()) + "\n";
+      EXPECT_NE(metrics->body.find(line), std::string::npos) << line << metrics->body;
+    }
+    return counts["experiences"].get<std::int64_t>();
+  };
+  const std::int64_t before = check();
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/experiences", ExperienceJson("g1", 41),
+                        "application/json")->status,
+            201);
+  EXPECT_EQ(check(), before + 1);
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace bblib {
 namespace {
@@ -63,6 +65,77 @@ TEST(MetricsTest, RequestsAreRenderedByRouteMethodAndStatus) {
                 "bblib_http_requests_total{route=\"/v1/b\",method=\"GET\",status=\"200\"} 3\n"
                 "bblib_http_requests_total{route=\"/v1/b\",method=\"POST\",status=\"201\"} 1\n"),
             std::string::npos);
+}
+
+TEST(MetricsTest, BatchesAreRenderedAsSizeAndCommitDurationHistograms) {
+  Metrics metrics;
+  metrics.ObserveBatch(3, 0.0004);
+  metrics.ObserveBatch(20, 0.003);
+  metrics.ObserveBatch(200, 0.04);
+  const std::string text = metrics.Render();
+  EXPECT_EQ(Lines(text, "bblib_group_commit_batch_size_"),
+            "bblib_group_commit_batch_size_bucket{le=\"1\"} 0\n"
+            "bblib_group_commit_batch_size_bucket{le=\"2\"} 0\n"
+            "bblib_group_commit_batch_size_bucket{le=\"4\"} 1\n"
+            "bblib_group_commit_batch_size_bucket{le=\"8\"} 1\n"
+            "bblib_group_commit_batch_size_bucket{le=\"16\"} 1\n"
+            "bblib_group_commit_batch_size_bucket{le=\"32\"} 2\n"
+            "bblib_group_commit_batch_size_bucket{le=\"64\"} 2\n"
+            "bblib_group_commit_batch_size_bucket{le=\"128\"} 2\n"
+            "bblib_group_commit_batch_size_bucket{le=\"256\"} 3\n"
+            "bblib_group_commit_batch_size_bucket{le=\"+Inf\"} 3\n"
+            "bblib_group_commit_batch_size_sum 223\n"
+            "bblib_group_commit_batch_size_count 3\n");
+  EXPECT_EQ(Lines(text, "bblib_commit_duration_seconds_"),
+            "bblib_commit_duration_seconds_bucket{le=\"1e-04\"} 0\n"
+            "bblib_commit_duration_seconds_bucket{le=\"0.00025\"} 0\n"
+            "bblib_commit_duration_seconds_bucket{le=\"5e-04\"} 1\n"
+            "bblib_commit_duration_seconds_bucket{le=\"0.001\"} 1\n"
+            "bblib_commit_duration_seconds_bucket{le=\"0.0025\"} 1\n"
+            "bblib_commit_duration_seconds_bucket{le=\"0.005\"} 2\n"
+            "bblib_commit_duration_seconds_bucket{le=\"0.01\"} 2\n"
+            "bblib_commit_duration_seconds_bucket{le=\"0.025\"} 2\n"
+            "bblib_commit_duration_seconds_bucket{le=\"0.05\"} 3\n"
+            "bblib_commit_duration_seconds_bucket{le=\"0.1\"} 3\n"
+            "bblib_commit_duration_seconds_bucket{le=\"0.5\"} 3\n"
+            "bblib_commit_duration_seconds_bucket{le=\"2.5\"} 3\n"
+            "bblib_commit_duration_seconds_bucket{le=\"+Inf\"} 3\n"
+            "bblib_commit_duration_seconds_sum 0.0434\n"
+            "bblib_commit_duration_seconds_count 3\n");
+  EXPECT_NE(text.find("# TYPE bblib_commit_duration_seconds histogram\n"), std::string::npos);
+}
+
+TEST(MetricsTest, LibraryCountsAreGaugesByCaseBaseAndNoneWhenUncounted) {
+  Counts a;
+  a.behaviors = 2;
+  a.configurations = 3;
+  a.contexts = 4;
+  a.evaluations = 5;
+  a.experiences = 60;
+  a.aggregates = 7;
+  a.failures = 8;
+  Counts b;
+  b.experiences = 1;
+  std::vector<std::pair<std::string, Counts>> casebases = {{"hexapod", a}, {"odd \"name\"", b}};
+  const std::string text = Metrics::RenderLibrary(&casebases);
+  EXPECT_EQ(Lines(text, "bblib_library_up"), "bblib_library_up 1\n");
+  EXPECT_EQ(Lines(text, "bblib_library_experiences"),
+            "bblib_library_experiences{casebase=\"hexapod\"} 60\n"
+            "bblib_library_experiences{casebase=\"odd \\\"name\\\"\"} 1\n");
+  EXPECT_EQ(Lines(text, "bblib_library_behaviors{"),
+            "bblib_library_behaviors{casebase=\"hexapod\"} 2\n"
+            "bblib_library_behaviors{casebase=\"odd \\\"name\\\"\"} 0\n");
+  for (const char* kind :
+       {"configurations{casebase=\"hexapod\"} 3", "contexts{casebase=\"hexapod\"} 4",
+        "evaluations{casebase=\"hexapod\"} 5", "aggregates{casebase=\"hexapod\"} 7",
+        "failures{casebase=\"hexapod\"} 8"}) {
+    EXPECT_NE(text.find(std::string("\nbblib_library_") + kind + "\n"), std::string::npos) << kind;
+  }
+  EXPECT_NE(text.find("# TYPE bblib_library_evaluations gauge\n"), std::string::npos);
+  // Uncounted (the database is down): up 0 and no counts at all, not stale ones.
+  const std::string down = Metrics::RenderLibrary(nullptr);
+  EXPECT_EQ(Lines(down, "bblib_library_up"), "bblib_library_up 0\n");
+  EXPECT_EQ(down.find("bblib_library_experiences"), std::string::npos);
 }
 
 }  // namespace

@@ -43,7 +43,7 @@ class WriteQueueTest : public ::testing::Test {
     open.hold_writer_lock = true;
     queue_ = std::make_unique<WriteQueue>(
         MustOpen(path_, open), options,
-        [this](Store&, bool committed, std::size_t size) {
+        [this](Store&, bool committed, std::size_t size, std::chrono::nanoseconds) {
           std::lock_guard<std::mutex> lock(mutex_);
           batch_sizes_.push_back(committed ? static_cast<int>(size) : -1);
           commits_.fetch_add(1);
