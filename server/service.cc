@@ -24,6 +24,7 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   open.create = true;
   open.sync = options.sync;
   open.hold_writer_lock = true;
+  open.background_checkpoint = true;  // commits never wait for a large checkpoint
   BBLIB_ASSIGN_OR_RETURN(std::unique_ptr<Store> store, OpenStore(options.db, open));
   if (is_url && !options.read_only) {
     auto known = store->ListCaseBases();  // a database without case bases is a new library

@@ -32,6 +32,7 @@ add_library(bblib_storage
   transaction.cc
   uuid.cc
   value_migrations.cc
+  wal_checkpointer.cc
   wal_write_buffer.cc
   writer_lock.cc
   ${BBLIB_EMBEDDED_MIGRATIONS}

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <utility>
 
@@ -23,17 +24,18 @@ std::int64_t NowMs() {
 
 namespace {
 
-// WAL pages after which a commit runs SQLite's automatic (PASSIVE) checkpoint
-// (PRAGMA wal_autocheckpoint; SQLite's default is 1 000). A group commit of 32 experiences
+// The WAL's bound (OpenOptions::wal_bound_frames, 16 384 by default): pages after which a commit
+// runs SQLite's automatic (PASSIVE) checkpoint (PRAGMA wal_autocheckpoint; SQLite's default is
+// 1 000), or, with OpenOptions::background_checkpoint (the server), after which the
+// WalCheckpointer's thread does it while commits go on (wal_checkpointer.h). A group commit of 32 experiences
 // appends about 90 frames (about 2.7 per experience: the rows, their index pages and the touched
 // evaluations), so with the default the writer checkpointed inside every ~11th commit under
 // load. With 16 384 pages (33 MiB at the 2 KiB pages of new libraries, 64 MiB at 4 KiB) the
 // server's idle checkpoint (Checkpoint(), RESTART, after 500 ms without writes) does the work,
 // and under continuous load a checkpoint still runs once the WAL passes 16 384 pages (about
-// every 6 000 experiences), which bounds the WAL to that size while no reader pins old frames. Durability is unchanged:
-// every commit still syncs the WAL (synchronous FULL by default); only when the WAL is copied
-// into the main file changes.
-constexpr int kWalAutocheckpointPages = 16384;
+// every 6 000 experiences), which bounds the WAL to that size while no reader pins old frames.
+// Durability is unchanged: every commit still syncs the WAL (synchronous FULL by default); only
+// when the WAL is copied into the main file changes.
 
 // The WAL file is kept and written over, not emptied: the idle checkpoint is RESTART (every
 // frame into the main file, and the next commit writes from the start of the same file), and
@@ -46,9 +48,18 @@ constexpr int kWalAutocheckpointPages = 16384;
 // most about the bound (33 MiB at the 2 KiB pages of new libraries); the last connection's
 // close still checkpoints and deletes it. (Until session 8 the idle checkpoint was TRUNCATE:
 // every burst of writes appended again.)
-std::int64_t WalSizeLimit(std::int64_t page_size) {
+std::int64_t WalSizeLimit(std::int64_t page_size, int bound_frames) {
   constexpr std::int64_t kWalHeader = 32, kFrameHeader = 24;  // SQLite's WAL format
-  return kWalHeader + kWalAutocheckpointPages * (page_size + kFrameHeader);
+  return kWalHeader + bound_frames * (page_size + kFrameHeader);
+}
+
+// SQLite's WAL hook on the writer's connection with a background checkpointer: after each
+// commit, with the WAL's frame count (replaces SQLite's automatic checkpoint).
+int CheckpointHook(void* checkpointer, sqlite3* db, const char* name, int frames) {
+  if (name != nullptr && std::strcmp(name, "main") == 0) {
+    static_cast<WalCheckpointer*>(checkpointer)->Committed(db, frames);
+  }
+  return SQLITE_OK;
 }
 
 bool Exists(const std::string& path) {
@@ -81,8 +92,18 @@ Result<std::unique_ptr<Store>> SqliteStore::Open(const std::string& path,
   return std::unique_ptr<Store>(std::move(store));
 }
 
+SqliteStore::~SqliteStore() {
+  if (checkpointer_ != nullptr && connection_ != nullptr) {
+    sqlite3_wal_hook(connection_->get(), nullptr, nullptr);
+  }
+  checkpointer_.reset();  // joins its thread and closes its connection first
+}
+
 Status SqliteStore::Initialize(const std::string& path, const OpenOptions& options) {
   path_ = path;
+  if (options.wal_bound_frames <= 0) {
+    return InvalidArgument("the WAL bound must be a positive number of frames");
+  }
   read_only_ = options.read_only;
   const int page = options.page_size;
   if (page < 512 || page > 65536 || (page & (page - 1)) != 0) {
@@ -142,10 +163,10 @@ Status SqliteStore::Initialize(const std::string& path, const OpenOptions& optio
       BBLIB_ASSIGN_OR_RETURN(auto mode, connection_->QueryTexts("PRAGMA journal_mode = WAL"));
       if (mode.empty() || mode[0] != "wal") return Internal(path + ": cannot enable WAL mode");
       BBLIB_RETURN_IF_ERROR(connection_->Exec("PRAGMA wal_autocheckpoint = " +
-                                              std::to_string(kWalAutocheckpointPages)));
+                                              std::to_string(options.wal_bound_frames)));
       BBLIB_ASSIGN_OR_RETURN(std::int64_t page_size, connection_->QueryInt("PRAGMA page_size"));
       BBLIB_RETURN_IF_ERROR(connection_->Exec("PRAGMA journal_size_limit = " +
-                                              std::to_string(WalSizeLimit(page_size))));
+                                              std::to_string(WalSizeLimit(page_size, options.wal_bound_frames))));
     }
     BBLIB_RETURN_IF_ERROR(connection_->Exec(options.sync == SyncMode::kFull
                                                 ? "PRAGMA synchronous = FULL"
@@ -154,6 +175,12 @@ Status SqliteStore::Initialize(const std::string& path, const OpenOptions& optio
     BBLIB_RETURN_IF_ERROR(CreateMeta());
     BBLIB_ASSIGN_OR_RETURN(std::int64_t version, connection_->QueryInt("PRAGMA user_version"));
     schema_version_ = static_cast<int>(version);
+    if (options.background_checkpoint && !memory) {
+      // After every PRAGMA above: PRAGMA wal_autocheckpoint would replace the hook.
+      BBLIB_ASSIGN_OR_RETURN(checkpointer_, WalCheckpointer::Start(path, WalWriteBufferVfs(),
+                                                                   options.wal_bound_frames));
+      sqlite3_wal_hook(connection_->get(), CheckpointHook, checkpointer_.get());
+    }
   }
   BBLIB_ASSIGN_OR_RETURN(Statement stmt,
                          connection_->Prepare("SELECT value FROM meta WHERE key = 'uuid'"));

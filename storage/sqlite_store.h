@@ -23,6 +23,7 @@
 #include "storage/pending_evaluations.h"
 #include "storage/sqlite_connection.h"
 #include "storage/store.h"
+#include "storage/wal_checkpointer.h"
 #include "storage/writer_lock.h"
 
 namespace bblib {
@@ -30,6 +31,10 @@ namespace bblib {
 class SqliteStore final : public Store {
  public:
   static Result<std::unique_ptr<Store>> Open(const std::string& path, const OpenOptions& options);
+  ~SqliteStore() override;  // stops the background checkpointer before the connection closes
+
+  // The background checkpointer (OpenOptions::background_checkpoint), or null; for tests.
+  const WalCheckpointer* checkpointer() const { return checkpointer_.get(); }
 
   const std::string& uuid() const override { return uuid_; }
   int schema_version() const override { return schema_version_; }
@@ -95,6 +100,9 @@ class SqliteStore final : public Store {
 
   std::unique_ptr<WriterLock> lock_;
   std::unique_ptr<Connection> connection_;
+  // With OpenOptions::background_checkpoint; destroyed before connection_ (declared after it),
+  // once ~SqliteStore has removed the WAL hook that calls it.
+  std::unique_ptr<WalCheckpointer> checkpointer_;
   std::string path_;
   std::string uuid_;
   int schema_version_ = 0;

@@ -36,6 +36,15 @@ struct OpenOptions {
   // Hold the library's writer lock for the store's lifetime (the server, CLI writes). A second
   // holder is refused with kFailedPrecondition naming the file and the holder's pid.
   bool hold_writer_lock = false;
+  // SQLite: checkpoint the WAL on a thread of the store's own (storage/wal_checkpointer.h)
+  // instead of inside the commit that passes the bound, so commits never wait for a large
+  // checkpoint (the server). Ignored for read-only opens, in-memory databases and PostgreSQL.
+  bool background_checkpoint = false;
+  // SQLite: the WAL's bound in frames (pages): a checkpoint runs once a commit takes the WAL
+  // past it, and a WAL a reader let grow is cut back to it (journal_size_limit). 16 384 frames
+  // are 33 MiB at 2 KiB pages (docs/storage_format.md); tests use small bounds.
+  int wal_bound_frames = kDefaultWalBoundFrames;
+  static constexpr int kDefaultWalBoundFrames = 16384;
   // PRAGMA page_size of a library file this open creates (bytes: a power of two, 512 to
   // 65 536); an existing file keeps the page size it was made with. Smaller pages than
   // SQLite's 4 KiB mean fewer WAL bytes per commit: a group commit dirties about 2.7 pages per

@@ -3,20 +3,37 @@
 // yet a checkpoint still runs inside a commit once the WAL passes 16 384 pages
 // (sqlite_store.cc, kWalAutocheckpointPages), so the file stays bounded; everything written is
 // there after close and reopen. A WAL that a reader let grow past the bound is cut back to it
-// (PRAGMA journal_size_limit) once the reader is gone and the WAL restarts.
+// (PRAGMA journal_size_limit) once the reader is gone and the WAL restarts. With a background
+// checkpointer (the server's), the same bound holds while the commits go on, and the WAL is
+// written over from its start after each round.
 #include <sqlite3.h>
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdint>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "storage/sqlite_store.h"
 #include "tests/storage/store_fixtures.h"
 
 namespace bblib {
 namespace {
+
+// The checkpoint sequence number in a WAL file's header (bytes 12-15, big-endian; SQLite's WAL
+// format): it changes each time the WAL restarts from its beginning.
+std::uint32_t WalSequence(const std::string& wal) {
+  unsigned char header[16] = {};
+  std::FILE* file = std::fopen(wal.c_str(), "rb");
+  if (file == nullptr) return 0;
+  const std::size_t got = std::fread(header, 1, sizeof(header), file);
+  std::fclose(file);
+  if (got != sizeof(header)) return 0;
+  return (std::uint32_t{header[12]} << 24) | (std::uint32_t{header[13]} << 16) |
+         (std::uint32_t{header[14]} << 8) | std::uint32_t{header[15]};
+}
 
 std::int64_t FileSize(const std::string& path) {
   struct stat info {};
@@ -104,6 +121,59 @@ TEST(WalBoundTest, AWalThatAReaderLetGrowIsCutBackToTheBound) {
   write_batch();  // restarts the WAL at its beginning: the file is cut to the bound
   EXPECT_LE(FileSize(path + "-wal"), kBound) << "grown to " << grown;
   EXPECT_GT(FileSize(path + "-wal"), 0);  // kept for reuse, not deleted
+  store.reset();
+  auto reopened = testing::MustOpen(path);
+  ASSERT_NE(reopened, nullptr);
+  auto counts = reopened->Count("hexapod");
+  ASSERT_TRUE(counts.ok());
+  EXPECT_EQ(counts->experiences, static_cast<std::int64_t>(kPerBatch) * batches);
+}
+
+// The server's mode: checkpoints run on the WalCheckpointer's thread, the writer only copies
+// the last few frames of each round. Under continuous commits the WAL still restarts (is
+// written over from its start) again and again and stays within a few bounds, the thread did
+// the passes, nothing failed, and everything is there after close and reopen.
+TEST(WalBoundTest, ABackgroundCheckpointerKeepsTheWalBoundedWhileCommitsGoOn) {
+  testing::TempDir dir;
+  const std::string path = dir.File("library.db");
+  constexpr int kBound = 512;  // frames: 1 MiB at 2 KiB pages
+  constexpr std::int64_t kFrame = OpenOptions::kNewLibraryPageSize + 24;
+  constexpr int kPerBatch = 50;
+  OpenOptions options;
+  options.background_checkpoint = true;
+  options.wal_bound_frames = kBound;
+  auto store = testing::MustOpen(path, options);
+  ASSERT_NE(store, nullptr);
+  testing::Populate(*store);
+  const auto* sqlite = dynamic_cast<const SqliteStore*>(store.get());
+  ASSERT_NE(sqlite, nullptr);
+  ASSERT_NE(sqlite->checkpointer(), nullptr);
+  std::int64_t largest = 0;
+  int restarts = 0;  // the WAL header's checkpoint sequence number moved: written over anew
+  int batches = 0;
+  std::uint32_t sequence = WalSequence(path + "-wal");
+  for (; batches < 2000 && restarts < 8; ++batches) {
+    auto experiences = testing::RandomExperiences(static_cast<std::uint64_t>(batches), kPerBatch,
+                                                  "k" + std::to_string(batches) + "-", "wal");
+    auto report = store->RecordExperiences("hexapod", experiences);
+    ASSERT_TRUE(report.ok()) << report.status().ToString();
+    ASSERT_EQ(report->stored, kPerBatch);
+    largest = std::max(largest, FileSize(path + "-wal"));
+    const std::uint32_t now = WalSequence(path + "-wal");
+    if (now != sequence) ++restarts;
+    sequence = now;
+  }
+  ASSERT_EQ(restarts, 8) << "the WAL did not restart in " << batches << " commits";
+  EXPECT_GT(sqlite->checkpointer()->passes(), 0u);
+  EXPECT_GT(sqlite->checkpointer()->finishes(), 0u);
+  EXPECT_EQ(sqlite->checkpointer()->failures(), 0u);
+  // The thread copies while the writer commits, so the WAL passes the bound by what is
+  // committed during a round (journal_size_limit cuts it back at each restart).
+  EXPECT_LE(largest, 8 * kBound * kFrame) << "after " << batches << " commits";
+  RecordProperty("commits", batches);
+  RecordProperty("largest_wal_frames", static_cast<int>(largest / kFrame));
+  RecordProperty("passes", static_cast<int>(sqlite->checkpointer()->passes()));
+  RecordProperty("finishes", static_cast<int>(sqlite->checkpointer()->finishes()));
   store.reset();
   auto reopened = testing::MustOpen(path);
   ASSERT_NE(reopened, nullptr);
