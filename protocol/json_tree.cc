@@ -13,36 +13,72 @@ struct ParseStop {
 };
 
 std::string StripNlohmannPrefix(const std::string& what) {
-  // "[json.exception.parse_error.101] parse error at line 1, column 2: ..." -> "parse error ..."
+  // "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error while
+  // parsing value - invalid literal; last read: 'tru,'" -> "parse error at line 1, column 2:
+  // syntax error while parsing value - invalid literal": the library's tag goes, and so does its
+  // quote of the input (raw bytes of the body, not always valid UTF-8).
   std::size_t close = what.find("] ");
-  return close == std::string::npos ? what : what.substr(close + 2);
+  std::string out = close == std::string::npos ? what : what.substr(close + 2);
+  std::size_t quote = out.find("; last read:");
+  if (quote != std::string::npos) out.resize(quote);
+  return out;
 }
 
 }  // namespace
 
 Result<Json> ParseJson(std::string_view text) {
   std::vector<std::set<std::string>> keys;  // the keys seen in each open object
-  Json::parser_callback_t callback = [&keys](int depth, Json::parse_event_t event,
-                                             Json& parsed) -> bool {
+  // Where the parser is, as a JSON Pointer's tokens: each open container's current key or
+  // element index, so an error inside a value (a number that overflows a double) names it.
+  struct Place {
+    bool array = false;
+    std::string key;
+    std::size_t index = 0;
+  };
+  std::vector<Place> places;
+  auto element_done = [&places] {
+    if (!places.empty() && places.back().array) ++places.back().index;
+  };
+  Json::parser_callback_t callback = [&](int depth, Json::parse_event_t event,
+                                         Json& parsed) -> bool {
     if (depth > kMaxJsonDepth) {
       throw ParseStop{"nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels"};
     }
     switch (event) {
       case Json::parse_event_t::object_start:
         keys.emplace_back();
+        places.push_back(Place{});
         break;
       case Json::parse_event_t::object_end:
         if (!keys.empty()) keys.pop_back();
+        if (!places.empty()) places.pop_back();
+        element_done();
+        break;
+      case Json::parse_event_t::array_start:
+        places.push_back(Place{true, "", 0});
+        break;
+      case Json::parse_event_t::array_end:
+        if (!places.empty()) places.pop_back();
+        element_done();
         break;
       case Json::parse_event_t::key:
         if (!keys.empty() && !keys.back().insert(parsed.get<std::string>()).second) {
           throw ParseStop{"duplicate key '" + parsed.get<std::string>() + "'"};
         }
+        if (!places.empty()) places.back().key = parsed.get<std::string>();
         break;
-      default:
+      case Json::parse_event_t::value:
+        element_done();
         break;
     }
     return true;
+  };
+  auto here = [&places] {
+    std::string pointer;
+    for (const Place& place : places) {
+      pointer = place.array ? Pointer(pointer, place.index) : Pointer(pointer, place.key);
+    }
+    return pointer;
   };
   try {
     Json tree = Json::parse(text.begin(), text.end(), callback, /*allow_exceptions=*/true,
@@ -51,10 +87,14 @@ Result<Json> ParseJson(std::string_view text) {
   } catch (const ParseStop& stop) {
     return InvalidArgument("malformed JSON: " + stop.message);
   } catch (const Json::parse_error& error) {
+    Status status = InvalidArgument("malformed JSON: " + StripNlohmannPrefix(error.what()))
+                        .With("byte", std::to_string(error.byte));
+    return places.empty() ? status : status.With("field", here());
+  } catch (const Json::out_of_range& error) {  // "number overflow parsing '1e999'"
     return InvalidArgument("malformed JSON: " + StripNlohmannPrefix(error.what()))
-        .With("byte", std::to_string(error.byte));
-  } catch (const std::exception& error) {
-    return InvalidArgument(std::string("malformed JSON: ") + StripNlohmannPrefix(error.what()));
+        .With("field", here());
+  } catch (const std::exception&) {
+    return InvalidArgument("malformed JSON: the document could not be parsed");
   }
 }
 

@@ -208,8 +208,8 @@ Result<std::vector<YAML::Node>> LoadYamlDocuments(std::string_view text, const s
     return YAML::LoadAll(copy);
   } catch (const YAML::Exception& error) {
     return YamlError(error.msg, error.mark, label);
-  } catch (const std::exception& error) {
-    return InvalidArgument(std::string("malformed YAML: ") + error.what()).With("file", label);
+  } catch (const std::exception&) {  // not a parse error (no library text in answers)
+    return InvalidArgument("malformed YAML: the document could not be parsed").With("file", label);
   }
 }
 

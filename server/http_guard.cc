@@ -1,12 +1,18 @@
 #include "server/http_guard.h"
 
+#include <arpa/inet.h>
+
 #include <cctype>
 #include <charconv>
+#include <string>
+
+#include "core/sha256.h"
 
 namespace bblib {
 
-bool ConstantTimeEquals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
+namespace {
+
+bool SameBytes(std::string_view a, std::string_view b) {  // a.size() == b.size()
   unsigned char diff = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
     diff = static_cast<unsigned char>(diff | (static_cast<unsigned char>(a[i]) ^
@@ -15,9 +21,37 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b) {
   return diff == 0;
 }
 
+bool IsIpv4Literal(std::string_view name, in_addr* out) {
+  if (name.empty() || name.size() > 15) return false;
+  std::string text(name);
+  return inet_pton(AF_INET, text.c_str(), out) == 1;
+}
+
+// "1.2.3.4" or "[::1]" (a Host header's IPv6 form): a name no DNS answer can rebind.
+bool IsIpLiteral(std::string_view name) {
+  in_addr v4{};
+  if (IsIpv4Literal(name, &v4)) return true;
+  if (name.size() < 3 || name.front() != '[' || name.back() != ']') return false;
+  std::string text(name.substr(1, name.size() - 2));
+  in6_addr v6{};
+  return inet_pton(AF_INET6, text.c_str(), &v6) == 1;
+}
+
+}  // namespace
+
+bool ConstantTimeEquals(std::string_view a, std::string_view b) {
+  // The SHA-256 digests are compared, so the time depends on neither string's bytes nor on
+  // how long the expected one is (comparing the strings themselves would return early on a
+  // length mismatch and reveal the token's length).
+  const std::string da = Sha256Hex(a);
+  const std::string db = Sha256Hex(b);
+  return SameBytes(da, db) && a.size() == b.size();
+}
+
 bool IsLoopbackHost(std::string_view host) {
   if (host == "localhost" || host == "::1" || host == "[::1]") return true;
-  return host.substr(0, 4) == "127.";
+  in_addr v4{};
+  return IsIpv4Literal(host, &v4) && (ntohl(v4.s_addr) >> 24) == 127;  // 127.0.0.0/8
 }
 
 std::optional<AuthFailure> CheckAuth(const AuthConfig& config, bool writes,
@@ -39,7 +73,6 @@ std::optional<AuthFailure> CheckAuth(const AuthConfig& config, bool writes,
 
 bool HostAllowed(std::string_view host_header, std::string_view bound_host, int port,
                  const std::vector<std::string>& extra) {
-  if (!IsLoopbackHost(bound_host)) return true;
   for (const auto& allowed : extra) {
     if (host_header == allowed) return true;
   }
@@ -61,12 +94,17 @@ bool HostAllowed(std::string_view host_header, std::string_view bound_host, int 
       port_text != std::string_view(decimal, static_cast<std::size_t>(decimal_end - decimal))) {
     return false;
   }
-  return name == "localhost" || name == "127.0.0.1" || name == "[::1]" || name == bound_host;
+  if (name == "localhost" || name == bound_host) return true;
+  if (IsLoopbackHost(bound_host)) return name == "127.0.0.1" || name == "[::1]";
+  // A wildcard or public bind: any IP literal (the machine's addresses; a rebinding attack needs
+  // a name it controls, never a literal), "localhost", the bound name, or `extra`.
+  return IsIpLiteral(name);
 }
 
 std::optional<BodyFailure> CheckBodyFraming(std::string_view transfer_encoding,
                                             std::string_view content_encoding,
-                                            std::string_view content_length, std::size_t cap) {
+                                            std::string_view content_length, std::size_t cap,
+                                            bool needs_length) {
   if (!transfer_encoding.empty()) {
     return BodyFailure{411, Status(StatusCode::kInvalidArgument,
                                    "chunked or other transfer encodings are not accepted: send the "
@@ -76,7 +114,14 @@ std::optional<BodyFailure> CheckBodyFraming(std::string_view transfer_encoding,
     return BodyFailure{415, Status(StatusCode::kInvalidArgument,
                                    "compressed bodies (Content-Encoding) are not accepted")};
   }
-  if (content_length.empty()) return std::nullopt;
+  if (content_length.empty()) {
+    if (!needs_length) return std::nullopt;
+    // Without a length cpp-httplib would read a POST's body until the connection closes, past
+    // any cap.
+    return BodyFailure{411, Status(StatusCode::kInvalidArgument,
+                                   "a POST needs a Content-Length (Content-Length: 0 for an "
+                                   "empty body)")};
+  }
   std::size_t length = 0;
   auto [ptr, error] =
       std::from_chars(content_length.data(), content_length.data() + content_length.size(), length);
@@ -90,6 +135,24 @@ std::optional<BodyFailure> CheckBodyFraming(std::string_view transfer_encoding,
                                        std::to_string(cap))};
   }
   return std::nullopt;
+}
+
+std::optional<BodyFailure> CheckContentType(std::string_view content_type, bool yaml_allowed) {
+  std::string_view media = content_type.substr(0, content_type.find(';'));
+  while (!media.empty() && (media.back() == ' ' || media.back() == '\t')) media.remove_suffix(1);
+  while (!media.empty() && (media.front() == ' ' || media.front() == '\t')) media.remove_prefix(1);
+  std::string lower(media);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lower == "application/json") return std::nullopt;
+  if (yaml_allowed && (lower == "application/yaml" || lower == "application/x-yaml" ||
+                       lower == "text/yaml" || lower == "text/x-yaml")) {
+    return std::nullopt;
+  }
+  std::string expected = yaml_allowed ? "application/json or application/yaml" : "application/json";
+  return BodyFailure{415, Status(StatusCode::kInvalidArgument,
+                                 "send the body with Content-Type: " + expected +
+                                     (content_type.empty() ? std::string(" (none given)")
+                                                           : std::string(""))) };
 }
 
 }  // namespace bblib

@@ -33,8 +33,10 @@ struct AuthFailure {
 std::optional<AuthFailure> CheckAuth(const AuthConfig& config, bool writes,
                                      std::string_view authorization_header);
 
-// Hosts a request may name: with a loopback bind, the loopback names with the bound port (and
-// `extra`); with a wildcard or public bind, any host (the token protects it).
+// Hosts a request may name (with the bound port or none): `extra`; "localhost" and the bound
+// name; with a loopback bind also 127.0.0.1 and [::1]; with a wildcard or public bind any IP
+// literal. A name is refused unless listed (--allow-host): a page that rebinds its own DNS name
+// to this machine sends that name, never a literal address.
 bool HostAllowed(std::string_view host_header, std::string_view bound_host, int port,
                  const std::vector<std::string>& extra);
 
@@ -43,8 +45,16 @@ struct BodyFailure {
   int http_status = 413;
   Status status;
 };
+// `needs_length`: the method's body is read (POST), so a missing Content-Length is a 411.
 std::optional<BodyFailure> CheckBodyFraming(std::string_view transfer_encoding,
                                             std::string_view content_encoding,
-                                            std::string_view content_length, std::size_t cap);
+                                            std::string_view content_length, std::size_t cap,
+                                            bool needs_length);
+
+// A POST's media type: application/json (parameters such as charset allowed), and with
+// `yaml_allowed` (import) also application/yaml, application/x-yaml, text/yaml, text/x-yaml;
+// otherwise 415. This is also what keeps a web page from posting to the server: a browser sends
+// a cross-site POST without asking the server first only as text/plain or a form.
+std::optional<BodyFailure> CheckContentType(std::string_view content_type, bool yaml_allowed);
 
 }  // namespace bblib

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <memory>
+#include <string_view>
 #include <utility>
 
 #include "core/canonical.h"
@@ -116,16 +117,51 @@ const std::string& HeaderValue(const httplib::Request& req, const std::string& k
 
 }  // namespace
 
+namespace {
+
+// `text` as valid UTF-8: each byte that does not start a well-formed sequence (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF) becomes U+FFFD. Error messages quote
+// client input (a path, a name), which may be any bytes; the error body must stay JSON.
+std::string ValidUtf8(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    std::size_t n = b < 0x80 ? 1 : (b >= 0xC2 && b <= 0xDF) ? 2 : (b >= 0xE0 && b <= 0xEF) ? 3
+                    : (b >= 0xF0 && b <= 0xF4) ? 4 : 0;
+    bool ok = n > 0 && i + n <= text.size();
+    for (std::size_t k = 1; ok && k < n; ++k) {
+      ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+    }
+    if (ok && n >= 3) {
+      const auto c1 = static_cast<unsigned char>(text[i + 1]);
+      ok = !(b == 0xE0 && c1 < 0xA0) && !(b == 0xED && c1 >= 0xA0) &&
+           !(b == 0xF0 && c1 < 0x90) && !(b == 0xF4 && c1 >= 0x90);
+    }
+    if (ok) {
+      out.append(text.data() + i, n);
+      i += n;
+    } else {
+      out += "\xEF\xBF\xBD";
+      ++i;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string ErrorBody(const std::string& code, const std::string& message,
                       const std::map<std::string, std::string>& details) {
-  std::string out = "{\"error\":{\"code\":" + JsonQuote(code) + ",\"details\":{";
+  std::string out = "{\"error\":{\"code\":" + JsonQuote(ValidUtf8(code)) + ",\"details\":{";
   bool first = true;
   for (const auto& [key, value] : details) {
     if (!first) out += ",";
     first = false;
-    out += JsonQuote(key) + ":" + JsonQuote(value);
+    out += JsonQuote(ValidUtf8(key)) + ":" + JsonQuote(ValidUtf8(value));
   }
-  out += "},\"message\":" + JsonQuote(message) + "}}";
+  out += "},\"message\":" + JsonQuote(ValidUtf8(message)) + "}}";
   return out;
 }
 
@@ -197,9 +233,11 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   HR outcome = Admit(req, res);
   if (outcome != HR::Handled || res.body.empty()) return outcome;
   const std::string& length = HeaderValue(req, Names().content_length);
-  if (HeaderValue(req, Names().transfer_encoding).empty() && (length.empty() || length == "0")) {
-    return outcome;  // no body: nothing is left unread
-  }
+  // A POST without a length may still be sending a body (cpp-httplib would read it until the
+  // connection closes), so it is treated as one that has a body.
+  const bool no_body = HeaderValue(req, Names().transfer_encoding).empty() &&
+                       (length == "0" || (length.empty() && req.method != "POST"));
+  if (no_body) return outcome;  // nothing is left unread
   auto answer = std::make_shared<std::string>(std::move(res.body));
   res.body.clear();
   std::string type = res.get_header_value("Content-Type");
@@ -230,6 +268,13 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
       res.headers.emplace(name, value);
     }
   }
+  if (!HostAllowed(HeaderValue(req, Names().host), options.host, port, options.allowed_hosts)) {
+    SendError(res, 403, "forbidden_host",
+              "the Host header does not name this server (DNS rebinding protection; "
+              "--allow-host adds a name)",
+              {});
+    return HR::Handled;
+  }
   if (!options.cors_origin.empty()) {
     res.set_header("Access-Control-Allow-Origin", options.cors_origin);
     res.set_header("Vary", "Origin");
@@ -239,11 +284,6 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
       res.status = 204;
       return HR::Handled;
     }
-  }
-  if (!HostAllowed(HeaderValue(req, Names().host), options.host, port, options.allowed_hosts)) {
-    SendError(res, 403, "forbidden_host",
-              "the Host header does not name this server (DNS rebinding protection)", {});
-    return HR::Handled;
   }
   if (match.kind == RouteMatch::Kind::kNoPath) {
     SendError(res, 404, "not_found", "no such route: " + req.path, {});
@@ -267,9 +307,15 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
               failure->status.message(), {});
     return HR::Handled;
   }
-  if (auto failure = CheckBodyFraming(HeaderValue(req, Names().transfer_encoding),
-                                      HeaderValue(req, Names().content_encoding),
-                                      HeaderValue(req, Names().content_length), match.body_cap)) {
+  const bool post = req.method == "POST";
+  auto failure = CheckBodyFraming(HeaderValue(req, Names().transfer_encoding),
+                                  HeaderValue(req, Names().content_encoding),
+                                  HeaderValue(req, Names().content_length), match.body_cap, post);
+  if (!failure && post) {
+    failure = CheckContentType(HeaderValue(req, Names().content_type),
+                               match.route == RouteId::kImport);
+  }
+  if (failure) {
     SendError(res, failure->http_status, failure->http_status == 413 ? "too_large" : "bad_body",
               failure->status.message(), {});
     return HR::Handled;  // PreRoute closes the connection: the body is not read

@@ -92,9 +92,22 @@ void CheckAuthorization(const std::string& header) {
 }
 
 void CheckHost(const std::string& host) {
-  FUZZ_CHECK(HostAllowed(host, "0.0.0.0", 8080, {}));
   FUZZ_CHECK(HostAllowed(host, "127.0.0.1", 8080, {host}));
+  FUZZ_CHECK(HostAllowed(host, "0.0.0.0", 8080, {host}));
+  if (HostAllowed(host, "0.0.0.0", 8080, {})) {
+    // A wildcard bind takes "localhost", its own name and IP literals only: no other name
+    // (a rebinding page's name has letters outside an IPv6 literal's brackets).
+    std::string_view name = host;
+    if (name.size() > 0 && name.front() == '[') {
+      FUZZ_CHECK(name.find(']') != std::string_view::npos);
+    } else {
+      name = name.substr(0, name.find(':'));
+      bool literal = !name.empty() && name.find_first_not_of("0123456789.") == std::string_view::npos;
+      FUZZ_CHECK(literal || name == "localhost" || name == "0.0.0.0");
+    }
+  }
   if (HostAllowed(host, "127.0.0.1", 8080, {})) {
+    FUZZ_CHECK(HostAllowed(host, "0.0.0.0", 8080, {}));
     bool named = false;
     for (std::string_view name : {"localhost", "127.0.0.1", "[::1]"}) {
       // "name:" (an empty port, RFC 7230 `port = *DIGIT`) is accepted too: found by this target,
@@ -107,7 +120,16 @@ void CheckHost(const std::string& host) {
 }
 
 void CheckFraming(const std::string& te, const std::string& ce, const std::string& cl) {
-  auto failure = CheckBodyFraming(te, ce, cl, kCap);
+  auto post = CheckBodyFraming(te, ce, cl, kCap, true);
+  if (cl.empty() && te.empty() && (ce.empty() || ce == "identity")) {
+    FUZZ_CHECK(post.has_value() && post->http_status == 411);  // a POST needs a length
+  }
+  if (post) {
+    FUZZ_CHECK(post->http_status == 400 || post->http_status == 411 || post->http_status == 413 ||
+               post->http_status == 415);
+    CheckRefusal(post->status);
+  }
+  auto failure = CheckBodyFraming(te, ce, cl, kCap, false);
   if (failure) {
     int code = failure->http_status;
     FUZZ_CHECK(code == 400 || code == 411 || code == 413 || code == 415);

@@ -98,6 +98,7 @@ TEST(ExperienceJsonTest, WrongTypesAndNonFiniteValuesAre400) {
   status = DecodeExperiencesJson(Body("", "1e400"), schema).status();
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("number overflow"), std::string::npos);
+  EXPECT_EQ(Field(status), "/performance/power consumption");  // the parser names where
 
   status = DecodeExperiencesJson(Body("", "NaN"), schema).status();
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);

@@ -98,6 +98,7 @@ TEST(JsonParseTest, MalformedJsonNanInfinityAndDuplicateKeysAre400) {
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("number overflow parsing '1e999'"), std::string::npos)
       << status.ToString();
+  EXPECT_EQ(status.details().at("field"), "/state_features/0/min");
 }
 
 TEST(JsonParseTest, DeepNestingIsRefusedWhileParsing) {

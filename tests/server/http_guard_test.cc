@@ -46,17 +46,71 @@ TEST(HttpGuardTest, HostHeaderMustNameTheLoopbackServer) {
   EXPECT_FALSE(HostAllowed("evil.example:8080", "127.0.0.1", 8080, {}));
   EXPECT_FALSE(HostAllowed("", "127.0.0.1", 8080, {}));
   EXPECT_TRUE(HostAllowed("robot.lab:8080", "127.0.0.1", 8080, {"robot.lab:8080"}));
-  EXPECT_TRUE(HostAllowed("anything", "0.0.0.0", 8080, {}));  // public bind: the token guards
+  // A wildcard or public bind: IP literals, localhost and listed names; no other name (a page
+  // that rebinds its own name to this machine's address sends that name).
+  EXPECT_TRUE(HostAllowed("192.168.1.5:8080", "0.0.0.0", 8080, {}));
+  EXPECT_TRUE(HostAllowed("10.0.0.7", "0.0.0.0", 8080, {}));
+  EXPECT_TRUE(HostAllowed("[fe80::1]:8080", "0.0.0.0", 8080, {}));
+  EXPECT_TRUE(HostAllowed("localhost:8080", "0.0.0.0", 8080, {}));
+  EXPECT_TRUE(HostAllowed("192.168.1.5:8080", "192.168.1.5", 8080, {}));
+  EXPECT_TRUE(HostAllowed("robot.lab:8080", "0.0.0.0", 8080, {"robot.lab:8080"}));
+  EXPECT_FALSE(HostAllowed("anything", "0.0.0.0", 8080, {}));
+  EXPECT_FALSE(HostAllowed("evil.example:8080", "0.0.0.0", 8080, {}));
+  EXPECT_FALSE(HostAllowed("robot.lab:8080", "192.168.1.5", 8080, {}));
+  EXPECT_FALSE(HostAllowed("192.168.1.5:9090", "0.0.0.0", 8080, {}));
+  EXPECT_FALSE(HostAllowed("1.2.3.4.5:8080", "0.0.0.0", 8080, {}));
+  EXPECT_FALSE(HostAllowed("[not-an-ip]:8080", "0.0.0.0", 8080, {}));
+}
+
+TEST(HttpGuardTest, LoopbackHostsAreTheLoopbackAddressesNotNamesThatLookLikeThem) {
+  EXPECT_TRUE(IsLoopbackHost("127.0.0.1"));
+  EXPECT_TRUE(IsLoopbackHost("127.1.2.3"));
+  EXPECT_TRUE(IsLoopbackHost("localhost"));
+  EXPECT_TRUE(IsLoopbackHost("::1"));
+  EXPECT_FALSE(IsLoopbackHost("127.example.com"));
+  EXPECT_FALSE(IsLoopbackHost("127.0.0.1.evil.example"));
+  EXPECT_FALSE(IsLoopbackHost("0.0.0.0"));
+  EXPECT_FALSE(IsLoopbackHost("192.168.1.5"));
+}
+
+TEST(HttpGuardTest, TokensCompareByContentAndLength) {
+  EXPECT_TRUE(ConstantTimeEquals("secret-token", "secret-token"));
+  EXPECT_FALSE(ConstantTimeEquals("secret-token", "secret-tokem"));
+  EXPECT_FALSE(ConstantTimeEquals("secret-token", "secret-token-and-more"));
+  EXPECT_FALSE(ConstantTimeEquals("", "x"));
+  EXPECT_TRUE(ConstantTimeEquals("", ""));
+}
+
+TEST(HttpGuardTest, PostBodiesAreJsonOrForImportYaml) {
+  EXPECT_FALSE(CheckContentType("application/json", false).has_value());
+  EXPECT_FALSE(CheckContentType("application/json; charset=utf-8", false).has_value());
+  EXPECT_FALSE(CheckContentType(" Application/JSON ", false).has_value());
+  EXPECT_FALSE(CheckContentType("application/yaml", true).has_value());
+  EXPECT_FALSE(CheckContentType("text/yaml", true).has_value());
+  // What a browser posts cross-site without asking first, and anything else: 415.
+  for (const char* type : {"text/plain", "application/x-www-form-urlencoded",
+                           "multipart/form-data; boundary=x", "", "application/jsonx"}) {
+    auto failure = CheckContentType(type, true);
+    ASSERT_TRUE(failure.has_value()) << type;
+    EXPECT_EQ(failure->http_status, 415) << type;
+  }
+  EXPECT_EQ(CheckContentType("application/yaml", false)->http_status, 415);
 }
 
 TEST(HttpGuardTest, BodyFraming) {
-  EXPECT_FALSE(CheckBodyFraming("", "", "100", 1000).has_value());
-  EXPECT_FALSE(CheckBodyFraming("", "identity", "", 1000).has_value());
-  EXPECT_EQ(CheckBodyFraming("chunked", "", "", 1000)->http_status, 411);
-  EXPECT_EQ(CheckBodyFraming("", "gzip", "10", 1000)->http_status, 415);
-  EXPECT_EQ(CheckBodyFraming("", "", "1001", 1000)->http_status, 413);
-  EXPECT_EQ(CheckBodyFraming("", "", "-5", 1000)->http_status, 400);
-  EXPECT_EQ(CheckBodyFraming("", "", "12abc", 1000)->http_status, 400);
+  for (bool post : {false, true}) {
+    EXPECT_FALSE(CheckBodyFraming("", "", "100", 1000, post).has_value());
+    EXPECT_FALSE(CheckBodyFraming("", "", "0", 1000, post).has_value());
+    EXPECT_EQ(CheckBodyFraming("chunked", "", "", 1000, post)->http_status, 411);
+    EXPECT_EQ(CheckBodyFraming("", "gzip", "10", 1000, post)->http_status, 415);
+    EXPECT_EQ(CheckBodyFraming("", "", "1001", 1000, post)->http_status, 413);
+    EXPECT_EQ(CheckBodyFraming("", "", "-5", 1000, post)->http_status, 400);
+    EXPECT_EQ(CheckBodyFraming("", "", "12abc", 1000, post)->http_status, 400);
+  }
+  // No length: no body for a GET or DELETE; a POST's body would be read until the connection
+  // closes, past the cap.
+  EXPECT_FALSE(CheckBodyFraming("", "identity", "", 1000, false).has_value());
+  EXPECT_EQ(CheckBodyFraming("", "", "", 1000, true)->http_status, 411);
 }
 
 TEST(HttpRouterTest, MatchesRoutesMethodsAndParameters) {

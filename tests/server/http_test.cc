@@ -432,6 +432,87 @@ TEST(HttpTest, ARequestRefusedBeforeItsBodyClosesTheConnection) {
   EXPECT_EQ(second.rfind("HTTP/1.1 200", 0), 0u) << second;
 }
 
+// A POST without a Content-Length (its body would be read until the connection closes, past
+// the 8 MiB cap) is refused with 411 from its headers, at once, and its connection closed; a POST
+// whose body is not JSON (what a web page can post cross-site without asking: text/plain, a
+// form) is refused with 415. Neither changes the library.
+TEST(HttpTest, PostsWithoutALengthOrWithoutJsonAreRefusedBeforeTheirBody) {
+  TestServer server;
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\n";
+  const std::string behavior =
+      R"({"name": "p", "type": "parameter", "parameters": {"walking_speed": {"SpeedX": 50}}})";
+  {
+    RawConnection connection(server.port());
+    ASSERT_TRUE(connection.connected());
+    connection.Send("POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n" + host +
+                    "Content-Type: application/json\r\n\r\n" + behavior);
+    bool closed = false;
+    const auto start = std::chrono::steady_clock::now();
+    std::string answer = connection.ReadAnswer(&closed);
+    EXPECT_EQ(answer.rfind("HTTP/1.1 411", 0), 0u) << answer;
+    EXPECT_NE(answer.find("Content-Length"), std::string::npos) << answer;
+    // From the headers: not after the 5 s read timeout that reading the body would end in.
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
+    connection.ReadAnswer(&closed, std::chrono::seconds(2));
+    EXPECT_TRUE(closed);
+  }
+  struct Case {
+    std::string path, type, body;
+  };
+  const std::vector<Case> cases = {
+      {"/v1/casebases/hexapod/behaviors", "text/plain", behavior},
+      {"/v1/casebases/hexapod/behaviors", "application/x-www-form-urlencoded", behavior},
+      {"/v1/casebases/hexapod/behaviors", "", behavior},
+      {"/v1/casebases", "application/x-www-form-urlencoded", R"({"name": "csrf"})"},
+      {"/v1/casebases/hexapod/experiences", "text/plain", ExperienceJson("csrf", 40)},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.path + " as '" + c.type + "'");
+    RawConnection connection(server.port());
+    ASSERT_TRUE(connection.connected());
+    connection.Send("POST " + c.path + " HTTP/1.1\r\n" + host +
+                    (c.type.empty() ? "" : "Content-Type: " + c.type + "\r\n") +
+                    "Origin: http://evil.example\r\nContent-Length: " +
+                    std::to_string(c.body.size()) + "\r\n\r\n" + c.body);
+    bool closed = false;
+    std::string answer = connection.ReadAnswer(&closed);
+    EXPECT_EQ(answer.rfind("HTTP/1.1 415", 0), 0u) << answer;
+    EXPECT_NE(answer.find("application/json"), std::string::npos) << answer;
+  }
+  auto counts = server.service().Count("hexapod");
+  ASSERT_TRUE(counts.ok());
+  EXPECT_EQ(counts->behaviors, 0);
+  EXPECT_EQ(counts->experiences, 0);
+  auto casebases = server.Client().Get("/v1/casebases");
+  ASSERT_EQ(casebases->status, 200);
+  EXPECT_EQ(casebases->body.find("csrf"), std::string::npos);
+}
+
+// Error bodies are JSON (valid UTF-8) whatever bytes the request had, and carry no library's
+// own text: nlohmann-json's quote of the input ("last read: ...") is cut.
+TEST(HttpTest, ErrorBodiesAreValidJsonForAnyBytesAndQuoteNoLibraryText) {
+  TestServer server;
+  auto client = server.Client();
+  for (const char* path : {"/v1/%FF", "/v1/casebases/%FF/behaviors", "/v1/casebases/%C0%AF"}) {
+    auto answer = client.Get(path);
+    ASSERT_TRUE(answer) << path;
+    EXPECT_EQ(answer->status, 404) << path;
+    EXPECT_TRUE(json::accept(answer->body)) << path << ": " << answer->body;
+  }
+  for (const std::string& body : {std::string("{\"name\": \"\xff\"}"), std::string("{\"a\": tru,}")}) {
+    auto answer = client.Post("/v1/casebases/hexapod/behaviors", body, "application/json");
+    ASSERT_TRUE(answer);
+    EXPECT_EQ(answer->status, 400);
+    json parsed;
+    ASSERT_NO_THROW(parsed = json::parse(answer->body)) << answer->body;
+    const std::string message = parsed["error"]["message"];
+    EXPECT_EQ(message.find("last read"), std::string::npos) << message;
+    EXPECT_EQ(message.find("json.exception"), std::string::npos) << message;
+    EXPECT_EQ(message.rfind("malformed JSON", 0), 0u) << message;
+  }
+  EXPECT_EQ(server.service().Count("hexapod")->behaviors, 0);
+}
+
 TEST(HttpTest, ReadOnlyServerRefusesWrites) {
   testing::TempDir dir;
   std::string db = dir.File("shared.db");
