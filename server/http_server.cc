@@ -1,8 +1,12 @@
 #include "server/http_server.h"
 
+#include <arpa/inet.h>
+#include <dirent.h>
 #include <httplib.h>
+#include <netinet/in.h>
 #include <pthread.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 
 #include <chrono>
 #include <cstdio>
@@ -458,8 +462,53 @@ Status HttpServer::Serve() {
   return Status::Ok();
 }
 
+namespace {
+
+// Shuts down the receiving side of every connection this process accepted on `port`: the
+// sockets whose local port is `port` and that have a peer (the listening socket has none; a
+// client socket of this process has its own port). cpp-httplib 0.11.4 gives handlers no access
+// to a connection's socket, and its workers wait in poll/recv for up to the read timeout (a
+// request cut off after its headers) or the keep-alive timeout, so Stop() finds the sockets in
+// /proc/self/fd. A worker waiting for bytes sees the end of the stream at once and closes; a
+// request being handled keeps its sending side and is answered, and then its connection ends.
+void ShutdownAcceptedReads(int port) {
+  DIR* fds = ::opendir("/proc/self/fd");
+  if (fds == nullptr) return;
+  const int own = ::dirfd(fds);
+  while (dirent* entry = ::readdir(fds)) {
+    char* end = nullptr;
+    const long fd = std::strtol(entry->d_name, &end, 10);
+    if (end == entry->d_name || *end != '\0' || fd == own) continue;
+    struct stat info {};
+    if (::fstat(static_cast<int>(fd), &info) != 0 || !S_ISSOCK(info.st_mode)) continue;
+    sockaddr_storage local{};
+    socklen_t length = sizeof(local);
+    if (::getsockname(static_cast<int>(fd), reinterpret_cast<sockaddr*>(&local), &length) != 0) {
+      continue;
+    }
+    int local_port = -1;
+    if (local.ss_family == AF_INET) {
+      local_port = ntohs(reinterpret_cast<const sockaddr_in*>(&local)->sin_port);
+    } else if (local.ss_family == AF_INET6) {
+      local_port = ntohs(reinterpret_cast<const sockaddr_in6*>(&local)->sin6_port);
+    }
+    if (local_port != port) continue;
+    sockaddr_storage peer{};
+    length = sizeof(peer);
+    if (::getpeername(static_cast<int>(fd), reinterpret_cast<sockaddr*>(&peer), &length) != 0) {
+      continue;  // the listening socket (or one not connected)
+    }
+    (void)::shutdown(static_cast<int>(fd), SHUT_RD);
+  }
+  ::closedir(fds);
+}
+
+}  // namespace
+
 void HttpServer::Stop() {
-  if (impl_->server.is_running()) impl_->server.stop();
+  const bool running = impl_->server.is_running();
+  if (running) impl_->server.stop();  // closes the listening socket: nothing new is accepted
+  if (running && impl_->port > 0) ShutdownAcceptedReads(impl_->port);
 }
 
 bool HttpServer::running() const { return impl_->server.is_running(); }

@@ -5,6 +5,9 @@
 #include <httplib.h>
 #include <signal.h>
 #include <sqlite3.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -163,6 +166,47 @@ TEST(DurabilityTest, SigtermStopsCleanlyWithinTwoSeconds) {
   double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(seconds, 2.0);
+  EXPECT_EQ(IntegrityCheck(db), "ok");
+}
+
+// Connections that hold a worker in the middle of a request must not hold the shutdown either:
+// one sent its headers and 10 of 1 000 body bytes, one half a header line; cpp-httplib's
+// workers wait in recv for up to the 5 s read timeout there (the stop took 4.7 s before
+// HttpServer::Stop shut down the accepted sockets' reads). Exits 0 within 2 s, library intact.
+TEST(DurabilityTest, SigtermStopsWithinTwoSecondsWhileClientsHoldHalfSentRequests) {
+  TempDir dir;
+  std::string db = dir.File("lib.db");
+  Process server = StartServer(dir, db);
+  ASSERT_GT(server.port, 0);
+  httplib::Client client("127.0.0.1", server.port);
+  ASSERT_EQ(client.Get("/v1/health")->status, 200);
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(server.port) + "\r\n";
+  const std::vector<std::string> partial = {
+      "POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n" + host +
+          "Content-Type: application/json\r\nContent-Length: 1000\r\n\r\n{\"name\": ",
+      "GET /v1/health HTTP/1.1\r\nHost: 127.0",
+  };
+  std::vector<int> sockets;
+  for (const std::string& bytes : partial) {
+    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<std::uint16_t>(server.port));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
+    ASSERT_EQ(::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL),
+              static_cast<ssize_t>(bytes.size()));
+    sockets.push_back(fd);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the workers wait in recv
+  auto start = std::chrono::steady_clock::now();
+  kill(server.pid, SIGTERM);
+  EXPECT_EQ(Wait(server.pid), 0);
+  double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(seconds, 2.0);
+  for (int fd : sockets) ::close(fd);
   EXPECT_EQ(IntegrityCheck(db), "ok");
 }
 
