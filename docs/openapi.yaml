@@ -28,6 +28,10 @@ info:
        application/x-yaml, text/yaml and text/x-yaml); a malformed Content-Length is a 400; a
        Content-Length over the route's cap (8 MiB, 256 MiB for import; GET routes have the
        8 MiB cap too) is a 413. Such an answer closes the connection (the body is never read).
+    Before these, cpp-httplib answers a request line over 8192 bytes with 414 and a request it
+    cannot parse with 400. With --cors-origin, OPTIONS on any path is a 204 preflight answer
+    (Access-Control-Allow-Origin, -Methods, -Headers) after the Host check; without it OPTIONS
+    is a 405 like any other method a path does not serve. HEAD is answered as GET.
     Then the route's own checks: 400 for malformed JSON, wrong types and non-finite numbers;
     422 for well-formed bodies that break the schema or name unknown things; 404 for an unknown
     case base or named resource in the path; 409 for a conflict. 500 is an internal failure
@@ -115,6 +119,13 @@ components:
       content:
         application/json:
           schema: {$ref: "#/components/schemas/Error"}
+    UriTooLong:
+      description: >-
+        code bad_request: the request line is over 8192 bytes (a long query string); answered
+        by cpp-httplib before any other check
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
     UnsupportedMediaType:
       description: >-
         code bad_body: a Content-Encoding (compressed body), or a POST whose Content-Type is not
@@ -162,7 +173,8 @@ components:
               additionalProperties: {type: string}
     Counts:
       type: object
-      required: [behaviors, configurations, contexts, evaluations, experiences, aggregates, failures]
+      required: [behaviors, configurations, contexts, evaluations, experiences, aggregates,
+                 failures]
       properties:
         behaviors: {type: integer}
         configurations: {type: integer}
@@ -215,8 +227,12 @@ components:
       properties:
         name: {type: string}
         type: {type: string, enum: [parameter, graph]}
-        parameters: {type: object, description: "nested map of numbers (required with type parameter)"}
-        graph: {type: object, description: "a Bagel graph in either dialect (required with type graph)"}
+        parameters:
+          type: object
+          description: "nested map of numbers (required with type parameter)"
+        graph:
+          type: object
+          description: "a Bagel graph in either dialect (required with type graph)"
         aliases: {type: array, items: {type: string}}
     Configuration:
       type: object
@@ -284,7 +300,9 @@ components:
       type: object
       properties:
         state: {type: object, description: "feature -> number or {value, weight}"}
-        task: {type: object, description: "feature -> number or {value, weight} (meta: weight only targets the optimum)"}
+        task:
+          type: object
+          description: "feature -> number or {value, weight} (meta: weight only targets the optimum)"
         setups: {type: array, items: {type: string}}
         prefer_real: {type: boolean, default: true}
         k: {type: integer, default: 5}
@@ -396,7 +414,8 @@ components:
         created: {type: boolean}
     ForgetReport:
       type: object
-      required: [experiences_removed, aggregates_removed, evaluations_recomputed, evaluations_removed, evaluations]
+      required: [experiences_removed, aggregates_removed, evaluations_recomputed,
+                 evaluations_removed, evaluations]
       properties:
         experiences_removed: {type: integer}
         aggregates_removed: {type: integer}
@@ -446,13 +465,18 @@ paths:
     get:
       summary: liveness, the library's UUID, schema version and counts; "database" is "ok"
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/Health"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Health"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -460,25 +484,35 @@ paths:
     get:
       summary: Prometheus metrics (text format 0.0.4)
       responses:
-        "200": {description: "metrics", content: {"text/plain": {schema: {type: string}}}}
+        "200":
+          description: "metrics"
+          content:
+            text/plain:
+              schema: {type: string}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
   /v1/casebases:
     get:
       summary: the case bases with their counts
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/CaseBaseList"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/CaseBaseList"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -490,7 +524,11 @@ paths:
           application/json:
             schema: {$ref: "#/components/schemas/Schema"}
       responses:
-        "201": {description: "created: the stored schema", content: {"application/json": {schema: {$ref: "#/components/schemas/Schema"}}}}
+        "201":
+          description: "created: the stored schema"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Schema"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -498,6 +536,7 @@ paths:
         "409": {$ref: "#/components/responses/Conflict"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
@@ -507,7 +546,11 @@ paths:
     get:
       summary: a case base's schema and counts
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/CaseBaseDetail"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/CaseBaseDetail"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -515,6 +558,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -528,7 +572,11 @@ paths:
           application/json:
             schema: {$ref: "#/components/schemas/FeatureAddition"}
       responses:
-        "201": {description: "the grown schema", content: {"application/json": {schema: {$ref: "#/components/schemas/Schema"}}}}
+        "201":
+          description: "the grown schema"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Schema"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -536,6 +584,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
@@ -545,7 +594,11 @@ paths:
     get:
       summary: every behavior
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/BehaviorList"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/BehaviorList"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -553,6 +606,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -564,8 +618,16 @@ paths:
           application/json:
             schema: {$ref: "#/components/schemas/Behavior"}
       responses:
-        "200": {description: "already known (same content)", content: {"application/json": {schema: {$ref: "#/components/schemas/PutReport"}}}}
-        "201": {description: "created", content: {"application/json": {schema: {$ref: "#/components/schemas/PutReport"}}}}
+        "200":
+          description: "already known (same content)"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/PutReport"}
+        "201":
+          description: "created"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/PutReport"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -574,6 +636,7 @@ paths:
         "409": {$ref: "#/components/responses/Conflict"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
@@ -583,7 +646,11 @@ paths:
     get:
       summary: one behavior
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/Behavior"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Behavior"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -591,6 +658,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -599,7 +667,11 @@ paths:
     get:
       summary: every configuration
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/ConfigurationList"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ConfigurationList"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -607,6 +679,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -618,8 +691,16 @@ paths:
           application/json:
             schema: {$ref: "#/components/schemas/Configuration"}
       responses:
-        "200": {description: "already known (same content)", content: {"application/json": {schema: {$ref: "#/components/schemas/PutReport"}}}}
-        "201": {description: "created", content: {"application/json": {schema: {$ref: "#/components/schemas/PutReport"}}}}
+        "200":
+          description: "already known (same content)"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/PutReport"}
+        "201":
+          description: "created"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/PutReport"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -628,6 +709,7 @@ paths:
         "409": {$ref: "#/components/responses/Conflict"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
@@ -637,7 +719,11 @@ paths:
     get:
       summary: one configuration
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/Configuration"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Configuration"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -645,6 +731,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -661,8 +748,16 @@ paths:
                 - {$ref: "#/components/schemas/Experience"}
                 - {$ref: "#/components/schemas/ExperienceBatch"}
       responses:
-        "200": {description: "every experience was a duplicate (already stored with the same content)", content: {"application/json": {schema: {$ref: "#/components/schemas/RecordReport"}}}}
-        "201": {description: "stored", content: {"application/json": {schema: {$ref: "#/components/schemas/RecordReport"}}}}
+        "200":
+          description: "every experience was a duplicate (already stored with the same content)"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/RecordReport"}
+        "201":
+          description: "stored"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/RecordReport"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -671,6 +766,7 @@ paths:
         "409": {$ref: "#/components/responses/Conflict"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
@@ -680,7 +776,11 @@ paths:
       parameters:
         - {name: source, in: query, required: true, schema: {type: string, minLength: 1}}
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/ForgetReport"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ForgetReport"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -688,20 +788,26 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /v1/casebases/{cb}/query:
     parameters: [{$ref: "#/components/parameters/casebase"}]
     post:
-      summary: case-based reasoning (SPEC section 4); a read (the read token), answered from the in-memory snapshot
+      summary: case-based reasoning (SPEC section 4)
+      description: a read (the read token), answered from the in-memory snapshot
       requestBody:
         required: true
         content:
           application/json:
             schema: {$ref: "#/components/schemas/Query"}
       responses:
-        "200": {description: "the answer (choice null with a reason when no candidate survives)", content: {"application/json": {schema: {$ref: "#/components/schemas/Answer"}}}}
+        "200":
+          description: "the answer (choice null with a reason when no candidate survives)"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Answer"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -709,6 +815,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
@@ -722,7 +829,11 @@ paths:
         - {name: offset, in: query, schema: {type: integer, minimum: 0, default: 0}}
         - {name: limit, in: query, schema: {type: integer, minimum: 0, maximum: 10000, default: 1000}}
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/EvaluationPage"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/EvaluationPage"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -730,6 +841,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -749,7 +861,11 @@ paths:
         - {name: min_n, in: query, schema: {type: integer, minimum: 1, default: 5}}
         - {name: top, in: query, schema: {type: integer, minimum: 0, maximum: 1000, default: 10}}
       responses:
-        "200": {description: "ok", content: {"application/json": {schema: {$ref: "#/components/schemas/Stats"}}}}
+        "200":
+          description: "ok"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Stats"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -757,6 +873,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -776,7 +893,11 @@ paths:
         - {name: x, in: query, schema: {type: string}}
         - {name: y, in: query, schema: {type: string}}
       responses:
-        "200": {description: "a standalone SVG document", content: {"image/svg+xml": {schema: {type: string}}}}
+        "200":
+          description: "a standalone SVG document"
+          content:
+            image/svg+xml:
+              schema: {type: string}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -784,6 +905,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
@@ -793,36 +915,51 @@ paths:
       summary: the dashboard (HTML; no token needed, it holds no data and reads the API)
       security: []
       responses:
-        "200": {description: "the page", content: {"text/html": {schema: {type: string}}}}
+        "200":
+          description: "the page"
+          content:
+            text/html:
+              schema: {type: string}
         "400": {$ref: "#/components/responses/BadRequest"}
         "403": {$ref: "#/components/responses/Forbidden"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
   /dashboard.js:
     get:
       summary: the dashboard's script
       security: []
       responses:
-        "200": {description: "the script", content: {"text/javascript": {schema: {type: string}}}}
+        "200":
+          description: "the script"
+          content:
+            text/javascript:
+              schema: {type: string}
         "400": {$ref: "#/components/responses/BadRequest"}
         "403": {$ref: "#/components/responses/Forbidden"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
   /dashboard.css:
     get:
       summary: the dashboard's style sheet
       security: []
       responses:
-        "200": {description: "the style sheet", content: {"text/css": {schema: {type: string}}}}
+        "200":
+          description: "the style sheet"
+          content:
+            text/css:
+              schema: {type: string}
         "400": {$ref: "#/components/responses/BadRequest"}
         "403": {$ref: "#/components/responses/Forbidden"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
   /v1/casebases/{cb}/import:
     parameters: [{$ref: "#/components/parameters/casebase"}]
@@ -847,7 +984,11 @@ paths:
           text/x-yaml:
             schema: {$ref: "#/components/schemas/LibraryDocument"}
       responses:
-        "200": {description: "what was added", content: {"application/json": {schema: {$ref: "#/components/schemas/ImportReport"}}}}
+        "200":
+          description: "what was added"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ImportReport"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -856,6 +997,7 @@ paths:
         "409": {$ref: "#/components/responses/Conflict"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
@@ -881,6 +1023,7 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "411": {$ref: "#/components/responses/LengthRequired"}
         "413": {$ref: "#/components/responses/TooLarge"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
