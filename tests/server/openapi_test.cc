@@ -11,8 +11,9 @@
 // - a request line over cpp-httplib's 8192 bytes is a 414;
 // - framing: chunked 411, a POST without Content-Length 411, compressed 415, a POST of another
 //   Content-Type 415, a Content-Length over the route's cap 413, a malformed one 400;
-// - each POST refuses its documented body without each required member (of nested objects
-//   too; experiences included) with 400/422 naming that member as details.field;
+// - each POST refuses its documented body without each required member, and with each
+//   documented member of another type (nested objects too; experiences included), with
+//   400/422 naming that member as details.field;
 // - every status answered is listed for the operation, and (the reverse) every listed status
 //   was answered by some probe, except the ones Unprobed() names.
 #include <gtest/gtest.h>
@@ -140,6 +141,8 @@ class OpenApiTest : public ::testing::Test {
   void RemoveEach(const TestServer& server, const std::string& url, YAML::Node schema,
                   const json& body, const json& whole, const std::string& at, int* probes);
 
+  void MistypeEach(const TestServer& server, const std::string& url, YAML::Node schema,
+                   const json& body, const json& whole, const std::string& at, int* probes);
   void ProbeWhatRoutesAreAbout(TestServer& server);
   void ProbeEveryOperation(TestServer& server);
   void ProbeWrongMethods(TestServer& server);
@@ -299,6 +302,32 @@ void OpenApiTest::RemoveEach(const TestServer& server, const std::string& url, Y
   }
 }
 
+// Gives each documented member of `body` (at `at` in `whole`), and of its nested objects, a
+// value of another type in turn: each is a 400/422 naming the member.
+void OpenApiTest::MistypeEach(const TestServer& server, const std::string& url, YAML::Node schema,
+                              const json& body, const json& whole, const std::string& at,
+                              int* probes) {
+  schema = Resolve(schema);
+  if (schema["oneOf"]) schema = Resolve(schema["oneOf"][0]);
+  for (const auto& [key, member] : body.items()) {
+    YAML::Node sub = Resolve(schema["properties"][key]);
+    if (!sub.IsMap() || !sub["type"]) continue;  // oneOf members take several types
+    std::string type = sub["type"].as<std::string>();
+    json wrong = type == "string" ? json(12) : json("x");
+    json mistyped = whole;
+    mistyped[json::json_pointer(at + "/" + key)] = wrong;
+    Reply r = Check(server, {"POST", url, mistyped.dump(), {}}, {400, 422});
+    auto error = json::parse(r.body, nullptr, false);
+    EXPECT_EQ(error.is_object() ? error.value(json::json_pointer("/error/details/field"), "") : "",
+              at + "/" + key)
+        << "POST " << url << " with " << at << "/" << key << " = " << wrong << ": " << r.body;
+    ++*probes;
+    if (member.is_object() && sub["properties"]) {
+      MistypeEach(server, url, sub, member, whole, at + "/" + key, probes);
+    }
+  }
+}
+
 // What each route is about: created, known, conflicting, unprocessable, unknown in the path.
 void OpenApiTest::ProbeWhatRoutesAreAbout(TestServer& server) {
   const std::string cb = "/v1/casebases/hexapod";
@@ -399,6 +428,12 @@ void OpenApiTest::ProbeEveryOperation(TestServer& server) {
           Doc()["paths"][pattern]["post"]["requestBody"]["content"]["application/json"]["schema"],
           whole, whole, "", &removals);
       EXPECT_EQ(removals > 0, pattern.find("/query") == std::string::npos) << pattern;
+      int mistyped = 0;
+      MistypeEach(
+          server, url,
+          Doc()["paths"][pattern]["post"]["requestBody"]["content"]["application/json"]["schema"],
+          whole, whole, "", &mistyped);
+      EXPECT_GT(mistyped, 0) << pattern;
     }
     const std::size_t cap = import ? std::size_t{256} << 20 : std::size_t{8} << 20;
     Check(server, {method, url, "", {"Content-Length: " + std::to_string(cap + 1)}}, {413});
