@@ -21,8 +21,14 @@ bool SameBytes(std::string_view a, std::string_view b) {  // a.size() == b.size(
   return diff == 0;
 }
 
+// Only these characters, then inet_pton (which would stop at an embedded NUL: "127.0.0.1\0x"
+// passed for 127.0.0.1; found by fuzz_http_guard, kept in its regressions).
+bool OnlyOf(std::string_view text, std::string_view allowed) {
+  return !text.empty() && text.find_first_not_of(allowed) == std::string_view::npos;
+}
+
 bool IsIpv4Literal(std::string_view name, in_addr* out) {
-  if (name.empty() || name.size() > 15) return false;
+  if (name.size() > 15 || !OnlyOf(name, "0123456789.")) return false;
   std::string text(name);
   return inet_pton(AF_INET, text.c_str(), out) == 1;
 }
@@ -33,6 +39,7 @@ bool IsIpLiteral(std::string_view name) {
   if (IsIpv4Literal(name, &v4)) return true;
   if (name.size() < 3 || name.front() != '[' || name.back() != ']') return false;
   std::string text(name.substr(1, name.size() - 2));
+  if (!OnlyOf(text, "0123456789abcdefABCDEF:.")) return false;
   in6_addr v6{};
   return inet_pton(AF_INET6, text.c_str(), &v6) == 1;
 }

@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <sys/stat.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -57,11 +58,20 @@ constexpr int kListenBacklog = 1024;
 // each job is wrapped so that a worker names itself once, when it runs its first connection.
 // A job is one accepted connection (all its keep-alive requests), so the wrapper costs one
 // allocation per connection, not per request. Thread-safety and failure as httplib::ThreadPool.
+//
+// It also counts the connections that wait for a worker (accepted, not yet served): while any
+// does, each answer closes its connection (Impl::Configure's post-routing handler), so the
+// worker moves on to a waiting connection instead of keeping an idle keep-alive client. Without
+// that, as many keep-alive clients as workers (robots that post every second) held the whole
+// pool, and a further client waited until one of them sent keep_alive_max requests.
 class NamedThreadPool : public httplib::ThreadPool {
  public:
-  explicit NamedThreadPool(std::size_t threads) : httplib::ThreadPool(threads) {}
+  NamedThreadPool(std::size_t threads, std::atomic<int>* waiting)
+      : httplib::ThreadPool(threads), waiting_(waiting) {}
   void enqueue(std::function<void()> fn) override {
-    httplib::ThreadPool::enqueue([fn = std::move(fn)] {
+    waiting_->fetch_add(1, std::memory_order_relaxed);
+    httplib::ThreadPool::enqueue([fn = std::move(fn), waiting = waiting_] {
+      waiting->fetch_sub(1, std::memory_order_relaxed);
       thread_local bool named = false;
       if (!named) {
         (void)pthread_setname_np(pthread_self(), "bblib-http");
@@ -70,7 +80,26 @@ class NamedThreadPool : public httplib::ThreadPool {
       fn();
     });
   }
+
+ private:
+  std::atomic<int>* waiting_;  // owned by HttpServer::Impl, which outlives the pool
 };
+
+// Sends `res`'s body through a content provider that writes all of it and then reports
+// failure, which makes cpp-httplib 0.11.4 close the connection after the answer (it decides
+// keep-alive from the request before routing; see PreRoute).
+void CloseAfterAnswer(httplib::Response& res) {
+  auto answer = std::make_shared<std::string>(std::move(res.body));
+  res.body.clear();
+  std::string type = res.get_header_value("Content-Type");
+  res.headers.erase("Content-Type");  // set again by set_content_provider
+  res.set_header("Connection", "close");
+  res.set_content_provider(
+      answer->size(), type, [answer](std::size_t offset, std::size_t size, httplib::DataSink& sink) {
+        sink.write(answer->data() + offset, size);
+        return false;  // all written: the failure makes cpp-httplib close the connection
+      });
+}
 
 // Per-request state from the pre-routing handler to the handler and the logger. cpp-httplib
 // serves one request at a time on a worker thread, from headers to logging.
@@ -208,6 +237,7 @@ struct HttpServer::Impl {
   httplib::Server server;
   int port = 0;
   socket_t listen_socket = INVALID_SOCKET;  // recorded by the socket-options hook, before bind
+  std::atomic<int> waiting{0};  // accepted connections without a worker (NamedThreadPool)
 
   Impl(Service* s, Metrics* m, HttpOptions o)
       : service(s),
@@ -242,16 +272,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   const bool no_body = HeaderValue(req, Names().transfer_encoding).empty() &&
                        (length == "0" || (length.empty() && req.method != "POST"));
   if (no_body) return outcome;  // nothing is left unread
-  auto answer = std::make_shared<std::string>(std::move(res.body));
-  res.body.clear();
-  std::string type = res.get_header_value("Content-Type");
-  res.headers.erase("Content-Type");  // set again by set_content_provider
-  res.set_header("Connection", "close");
-  res.set_content_provider(
-      answer->size(), type, [answer](std::size_t offset, std::size_t size, httplib::DataSink& sink) {
-        sink.write(answer->data() + offset, size);
-        return false;  // all written: the failure makes cpp-httplib close the connection
-      });
+  CloseAfterAnswer(res);
   return outcome;
 }
 
@@ -392,7 +413,7 @@ void HttpServer::Impl::Configure() {
   // A global guard above every route's cap; the pre-routing handler enforces the route's own.
   server.set_payload_max_length(options.import_body_cap + 1);
   std::size_t threads = options.threads;
-  server.new_task_queue = [threads] { return new NamedThreadPool(threads); };
+  server.new_task_queue = [this, threads] { return new NamedThreadPool(threads, &waiting); };
   server.set_pre_routing_handler(
       [this](const httplib::Request& req, httplib::Response& res) { return PreRoute(req, res); });
   auto handler = [this](const httplib::Request& req, httplib::Response& res) { Handle(req, res); };
@@ -415,7 +436,11 @@ void HttpServer::Impl::Configure() {
   });
   // cpp-httplib adds "Keep-Alive: timeout, max" to every answer that the request did not ask to
   // close; PreRoute's answers that close the connection say "Connection: close" alone.
-  server.set_post_routing_handler([](const httplib::Request&, httplib::Response& res) {
+  // While connections wait for a worker, every answer ends its connection (NamedThreadPool).
+  server.set_post_routing_handler([this](const httplib::Request&, httplib::Response& res) {
+    if (!res.content_provider_ && waiting.load(std::memory_order_relaxed) > 0) {
+      CloseAfterAnswer(res);
+    }
     if (res.content_provider_ && res.get_header_value("Connection") == "close") {
       res.headers.erase("Keep-Alive");
     }

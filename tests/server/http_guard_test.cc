@@ -60,6 +60,7 @@ TEST(HttpGuardTest, HostHeaderMustNameTheLoopbackServer) {
   EXPECT_FALSE(HostAllowed("192.168.1.5:9090", "0.0.0.0", 8080, {}));
   EXPECT_FALSE(HostAllowed("1.2.3.4.5:8080", "0.0.0.0", 8080, {}));
   EXPECT_FALSE(HostAllowed("[not-an-ip]:8080", "0.0.0.0", 8080, {}));
+  EXPECT_FALSE(HostAllowed(std::string_view("127.0.0.1\0evil:8080", 19), "0.0.0.0", 8080, {}));
 }
 
 TEST(HttpGuardTest, LoopbackHostsAreTheLoopbackAddressesNotNamesThatLookLikeThem) {

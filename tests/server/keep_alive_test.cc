@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <latch>
 #include <mutex>
 #include <string>
@@ -96,6 +97,50 @@ TEST(KeepAliveTest, KeepAliveMaxEndsWithConnectionClose) {
           << "request " << i;
     }
   }
+}
+
+// As many keep-alive clients as workers, each sending a request every 50 ms, hold every worker
+// (cpp-httplib serves one connection per worker, and none of them is idle for the keep-alive
+// timeout). Another client must still be answered promptly: while a connection waits for a
+// worker, each answer closes its connection, and the clients that were closed reconnect and get
+// every answer. Before, the newcomer waited until a keep-alive client had sent keep_alive_max
+// (100) requests, about 5 s here.
+TEST(KeepAliveTest, ANewClientIsServedWhileKeepAliveClientsHoldEveryWorker) {
+  HttpOptions options;
+  options.threads = 2;
+  TestServer server(options);
+  std::atomic<bool> stop{false};
+  std::atomic<int> answered{0}, failed{0};
+  std::vector<std::thread> holders;
+  for (int c = 0; c < 2; ++c) {
+    holders.emplace_back([&] {
+      auto client = server.Client();
+      client.set_keep_alive(true);
+      for (int i = 0; i < 400 && !stop.load(); ++i) {  // bounded: 400 x 50 ms at most
+        auto response = client.Get("/v1/health");
+        if (response && response->status == 200) {
+          answered.fetch_add(1);
+        } else {
+          failed.fetch_add(1);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    });
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // both hold a worker
+  auto newcomer = server.Client();
+  newcomer.set_read_timeout(10, 0);
+  const auto start = std::chrono::steady_clock::now();
+  auto response = newcomer.Get("/v1/casebases");
+  const auto waited = std::chrono::steady_clock::now() - start;
+  stop.store(true);
+  for (auto& t : holders) t.join();
+  ASSERT_TRUE(response);
+  EXPECT_EQ(response->status, 200);
+  EXPECT_NE(response->body.find("hexapod"), std::string::npos);
+  EXPECT_LT(waited, std::chrono::seconds(2));
+  EXPECT_EQ(failed.load(), 0);
+  EXPECT_GT(answered.load(), 4);
 }
 
 }  // namespace
