@@ -34,6 +34,7 @@ add_custom_command(OUTPUT ${dashboard_header}
 # No Eigen in these files: httplib.h's <resolv.h> breaks Eigen's headers.
 add_library(bblib_http
   ${dashboard_header}
+  connection_watch.cc
   dashboard_routes.cc
   http_guard.cc
   http_router.cc

@@ -1,13 +1,10 @@
 #include "server/http_server.h"
 
-#include <arpa/inet.h>
-#include <dirent.h>
 #include <httplib.h>
-#include <netinet/in.h>
 #include <pthread.h>
 #include <sys/socket.h>
-#include <sys/stat.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +15,7 @@
 #include <utility>
 
 #include "core/canonical.h"
+#include "server/connection_watch.h"
 #include "server/dashboard_routes.h"
 #include "server/http_guard.h"
 #include "server/http_router.h"
@@ -238,13 +236,15 @@ struct HttpServer::Impl {
   int port = 0;
   socket_t listen_socket = INVALID_SOCKET;  // recorded by the socket-options hook, before bind
   std::atomic<int> waiting{0};  // accepted connections without a worker (NamedThreadPool)
+  ConnectionWatch watch;
 
   Impl(Service* s, Metrics* m, HttpOptions o)
       : service(s),
         metrics(m),
         options(std::move(o)),
         router(options.body_cap, options.import_body_cap),
-        auth{options.token, options.read_token} {}
+        auth{options.token, options.read_token},
+        watch(std::chrono::seconds(std::max(0, options.request_timeout_s))) {}
 
   httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
   httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
@@ -281,6 +281,11 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
                                                          httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
   tls_request.start = std::chrono::steady_clock::now();
+  {
+    const std::string& length = HeaderValue(req, Names().content_length);
+    watch.RequestStarted(req.remote_addr, req.remote_port,
+                         static_cast<std::size_t>(std::strtoull(length.c_str(), nullptr, 10)));
+  }
   router.MatchInto(req.method, req.path, &tls_request.match);  // reuses the thread's strings
   const RouteMatch& match = tls_request.match;
   // Constant names and values without CR or LF: what Response::set_header adds after checking.
@@ -357,6 +362,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
 }
 
 void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& res) {
+  watch.Handling();  // the body is read: no deadline while the server works
   const RouteMatch& match = tls_request.match;
   if (match.kind != RouteMatch::Kind::kFound) {  // PreRoute answers those itself
     SendError(res, 404, "not_found", "no such route", {});
@@ -382,6 +388,7 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
 }
 
 void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response& res) {
+  watch.Answered(req.remote_addr, req.remote_port);  // the next request's clock starts
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                                  tls_request.start)
                        .count();
@@ -481,59 +488,21 @@ Result<int> HttpServer::Bind() {
 }
 
 Status HttpServer::Serve() {
+  impl_->watch.Start(impl_->port);
   if (!impl_->server.listen_after_bind()) {
     return Status(StatusCode::kUnavailable, "the listening socket failed");
   }
   return Status::Ok();
 }
 
-namespace {
-
-// Shuts down the receiving side of every connection this process accepted on `port`: the
-// sockets whose local port is `port` and that have a peer (the listening socket has none; a
-// client socket of this process has its own port). cpp-httplib 0.11.4 gives handlers no access
-// to a connection's socket, and its workers wait in poll/recv for up to the read timeout (a
-// request cut off after its headers) or the keep-alive timeout, so Stop() finds the sockets in
-// /proc/self/fd. A worker waiting for bytes sees the end of the stream at once and closes; a
-// request being handled keeps its sending side and is answered, and then its connection ends.
-void ShutdownAcceptedReads(int port) {
-  DIR* fds = ::opendir("/proc/self/fd");
-  if (fds == nullptr) return;
-  const int own = ::dirfd(fds);
-  while (dirent* entry = ::readdir(fds)) {
-    char* end = nullptr;
-    const long fd = std::strtol(entry->d_name, &end, 10);
-    if (end == entry->d_name || *end != '\0' || fd == own) continue;
-    struct stat info {};
-    if (::fstat(static_cast<int>(fd), &info) != 0 || !S_ISSOCK(info.st_mode)) continue;
-    sockaddr_storage local{};
-    socklen_t length = sizeof(local);
-    if (::getsockname(static_cast<int>(fd), reinterpret_cast<sockaddr*>(&local), &length) != 0) {
-      continue;
-    }
-    int local_port = -1;
-    if (local.ss_family == AF_INET) {
-      local_port = ntohs(reinterpret_cast<const sockaddr_in*>(&local)->sin_port);
-    } else if (local.ss_family == AF_INET6) {
-      local_port = ntohs(reinterpret_cast<const sockaddr_in6*>(&local)->sin6_port);
-    }
-    if (local_port != port) continue;
-    sockaddr_storage peer{};
-    length = sizeof(peer);
-    if (::getpeername(static_cast<int>(fd), reinterpret_cast<sockaddr*>(&peer), &length) != 0) {
-      continue;  // the listening socket (or one not connected)
-    }
-    (void)::shutdown(static_cast<int>(fd), SHUT_RD);
-  }
-  ::closedir(fds);
-}
-
-}  // namespace
-
 void HttpServer::Stop() {
   const bool running = impl_->server.is_running();
   if (running) impl_->server.stop();  // closes the listening socket: nothing new is accepted
-  if (running && impl_->port > 0) ShutdownAcceptedReads(impl_->port);
+  impl_->watch.Stop();
+  // The receiving side of every accepted connection: workers waiting in recv for up to the
+  // read timeout (a request cut off after its headers) or the keep-alive timeout end at once,
+  // while requests being handled are still answered.
+  if (running && impl_->port > 0) ConnectionWatch::ShutdownReads(impl_->port);
 }
 
 bool HttpServer::running() const { return impl_->server.is_running(); }

@@ -34,8 +34,12 @@ struct HttpOptions {
   int keep_alive_max = 100;
   // Idle keep-alive connections hold a worker; a short timeout keeps shutdown under 2 s.
   int keep_alive_timeout_s = 1;
-  int read_timeout_s = 5;
-  int write_timeout_s = 5;
+  int read_timeout_s = 5;   // per recv (cpp-httplib)
+  int write_timeout_s = 5;  // per send
+  // A request's headers and body must arrive within this of the connection's previous answer
+  // (plus 1 s per MiB of declared body), or the connection is cut (ConnectionWatch: slow
+  // clients cannot hold the pool). 0 disables.
+  int request_timeout_s = 30;
   bool log_requests = true;
   bool read_only = false;  // writes get 403 (the service refuses them too)
 };

@@ -186,6 +186,11 @@ int main(int argc, char** argv) {
   c_serve->add_option("--threads", serve_threads, "request worker threads")
       ->check(CLI::Range(1, 512))
       ->capture_default_str();
+  c_serve->add_option("--request-timeout", serve.http.request_timeout_s,
+                      "seconds a request may take to arrive, headers and body (+1 s per MiB); "
+                      "slower connections are cut (0: no limit)")
+      ->check(CLI::Range(0, 86400))
+      ->capture_default_str();
   c_serve->add_option("--allow-host", serve.http.allowed_hosts,
                       "another Host header value to accept (behind a proxy)");
   c_serve->add_option("--cors-origin", serve.http.cors_origin,

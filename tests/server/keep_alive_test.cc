@@ -1,7 +1,12 @@
 // Connections under load: a burst of clients connecting at once is served without a reset (the
 // listen backlog), and keep-alive connections end with "Connection: close" after keep_alive_max
 // requests so that a client reconnects instead of failing. See docs/server.md.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -141,6 +146,56 @@ TEST(KeepAliveTest, ANewClientIsServedWhileKeepAliveClientsHoldEveryWorker) {
   EXPECT_LT(waited, std::chrono::seconds(2));
   EXPECT_EQ(failed.load(), 0);
   EXPECT_GT(answered.load(), 4);
+}
+
+// Slow clients (slowloris): as many connections as workers, each sending one header byte
+// every 100 ms, never finish a request; cpp-httplib's 5 s read timeout is per recv, so they
+// would hold every worker for good. With a request timeout of 1 s the watch cuts them, and
+// another client is answered.
+TEST(KeepAliveTest, ClientsThatDripTheirHeadersAreCutAndOthersAreServed) {
+  HttpOptions options;
+  options.threads = 2;
+  options.request_timeout_s = 1;
+  TestServer server(options);
+  const std::string request = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1:" +
+                              std::to_string(server.port()) + "\r\nX-Slow: " +
+                              std::string(200, 'a') + "\r\n\r\n";
+  std::atomic<int> cut{0};
+  std::vector<std::thread> drippers;
+  for (int c = 0; c < 2; ++c) {
+    drippers.emplace_back([&] {
+      int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in addr{};
+      addr.sin_family = AF_INET;
+      addr.sin_port = htons(static_cast<std::uint16_t>(server.port()));
+      addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      if (fd < 0 || ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) return;
+      for (std::size_t i = 0; i < 80 && i < request.size(); ++i) {  // bounded: 8 s at most
+        if (::send(fd, request.data() + i, 1, MSG_NOSIGNAL) != 1) {
+          cut.fetch_add(1);
+          break;
+        }
+        pollfd p{fd, POLLIN, 0};
+        if (::poll(&p, 1, 100) > 0) {  // the server closed (or answered, which it must not)
+          char byte;
+          if (::recv(fd, &byte, 1, 0) <= 0) cut.fetch_add(1);
+          break;
+        }
+      }
+      ::close(fd);
+    });
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // both hold a worker
+  auto newcomer = server.Client();
+  newcomer.set_read_timeout(10, 0);
+  const auto start = std::chrono::steady_clock::now();
+  auto response = newcomer.Get("/v1/health");
+  const auto waited = std::chrono::steady_clock::now() - start;
+  for (auto& t : drippers) t.join();
+  ASSERT_TRUE(response);
+  EXPECT_EQ(response->status, 200);
+  EXPECT_LT(waited, std::chrono::seconds(4));
+  EXPECT_EQ(cut.load(), 2);
 }
 
 }  // namespace

@@ -1,0 +1,184 @@
+#include "server/connection_watch.h"
+
+#include <dirent.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <pthread.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <set>
+#include <string_view>
+#include <utility>
+
+namespace bblib {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::int64_t Ns(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+
+std::string Peer(std::string_view addr, int port) {
+  std::string out(addr);
+  out += ':';
+  out += std::to_string(port);
+  return out;
+}
+
+// Calls `fn(fd, peer)` for each socket of this process whose local port is `port` and that has a
+// peer ("addr:port" as cpp-httplib's remote_addr and remote_port spell it: getnameinfo's numeric
+// host). The listening socket has no peer; a client socket of this process has its own port.
+template <typename Fn>
+void ForEachAccepted(int port, Fn&& fn) {
+  DIR* fds = ::opendir("/proc/self/fd");
+  if (fds == nullptr) return;
+  const int own = ::dirfd(fds);
+  while (dirent* entry = ::readdir(fds)) {
+    char* end = nullptr;
+    const long number = std::strtol(entry->d_name, &end, 10);
+    if (end == entry->d_name || *end != '\0' || number == own) continue;
+    const int fd = static_cast<int>(number);
+    struct stat info {};
+    if (::fstat(fd, &info) != 0 || !S_ISSOCK(info.st_mode)) continue;
+    sockaddr_storage local{};
+    socklen_t length = sizeof(local);
+    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &length) != 0) continue;
+    int local_port = -1;
+    if (local.ss_family == AF_INET) {
+      local_port = ntohs(reinterpret_cast<const sockaddr_in*>(&local)->sin_port);
+    } else if (local.ss_family == AF_INET6) {
+      local_port = ntohs(reinterpret_cast<const sockaddr_in6*>(&local)->sin6_port);
+    }
+    if (local_port != port) continue;
+    sockaddr_storage peer{};
+    length = sizeof(peer);
+    if (::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &length) != 0) continue;
+    char host[NI_MAXHOST];
+    char service[NI_MAXSERV];
+    if (::getnameinfo(reinterpret_cast<sockaddr*>(&peer), length, host, sizeof(host), service,
+                      sizeof(service), NI_NUMERICHOST | NI_NUMERICSERV) != 0) {
+      continue;
+    }
+    fn(fd, Peer(host, std::atoi(service)));
+  }
+  ::closedir(fds);
+}
+
+struct ThreadSlot {
+  const void* owner = nullptr;
+  void* slot = nullptr;
+};
+thread_local ThreadSlot tls_slot;
+
+}  // namespace
+
+void ConnectionWatch::ShutdownReads(int port) {
+  ForEachAccepted(port, [](int fd, const std::string&) { (void)::shutdown(fd, SHUT_RD); });
+}
+
+void ConnectionWatch::Start(int port) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (thread_.joinable() || timeout_.count() <= 0) return;
+  port_ = port;
+  stopping_ = false;
+  thread_ = std::thread([this] { Run(); });
+}
+
+void ConnectionWatch::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+ConnectionWatch::Slot& ConnectionWatch::Own(const std::string& addr, int port) {
+  Slot* slot = static_cast<Slot*>(tls_slot.slot);
+  if (tls_slot.owner != this || slot == nullptr) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    slot = &slots_.emplace_back();
+    tls_slot = {this, slot};
+  }
+  // The peer text changes only when the worker starts on another connection.
+  const std::string peer = Peer(addr, port);
+  std::lock_guard<std::mutex> lock(slot->mutex);
+  if (slot->peer != peer) slot->peer = peer;
+  return *slot;
+}
+
+void ConnectionWatch::RequestStarted(const std::string& addr, int port, std::size_t body_length) {
+  if (timeout_.count() <= 0) return;
+  Slot& slot = Own(addr, port);
+  // 1 s more per MiB declared: a slow link may send a large import at 1 MiB/s.
+  const auto allowance = timeout_ + std::chrono::seconds(body_length >> 20);
+  slot.deadline_ns.store(Ns(Clock::now() + allowance), std::memory_order_relaxed);
+  slot.phase.store(kBody, std::memory_order_release);
+}
+
+void ConnectionWatch::Handling() {
+  if (tls_slot.owner != this || tls_slot.slot == nullptr) return;
+  static_cast<Slot*>(tls_slot.slot)->phase.store(kHandling, std::memory_order_release);
+}
+
+void ConnectionWatch::Answered(const std::string& addr, int port) {
+  if (timeout_.count() <= 0) return;
+  Slot& slot = Own(addr, port);
+  slot.deadline_ns.store(Ns(Clock::now() + timeout_), std::memory_order_relaxed);
+  slot.phase.store(kWaiting, std::memory_order_release);
+}
+
+void ConnectionWatch::Run() {
+  (void)pthread_setname_np(pthread_self(), "bblib-watch");
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_) {
+    wake_.wait_for(lock, std::chrono::milliseconds(250));
+    if (stopping_) break;
+    lock.unlock();
+    Scan();
+    lock.lock();
+  }
+}
+
+void ConnectionWatch::Scan() {
+  const auto now = Clock::now();
+  // The workers' connections: peer -> (phase, deadline).
+  std::map<std::string, std::pair<int, std::int64_t>> served;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (Slot& slot : slots_) {
+      std::lock_guard<std::mutex> peer_lock(slot.mutex);
+      if (slot.peer.empty()) continue;
+      served[slot.peer] = {slot.phase.load(std::memory_order_acquire),
+                           slot.deadline_ns.load(std::memory_order_relaxed)};
+    }
+  }
+  std::set<std::string> present;
+  ForEachAccepted(port_, [&](int fd, const std::string& peer) {
+    present.insert(peer);
+    bool late = false;
+    if (auto it = served.find(peer); it != served.end()) {
+      late = it->second.first != kHandling && Ns(now) > it->second.second;
+    } else {
+      auto [seen, fresh] = first_seen_.emplace(peer, now);
+      int unread = 0;
+      const bool queued = ::ioctl(fd, FIONREAD, &unread) == 0 && unread > 0;
+      late = !fresh && !queued && now - seen->second > timeout_;
+    }
+    if (late) {
+      (void)::shutdown(fd, SHUT_RDWR);
+      cut_.fetch_add(1, std::memory_order_relaxed);
+    }
+  });
+  for (auto it = first_seen_.begin(); it != first_seen_.end();) {
+    it = present.count(it->first) != 0 ? std::next(it) : first_seen_.erase(it);
+  }
+}
+
+}  // namespace bblib

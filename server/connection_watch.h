@@ -1,0 +1,90 @@
+// ConnectionWatch: deadlines for the requests of the server's connections, so that slow clients
+// cannot hold the worker pool.
+//
+// cpp-httplib 0.11.4 serves one connection per worker thread and bounds each recv by the read
+// timeout (5 s), not a request: a client that sends a header line every 3 s (slowloris) holds a
+// worker for as long as it likes, and as many such clients as workers lock everyone out (the
+// audit of session 10 did it with 8). cpp-httplib gives no access to a connection's socket, so
+// the watch finds the accepted sockets in /proc/self/fd (local port = the server's, with a peer)
+// and matches them by peer address to what the workers report:
+// - RequestStarted (the headers are read: PreRoute), Handling (the body is read: the handler
+//   runs), Answered (the answer is written: the logger). A request's headers and body must
+//   arrive within `request_timeout` of the connection's previous answer, plus 1 s per MiB of the
+//   declared body (an import of 256 MiB gets 256 s more); while a handler runs there is no
+//   deadline (that time is the server's).
+// - A connection no worker has reported yet (its first request's headers are not complete) gets
+//   `request_timeout` from when the watch first saw it, but only while nothing waits unread in
+//   its receive queue: a connection queued for a busy pool has its request there and is left
+//   alone.
+// - Past the deadline the socket is shut down (both ways): the worker's recv ends and cpp-httplib
+//   closes the connection. The client sees the connection end without an answer; nothing it
+//   sent was acted on.
+// The scan runs every 250 ms on its own thread ("bblib-watch"); the workers' reports are a few
+// atomic stores into their own slot (the peer text is compared, and copied only when a worker
+// starts on another connection).
+//
+// Also ShutdownReads(), for Stop(): the receiving side of every accepted connection, so workers
+// waiting for bytes end at once while requests being handled are still answered.
+//
+// Thread-safety: the reports come from any worker thread (each into its own slot); Start/Stop
+// from the owner. Linux only (/proc/self/fd).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace bblib {
+
+class ConnectionWatch {
+ public:
+  explicit ConnectionWatch(std::chrono::milliseconds request_timeout)
+      : timeout_(request_timeout) {}
+  ~ConnectionWatch() { Stop(); }
+  ConnectionWatch(const ConnectionWatch&) = delete;
+  ConnectionWatch& operator=(const ConnectionWatch&) = delete;
+
+  void Start(int port);  // the thread; port: the server's, once bound
+  void Stop();           // idempotent
+
+  // Reports of the worker thread serving the connection from `addr`:`port` (the request's
+  // remote_addr and remote_port).
+  void RequestStarted(const std::string& addr, int port, std::size_t body_length);
+  void Handling();
+  void Answered(const std::string& addr, int port);
+
+  std::uint64_t cut() const { return cut_.load(); }  // connections shut down for being slow
+
+  // Shuts down the receiving side of every connection accepted on `port` (see above).
+  static void ShutdownReads(int port);
+
+ private:
+  enum Phase : int { kWaiting = 0, kBody = 1, kHandling = 2 };
+  struct Slot {  // one per worker thread, never freed while the watch lives
+    std::mutex mutex;  // guards peer
+    std::string peer;  // "addr:port" of the connection the worker serves
+    std::atomic<int> phase{kWaiting};
+    std::atomic<std::int64_t> deadline_ns{0};  // steady clock
+  };
+  Slot& Own(const std::string& addr, int port);
+  void Run();
+  void Scan();
+
+  const std::chrono::milliseconds timeout_;
+  int port_ = 0;
+  std::mutex mutex_;  // guards slots_, stopping_
+  std::deque<Slot> slots_;
+  bool stopping_ = false;
+  std::condition_variable wake_;
+  std::map<std::string, std::chrono::steady_clock::time_point> first_seen_;  // the thread's
+  std::atomic<std::uint64_t> cut_{0};
+  std::thread thread_;
+};
+
+}  // namespace bblib
