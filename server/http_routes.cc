@@ -29,14 +29,14 @@ RouteReply Error(Status status) {
 
 // A non-negative integer query parameter, or `fallback` when absent.
 Result<std::int64_t> IntParam(const ParamGetter& param, const std::string& key,
-                              std::int64_t fallback, std::int64_t max) {
+                              std::int64_t fallback, std::int64_t max, std::int64_t min = 0) {
   auto text = param(key);
   if (!text) return fallback;
   std::int64_t value = -1;
   auto [ptr, error] = std::from_chars(text->data(), text->data() + text->size(), value);
-  if (error != std::errc() || ptr != text->data() + text->size() || value < 0 || value > max) {
-    return InvalidArgument("query parameter " + key + " must be an integer in [0, " +
-                               std::to_string(max) + "]",
+  if (error != std::errc() || ptr != text->data() + text->size() || value < min || value > max) {
+    return InvalidArgument("query parameter " + key + " must be an integer in [" +
+                               std::to_string(min) + ", " + std::to_string(max) + "]",
                            key);
   }
   return value;
@@ -195,7 +195,9 @@ RouteReply Evaluations(Service& service, const std::string& casebase, const Para
   filter.configuration = param("configuration").value_or("");
   auto offset = IntParam(param, "offset", 0, std::int64_t{1} << 40);
   if (!offset.ok()) return Error(offset.status());
-  auto limit = IntParam(param, "limit", 1000, 10000);
+  // At least 1: a page of none would name its own offset as the next one (a client that follows
+  // next_offset would loop).
+  auto limit = IntParam(param, "limit", 1000, 10000, 1);
   if (!limit.ok()) return Error(limit.status());
   filter.offset = *offset;
   filter.limit = *limit;

@@ -433,8 +433,12 @@ void HttpServer::Impl::Configure() {
         SendError(res, 500, "internal", "internal error", {});
       });
   server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
-    // cpp-httplib's own failures (400 for a malformed request, 413 over the global cap ...).
-    // PreRoute's answers that close the connection have their body in a content provider.
+    // cpp-httplib's own failures (400 for a malformed request, 413 over the global cap ...),
+    // which PreRoute never saw: the security headers too. PreRoute's answers that close the
+    // connection have their body in a content provider.
+    if (res.headers.find("X-Content-Type-Options") == res.headers.end()) {
+      for (const auto& [name, value] : ApiSecurityHeaders()) res.headers.emplace(name, value);
+    }
     if (res.body.empty() && !res.content_provider_) {
       SendError(res, res.status, res.status == 413 ? "too_large" : "bad_request",
                 res.status == 413 ? "the body is too large" : "malformed request", {});

@@ -6,6 +6,7 @@
 #include <pthread.h>
 #include <thread>
 
+#include "server/http_guard.h"
 #include "server/metrics.h"
 
 namespace bblib {
@@ -19,6 +20,12 @@ int RunServe(const ServeOptions& options) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 
+  // Refused before the library is opened (or created): HttpServer::Bind checks the same.
+  if (!IsLoopbackHost(options.http.host) && options.http.token.empty()) {
+    std::fprintf(stderr, "bblib: error: binding %s (not loopback) needs --token so that writes "
+                 "are protected\n", options.http.host.c_str());
+    return 1;
+  }
   Metrics metrics;
   auto service = Service::Open(options.service, &metrics);
   if (!service.ok()) {

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -169,7 +170,8 @@ int main(int argc, char** argv) {
 
   bblib::ServeOptions serve;
   std::string serve_sync = "full";
-  int serve_threads = 8;
+  // A few workers per core, at least 8 (each connection holds one while it is open).
+  int serve_threads = std::max(8, 4 * static_cast<int>(std::thread::hardware_concurrency()));
   auto* c_serve = app.add_subcommand(
       "serve", "the HTTP/JSON server (SPEC section 5); holds the library while it runs");
   c_serve->add_option("--db", serve.service.db, "library file (created with hexapod when new)")

@@ -210,6 +210,19 @@ TEST(DurabilityTest, SigtermStopsWithinTwoSecondsWhileClientsHoldHalfSentRequest
   EXPECT_EQ(IntegrityCheck(db), "ok");
 }
 
+// The same refusal from the command: before the library is opened, so no file is created.
+TEST(DurabilityTest, ANonLoopbackBindWithoutATokenCreatesNoLibrary) {
+  TempDir dir;
+  const std::string db = dir.File("never.db");
+  const std::string out = dir.File("out.txt");
+  int raw = std::system((std::string(BBLIB_BIN_DIR) + "/bblib serve --db " + db +
+                         " --host 0.0.0.0 --port 0 >" + out + " 2>&1")
+                            .c_str());
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1);
+  EXPECT_NE(ReadFile(out).find("--token"), std::string::npos) << ReadFile(out);
+  EXPECT_FALSE(std::filesystem::exists(db));
+}
+
 // The CLI's --server variants against a running server: import (files resolved locally),
 // stats, query, export and forget; a direct write to the held file is refused by name.
 TEST(DurabilityTest, CliTalksToARunningServer) {

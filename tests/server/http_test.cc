@@ -513,6 +513,51 @@ TEST(HttpTest, ErrorBodiesAreValidJsonForAnyBytesAndQuoteNoLibraryText) {
   EXPECT_EQ(server.service().Count("hexapod")->behaviors, 0);
 }
 
+// Smaller audit findings: a page of 0 evaluations is refused (its next_offset would be its own
+// offset); cpp-httplib's own 400 carries the security headers; CORS headers only when asked
+// for, with the preflight after the Host check.
+TEST(HttpTest, PagingCppHttplibErrorsAndCorsFollowTheRules) {
+  TestServer server;
+  Seed(server);
+  auto client = server.Client();
+  ExpectError(client.Get("/v1/casebases/hexapod/evaluations?limit=0"), 400, "invalid_argument");
+  EXPECT_EQ(client.Get("/v1/casebases/hexapod/evaluations?limit=1")->status, 200);
+  std::string garbage = server.Raw("GARBAGE\r\n\r\n");
+  EXPECT_EQ(garbage.rfind("HTTP/1.1 400", 0), 0u) << garbage;
+  EXPECT_NE(garbage.find("X-Content-Type-Options: nosniff"), std::string::npos) << garbage;
+  EXPECT_NE(garbage.find("\"error\""), std::string::npos) << garbage;
+
+  HttpOptions options;
+  options.cors_origin = "http://lab.example";
+  TestServer cors(options);
+  const std::string port = std::to_string(cors.port());
+  std::string preflight = cors.Raw("OPTIONS /v1/casebases/hexapod/query HTTP/1.1\r\nHost: 127.0.0.1:" +
+                                   port + "\r\nOrigin: http://lab.example\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(preflight.rfind("HTTP/1.1 204", 0), 0u) << preflight;
+  EXPECT_NE(preflight.find("Access-Control-Allow-Origin: http://lab.example"), std::string::npos);
+  EXPECT_NE(preflight.find("Access-Control-Allow-Methods: GET, POST, DELETE"), std::string::npos);
+  std::string rebound = cors.Raw("OPTIONS /v1/casebases/hexapod/query HTTP/1.1\r\nHost: evil.example:" +
+                                 port + "\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(rebound.rfind("HTTP/1.1 403", 0), 0u) << rebound;
+  auto health = cors.Client().Get("/v1/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->get_header_value("Access-Control-Allow-Origin"), "http://lab.example");
+  EXPECT_FALSE(client.Get("/v1/health")->has_header("Access-Control-Allow-Origin"));
+}
+
+// A bind that is not loopback needs a token; the refusal comes before any socket is bound.
+TEST(HttpTest, ANonLoopbackBindWithoutATokenIsRefused) {
+  TestServer server;  // for its service
+  HttpOptions options;
+  options.host = "0.0.0.0";
+  options.port = 0;
+  HttpServer refused(&server.service(), nullptr, options);
+  auto bound = refused.Bind();
+  ASSERT_FALSE(bound.ok());
+  EXPECT_EQ(bound.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(bound.status().message().find("--token"), std::string::npos);
+}
+
 TEST(HttpTest, ReadOnlyServerRefusesWrites) {
   testing::TempDir dir;
   std::string db = dir.File("shared.db");
