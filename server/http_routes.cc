@@ -42,6 +42,20 @@ Result<std::int64_t> IntParam(const ParamGetter& param, const std::string& key,
   return value;
 }
 
+// A refusal of one element of a batch as a JSON Pointer into the request, as the decoder's
+// are: the store names the field within the experience ("/experience_id") and its index; the
+// answer says "/experiences/3/experience_id". A single experience's field stays as it is.
+Status InBatch(Status status, bool batch) {
+  const auto& details = status.details();
+  auto index = details.find("index");
+  auto field = details.find("field");
+  if (!batch || index == details.end()) return status;
+  if (field != details.end() && field->second.rfind("/experiences/", 0) == 0) return status;
+  std::map<std::string, std::string> named = details;
+  named["field"] = "/experiences/" + index->second + (field == details.end() ? "" : field->second);
+  return Status(status.code(), status.message(), std::move(named));
+}
+
 RouteReply HealthRoute(Service& service) {
   auto health = service.GetHealth();
   if (!health.ok() && health.status().code() == StatusCode::kUnavailable) {
@@ -183,7 +197,7 @@ RouteReply Experiences(Service& service, const RouteMatch& m, const std::string&
     writes.push_back(std::move(write));
   }
   auto report = service.RecordExperiences(casebase, std::move(writes));
-  if (!report.ok()) return Error(report.status());
+  if (!report.ok()) return Error(InBatch(report.status(), batch->batch));
   return Json(EncodeRecordReport(*report, **schema), report->stored > 0 ? 201 : 200);
 }
 

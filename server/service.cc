@@ -264,13 +264,22 @@ Status Service::AddPerformanceFeature(const std::string& casebase, const Perform
   });
 }
 
+namespace {
+
+// A 409 of a behavior or configuration names the field: its name is known with other content.
+Status NameConflict(Status status) {
+  return status.code() == StatusCode::kConflict ? status.With("field", "/name") : status;
+}
+
+}  // namespace
+
 Result<PutReport> Service::PutBehavior(const std::string& casebase, const Behavior& behavior) {
   PutReport report;
-  BBLIB_RETURN_IF_ERROR(Write([&](Store& store, SnapshotDeltas* deltas) {
+  BBLIB_RETURN_IF_ERROR(NameConflict(Write([&](Store& store, SnapshotDeltas* deltas) {
     BBLIB_ASSIGN_OR_RETURN(report, store.PutBehavior(casebase, behavior, NamePolicy::kConflict));
     (*deltas)[casebase].behaviors.push_back(behavior);
     return Status::Ok();
-  }));
+  })));
   return report;
 }
 
@@ -287,12 +296,12 @@ Result<std::vector<Behavior>> Service::ListBehaviors(const std::string& casebase
 Result<PutReport> Service::PutConfiguration(const std::string& casebase,
                                             const ConfigurationSpec& spec) {
   PutReport report;
-  BBLIB_RETURN_IF_ERROR(Write([&](Store& store, SnapshotDeltas* deltas) {
+  BBLIB_RETURN_IF_ERROR(NameConflict(Write([&](Store& store, SnapshotDeltas* deltas) {
     BBLIB_ASSIGN_OR_RETURN(report, store.PutConfiguration(casebase, spec, NamePolicy::kConflict));
     BBLIB_ASSIGN_OR_RETURN(ConfigurationSpec stored, store.GetConfiguration(casebase, report.name));
     (*deltas)[casebase].configurations.push_back(std::move(stored));
     return Status::Ok();
-  }));
+  })));
   return report;
 }
 

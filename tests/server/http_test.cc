@@ -124,8 +124,9 @@ TEST(HttpTest, BehaviorsAreIdempotentAndConflictsAre409) {
             200);
   std::string other = kPatternJson;
   other.replace(other.find("50"), 2, "60");
-  ExpectError(client.Post("/v1/casebases/hexapod/behaviors", other, "application/json"), 409,
-              "conflict");
+  auto conflict = client.Post("/v1/casebases/hexapod/behaviors", other, "application/json");
+  ExpectError(conflict, 409, "conflict");
+  EXPECT_EQ(Body(conflict)["error"]["details"]["field"], "/name");
   auto read = client.Get("/v1/casebases/hexapod/behaviors/pattern");
   ASSERT_EQ(read->status, 200);
   EXPECT_EQ(Body(read)["parameters"]["walking_speed"]["SpeedX"], 50);
@@ -154,9 +155,18 @@ TEST(HttpTest, ExperiencesAreDurableIdempotentAndConflictsAre409) {
                            "application/json");
   EXPECT_EQ(retry->status, 200);
   EXPECT_EQ(Body(retry)["duplicates"], 1);
-  ExpectError(client.Post("/v1/casebases/hexapod/experiences", ExperienceJson("e1", 46),
-                          "application/json"),
-              409, "conflict");
+  auto conflict = client.Post("/v1/casebases/hexapod/experiences", ExperienceJson("e1", 46),
+                              "application/json");
+  ExpectError(conflict, 409, "conflict");
+  EXPECT_EQ(Body(conflict)["error"]["details"]["field"], "/experience_id");
+  // In a batch the field is a pointer into the request, as for a 422.
+  auto in_batch = client.Post("/v1/casebases/hexapod/experiences",
+                              "{\"experiences\": [" + ExperienceJson("e2", 45) + "," +
+                                  ExperienceJson("e1", 46) + "]}",
+                              "application/json");
+  ExpectError(in_batch, 409, "conflict");
+  EXPECT_EQ(Body(in_batch)["error"]["details"]["field"], "/experiences/1/experience_id");
+  EXPECT_EQ(Body(in_batch)["error"]["details"]["index"], "1");
   EXPECT_EQ(Experiences(server), 1);
 }
 
