@@ -79,11 +79,38 @@ TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
   std::set<std::string> acknowledged;
   std::mt19937 rng(2026);
   int posted_total = 0;
-  for (int round = 0; round < 4; ++round) {
+  // The batch in flight when the server was killed (never answered) and the last one answered:
+  // a client retries the first with the same experience_ids after the restart, and a retry of
+  // the second must come back as duplicates. Neither may count twice.
+  std::string unanswered, last_acked;
+  std::vector<std::string> unanswered_ids;
+  int retried = 0;
+  auto retry = [&](httplib::Client& client) {
+    if (!last_acked.empty()) {
+      auto again = client.Post("/v1/casebases/hexapod/experiences", last_acked, "application/json");
+      ASSERT_TRUE(again);
+      EXPECT_EQ(again->status, 200) << again->body;  // all duplicates: nothing stored
+      EXPECT_NE(again->body.find("\"stored\":0"), std::string::npos) << again->body;
+    }
+    if (unanswered.empty()) return;
+    auto r = client.Post("/v1/casebases/hexapod/experiences", unanswered, "application/json");
+    ASSERT_TRUE(r);
+    ASSERT_TRUE(r->status == 200 || r->status == 201) << r->body;  // 200: it was committed
+    acknowledged.insert(unanswered_ids.begin(), unanswered_ids.end());
+    unanswered.clear();
+    ++retried;
+  };
+  for (int round = 0; round < 5; ++round) {
     Process server = StartServer(dir, db);
     ASSERT_GT(server.port, 0) << "server did not start";
     httplib::Client client("127.0.0.1", server.port);
     client.set_read_timeout(5, 0);
+    retry(client);
+    if (round == 4) {  // the last start only retries, then stops cleanly
+      kill(server.pid, SIGTERM);
+      EXPECT_EQ(Wait(server.pid), 0);
+      break;
+    }
     if (round == 0) {
       ASSERT_EQ(client
                     .Post("/v1/casebases/hexapod/behaviors",
@@ -117,9 +144,14 @@ TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
         }
         body += "]}";
         auto r = c.Post("/v1/casebases/hexapod/experiences", body, "application/json");
-        if (!r) break;  // the server is gone
+        if (!r) {  // the server is gone: retried after the restart
+          unanswered = body;
+          unanswered_ids = ids;
+          break;
+        }
         if (r->status == 201 || r->status == 200) {
           for (auto& id : ids) acked_now.insert(id);
+          last_acked = body;
         }
         ++posted_total;
       }
@@ -133,6 +165,7 @@ TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
     EXPECT_EQ(IntegrityCheck(db), "ok") << "round " << round;
   }
   EXPECT_GT(acknowledged.size(), 20u) << "too few writes to prove anything";
+  EXPECT_GT(retried, 0) << "no batch was in flight at a kill";
   // Every acknowledged experience is in the library, and every evaluation counts each once.
   OpenOptions options;
   options.read_only = true;
