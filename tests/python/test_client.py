@@ -95,6 +95,17 @@ class ClientTest(unittest.TestCase):
         self.assertIn("bblib-library", self.client.export("hexapod"))
         self.assertEqual(self.client.forget("hexapod", "py")["experiences_removed"], 2)
 
+    def test_the_example_script_runs_against_the_server(self):
+        example = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "clients",
+                               "python", "example.py")
+        run = subprocess.run([sys.executable, example, "--server", self.server.url(), "--token",
+                              "t0ken", "--cycles", "3"], capture_output=True, text=True,
+                             timeout=60)
+        self.assertEqual(run.returncode, 0, run.stderr)
+        self.assertIn("cycle 2 evaluation n = 3", run.stdout)
+        self.assertIn("run handcrafted_walk", run.stdout)
+        self.assertIn("refused as expected: 422", run.stdout)
+
     def test_errors_are_values_with_the_field(self):
         self.client.put_behavior("hexapod", PATTERN)
         self.client.put_configuration("hexapod", CONFIG)

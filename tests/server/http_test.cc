@@ -6,9 +6,12 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
+#include <thread>
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <nlohmann/json.hpp>
 
@@ -224,6 +227,51 @@ TEST(HttpTest, InlineConfigurationIsStoredWithTheExperience) {
   auto r = client.Post("/v1/casebases/hexapod/experiences", body, "application/json");
   ASSERT_EQ(r->status, 201) << r->body;
   EXPECT_EQ(client.Get("/v1/casebases/hexapod/configurations/inline_walk")->status, 200);
+}
+
+// Queries (the snapshot) and reads (read-only connections) never wait for the writer: while
+// another connection holds the library's write lock, a posted experience waits in the writer
+// (its busy handler), and queries, health and evaluation pages are answered meanwhile; once the
+// lock is released the experience is stored and answered.
+TEST(HttpTest, QueriesAndReadsDoNotWaitForABlockedWriter) {
+  TestServer server;
+  Seed(server);
+  auto client = server.Client();
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/experiences", ExperienceJson("w0", 45),
+                        "application/json")->status,
+            201);
+  sqlite3* blocker = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(server.db().c_str(), &blocker, SQLITE_OPEN_READWRITE, nullptr),
+            SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(blocker, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  std::atomic<int> posted{0};
+  std::thread writer([&] {
+    auto c = server.Client();
+    c.set_read_timeout(20, 0);
+    auto r = c.Post("/v1/casebases/hexapod/experiences", ExperienceJson("w1", 46),
+                    "application/json");
+    posted = r ? r->status : -1;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the writer waits for the lock
+  EXPECT_EQ(posted.load(), 0);
+  const char* query = R"({"state": {"step_hazard": 0.04, "slope_x": 5, "slope_y": 0, "roughness": 0.1},
+                          "task": {"velocity_x": {"value": 45, "weight": 1}}})";
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < 20; ++i) {
+    auto answer = client.Post("/v1/casebases/hexapod/query", query, "application/json");
+    ASSERT_TRUE(answer);
+    EXPECT_EQ(answer->status, 200) << answer->body;
+  }
+  EXPECT_EQ(client.Get("/v1/health")->status, 200);
+  EXPECT_EQ(client.Get("/v1/casebases/hexapod/evaluations")->status, 200);
+  const auto reads = std::chrono::steady_clock::now() - start;
+  EXPECT_LT(reads, std::chrono::seconds(2));  // the writer's busy handler waits up to 5 s
+  EXPECT_EQ(posted.load(), 0) << "the write did not wait for the lock";
+  ASSERT_EQ(sqlite3_exec(blocker, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(blocker);
+  writer.join();
+  EXPECT_EQ(posted.load(), 201);
+  EXPECT_EQ(Experiences(server), 2);
 }
 
 TEST(HttpTest, QueryAnswersFromTheSnapshotAfterEachWrite) {
