@@ -274,6 +274,52 @@ TEST(HttpTest, QueriesAndReadsDoNotWaitForABlockedWriter) {
   EXPECT_EQ(Experiences(server), 2);
 }
 
+// The experiences as the main database file alone has them (immutable: the WAL is not read):
+// what checkpoints have moved there; -1 while the file cannot be read consistently.
+int CheckpointedExperiences(const std::string& db) {
+  sqlite3* handle = nullptr;
+  const std::string uri = "file:" + db + "?immutable=1";
+  int count = -1;
+  if (sqlite3_open_v2(uri.c_str(), &handle, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) ==
+      SQLITE_OK) {
+    sqlite3_stmt* stmt = nullptr;
+    if (sqlite3_prepare_v2(handle, "SELECT count(*) FROM experiences", -1, &stmt, nullptr) ==
+            SQLITE_OK &&
+        sqlite3_step(stmt) == SQLITE_ROW) {
+      count = sqlite3_column_int(stmt, 0);
+    }
+    sqlite3_finalize(stmt);
+  }
+  sqlite3_close(handle);
+  return count;
+}
+
+// The WAL is checkpointed when the writer has been idle (WriteQueueOptions::idle_after), not by
+// the commits of a small load: the experiences reach the main file only after the pause.
+TEST(HttpTest, TheWalIsCheckpointedWhenTheWriterIsIdle) {
+  ServiceOptions service;
+  service.queue.idle_after = std::chrono::milliseconds(400);
+  TestServer server({}, service);
+  Seed(server);
+  auto client = server.Client();
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // the seed's idle checkpoint
+  const int before = CheckpointedExperiences(server.db());
+  ASSERT_GE(before, 0);
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(client.Post("/v1/casebases/hexapod/experiences",
+                          ExperienceJson("idle" + std::to_string(i), 40 + i), "application/json")
+                  ->status,
+              201);
+  }
+  EXPECT_EQ(CheckpointedExperiences(server.db()), before);  // committed, still in the WAL
+  int after = -1;
+  for (int i = 0; i < 60 && after != before + 3; ++i) {  // bounded: 3 s
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    after = CheckpointedExperiences(server.db());
+  }
+  EXPECT_EQ(after, before + 3);
+}
+
 TEST(HttpTest, QueryAnswersFromTheSnapshotAfterEachWrite) {
   TestServer server;
   Seed(server);

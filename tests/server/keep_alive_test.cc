@@ -4,12 +4,15 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
+#include <filesystem>
 #include <chrono>
 #include <latch>
 #include <mutex>
@@ -196,6 +199,34 @@ TEST(KeepAliveTest, ClientsThatDripTheirHeadersAreCutAndOthersAreServed) {
   EXPECT_EQ(response->status, 200);
   EXPECT_LT(waited, std::chrono::seconds(4));
   EXPECT_EQ(cut.load(), 2);
+}
+
+// TCP_NODELAY is set on the listening socket; the connections it accepts inherit it (without
+// it, cpp-httplib's two writes per answer wait for the peer's delayed ACK: ~40 ms per request).
+TEST(KeepAliveTest, AcceptedConnectionsHaveNoDelay) {
+  TestServer server;
+  auto client = server.Client();
+  client.set_keep_alive(true);
+  ASSERT_EQ(client.Get("/v1/health")->status, 200);  // the connection is accepted and open
+  int accepted = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+    int fd = std::atoi(entry.path().filename().c_str());
+    sockaddr_in local{};
+    socklen_t length = sizeof(local);
+    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &length) != 0 ||
+        local.sin_family != AF_INET || ntohs(local.sin_port) != server.port()) {
+      continue;
+    }
+    sockaddr_in peer{};
+    length = sizeof(peer);
+    if (::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &length) != 0) continue;
+    int nodelay = 0;
+    length = sizeof(nodelay);
+    ASSERT_EQ(::getsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &nodelay, &length), 0);
+    EXPECT_NE(nodelay, 0) << "fd " << fd;
+    ++accepted;
+  }
+  EXPECT_GE(accepted, 1);
 }
 
 }  // namespace
