@@ -99,27 +99,33 @@ void ConnectionWatch::Stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-ConnectionWatch::Slot& ConnectionWatch::Own(const std::string& addr, int port) {
+ConnectionWatch::Slot* ConnectionWatch::Own() {
   Slot* slot = static_cast<Slot*>(tls_slot.slot);
   if (tls_slot.owner != this || slot == nullptr) {
     std::lock_guard<std::mutex> lock(mutex_);
     slot = &slots_.emplace_back();
     tls_slot = {this, slot};
   }
-  // The peer text changes only when the worker starts on another connection.
-  const std::string peer = Peer(addr, port);
+  return slot;
+}
+
+void ConnectionWatch::Set(const std::string& addr, int port, Phase phase,
+                          std::chrono::nanoseconds allowance) {
+  if (timeout_.count() <= 0 || addr.empty() || port < 0) return;  // (cpp-httplib's own 400s)
+  Slot* slot = Own();
+  const std::string peer = Peer(addr, port);  // short: no allocation
+  // Peer, deadline and phase change together: a scan never pairs a new peer with an old
+  // deadline.
   std::lock_guard<std::mutex> lock(slot->mutex);
   if (slot->peer != peer) slot->peer = peer;
-  return *slot;
+  slot->deadline_ns = Ns(Clock::now() + allowance);
+  slot->phase.store(phase, std::memory_order_release);
 }
 
 void ConnectionWatch::RequestStarted(const std::string& addr, int port, std::size_t body_length) {
-  if (timeout_.count() <= 0) return;
-  Slot& slot = Own(addr, port);
-  // 1 s more per MiB declared: a slow link may send a large import at 1 MiB/s.
-  const auto allowance = timeout_ + std::chrono::seconds(body_length >> 20);
-  slot.deadline_ns.store(Ns(Clock::now() + allowance), std::memory_order_relaxed);
-  slot.phase.store(kBody, std::memory_order_release);
+  // 1 s more per MiB declared (the caller caps it at the largest body a route takes): a slow
+  // link may send a large import at 1 MiB/s.
+  Set(addr, port, kBody, timeout_ + std::chrono::seconds(body_length >> 20));
 }
 
 void ConnectionWatch::Handling() {
@@ -128,10 +134,15 @@ void ConnectionWatch::Handling() {
 }
 
 void ConnectionWatch::Answered(const std::string& addr, int port) {
-  if (timeout_.count() <= 0) return;
-  Slot& slot = Own(addr, port);
-  slot.deadline_ns.store(Ns(Clock::now() + timeout_), std::memory_order_relaxed);
-  slot.phase.store(kWaiting, std::memory_order_release);
+  Set(addr, port, kWaiting, timeout_);
+}
+
+void ConnectionWatch::ConnectionEnded() {
+  if (tls_slot.owner != this || tls_slot.slot == nullptr) return;
+  Slot* slot = static_cast<Slot*>(tls_slot.slot);
+  std::lock_guard<std::mutex> lock(slot->mutex);
+  slot->peer.clear();
+  slot->phase.store(kWaiting, std::memory_order_release);
 }
 
 void ConnectionWatch::Run() {
@@ -155,8 +166,15 @@ void ConnectionWatch::Scan() {
     for (Slot& slot : slots_) {
       std::lock_guard<std::mutex> peer_lock(slot.mutex);
       if (slot.peer.empty()) continue;
-      served[slot.peer] = {slot.phase.load(std::memory_order_acquire),
-                           slot.deadline_ns.load(std::memory_order_relaxed)};
+      const std::pair<int, std::int64_t> state = {slot.phase.load(std::memory_order_acquire),
+                                                  slot.deadline_ns};
+      // Two slots naming one peer (its port reused by a new connection before a worker reported
+      // the old one ended): the one handling, else the later deadline.
+      auto [it, fresh] = served.emplace(slot.peer, state);
+      if (!fresh && it->second.first != kHandling &&
+          (state.first == kHandling || state.second > it->second.second)) {
+        it->second = state;
+      }
     }
   }
   std::set<std::string> present;

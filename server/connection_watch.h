@@ -58,6 +58,9 @@ class ConnectionWatch {
   void RequestStarted(const std::string& addr, int port, std::size_t body_length);
   void Handling();
   void Answered(const std::string& addr, int port);
+  // The worker is done with its connection (NamedThreadPool, after each job): its slot names
+  // none, so a later connection from the same address and port is not judged by it.
+  void ConnectionEnded();
 
   std::uint64_t cut() const { return cut_.load(); }  // connections shut down for being slow
 
@@ -67,12 +70,13 @@ class ConnectionWatch {
  private:
   enum Phase : int { kWaiting = 0, kBody = 1, kHandling = 2 };
   struct Slot {  // one per worker thread, never freed while the watch lives
-    std::mutex mutex;  // guards peer
-    std::string peer;  // "addr:port" of the connection the worker serves
+    std::mutex mutex;  // guards peer and deadline_ns, set together
+    std::string peer;  // "addr:port" of the connection the worker serves; empty: none
+    std::int64_t deadline_ns = 0;  // steady clock
     std::atomic<int> phase{kWaiting};
-    std::atomic<std::int64_t> deadline_ns{0};  // steady clock
   };
-  Slot& Own(const std::string& addr, int port);
+  Slot* Own();  // the calling worker's slot
+  void Set(const std::string& addr, int port, Phase phase, std::chrono::nanoseconds allowance);
   void Run();
   void Scan();
 

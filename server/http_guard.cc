@@ -80,9 +80,6 @@ std::optional<AuthFailure> CheckAuth(const AuthConfig& config, bool writes,
 
 bool HostAllowed(std::string_view host_header, std::string_view bound_host, int port,
                  const std::vector<std::string>& extra) {
-  for (const auto& allowed : extra) {
-    if (host_header == allowed) return true;
-  }
   // Split "name:port" ("[::1]:port" for IPv6).
   std::string_view name = host_header;
   std::string_view port_text;
@@ -100,6 +97,9 @@ bool HostAllowed(std::string_view host_header, std::string_view bound_host, int 
   if (!port_text.empty() &&
       port_text != std::string_view(decimal, static_cast<std::size_t>(decimal_end - decimal))) {
     return false;
+  }
+  for (const auto& allowed : extra) {  // "name:port" as sent, or the name with any port
+    if (host_header == allowed || name == allowed) return true;
   }
   if (name == "localhost" || name == bound_host) return true;
   if (IsLoopbackHost(bound_host)) return name == "127.0.0.1" || name == "[::1]";

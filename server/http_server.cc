@@ -64,11 +64,11 @@ constexpr int kListenBacklog = 1024;
 // pool, and a further client waited until one of them sent keep_alive_max requests.
 class NamedThreadPool : public httplib::ThreadPool {
  public:
-  NamedThreadPool(std::size_t threads, std::atomic<int>* waiting)
-      : httplib::ThreadPool(threads), waiting_(waiting) {}
+  NamedThreadPool(std::size_t threads, std::atomic<int>* waiting, ConnectionWatch* watch)
+      : httplib::ThreadPool(threads), waiting_(waiting), watch_(watch) {}
   void enqueue(std::function<void()> fn) override {
     waiting_->fetch_add(1, std::memory_order_relaxed);
-    httplib::ThreadPool::enqueue([fn = std::move(fn), waiting = waiting_] {
+    httplib::ThreadPool::enqueue([fn = std::move(fn), waiting = waiting_, watch = watch_] {
       waiting->fetch_sub(1, std::memory_order_relaxed);
       thread_local bool named = false;
       if (!named) {
@@ -76,11 +76,13 @@ class NamedThreadPool : public httplib::ThreadPool {
         named = true;
       }
       fn();
+      watch->ConnectionEnded();  // the worker's slot names no connection until its next one
     });
   }
 
  private:
   std::atomic<int>* waiting_;  // owned by HttpServer::Impl, which outlives the pool
+  ConnectionWatch* watch_;     // the same
 };
 
 // Sends `res`'s body through a content provider that writes all of it and then reports
@@ -94,7 +96,11 @@ void CloseAfterAnswer(httplib::Response& res) {
   res.set_header("Connection", "close");
   res.set_content_provider(
       answer->size(), type, [answer](std::size_t offset, std::size_t size, httplib::DataSink& sink) {
-        sink.write(answer->data() + offset, size);
+        // Within the answer whatever cpp-httplib asks (Admit drops Range headers, which it
+        // would otherwise apply to the declared length, not to the answer).
+        if (offset < answer->size()) {
+          sink.write(answer->data() + offset, std::min(size, answer->size() - offset));
+        }
         return false;  // all written: the failure makes cpp-httplib close the connection
       });
 }
@@ -232,11 +238,13 @@ struct HttpServer::Impl {
   HttpOptions options;
   HttpRouter router;
   AuthConfig auth;  // the tokens, made once
+  // Before `server`, so they outlive its worker pool, which points at them.
+  std::atomic<int> waiting{0};  // accepted connections without a worker (NamedThreadPool)
+  std::atomic<bool> stopping{false};  // Stop() was called
+  ConnectionWatch watch;
   httplib::Server server;
   int port = 0;
   socket_t listen_socket = INVALID_SOCKET;  // recorded by the socket-options hook, before bind
-  std::atomic<int> waiting{0};  // accepted connections without a worker (NamedThreadPool)
-  ConnectionWatch watch;
 
   Impl(Service* s, Metrics* m, HttpOptions o)
       : service(s),
@@ -272,7 +280,9 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   const bool no_body = HeaderValue(req, Names().transfer_encoding).empty() &&
                        (length == "0" || (length.empty() && req.method != "POST"));
   if (no_body) return outcome;  // nothing is left unread
-  CloseAfterAnswer(res);
+  // While stopping cpp-httplib writes no provider's body (the listening socket is closed); the
+  // shutdown of the connections' reads ends this one after its answer anyway.
+  if (!stopping.load(std::memory_order_acquire)) CloseAfterAnswer(res);
   return outcome;
 }
 
@@ -281,10 +291,15 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
                                                          httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
   tls_request.start = std::chrono::steady_clock::now();
+  // The API serves no byte ranges. cpp-httplib would apply a Range header to any answer (206),
+  // and to a content provider's declared length rather than to the answer.
+  const_cast<httplib::Request&>(req).ranges.clear();
   {
     const std::string& length = HeaderValue(req, Names().content_length);
+    const unsigned long long declared = std::strtoull(length.c_str(), nullptr, 10);
     watch.RequestStarted(req.remote_addr, req.remote_port,
-                         static_cast<std::size_t>(std::strtoull(length.c_str(), nullptr, 10)));
+                         static_cast<std::size_t>(std::min<unsigned long long>(
+                             declared, options.import_body_cap)));  // larger: refused below
   }
   router.MatchInto(req.method, req.path, &tls_request.match);  // reuses the thread's strings
   const RouteMatch& match = tls_request.match;
@@ -420,7 +435,9 @@ void HttpServer::Impl::Configure() {
   // A global guard above every route's cap; the pre-routing handler enforces the route's own.
   server.set_payload_max_length(options.import_body_cap + 1);
   std::size_t threads = options.threads;
-  server.new_task_queue = [this, threads] { return new NamedThreadPool(threads, &waiting); };
+  server.new_task_queue = [this, threads] {
+    return new NamedThreadPool(threads, &waiting, &watch);
+  };
   server.set_pre_routing_handler(
       [this](const httplib::Request& req, httplib::Response& res) { return PreRoute(req, res); });
   auto handler = [this](const httplib::Request& req, httplib::Response& res) { Handle(req, res); };
@@ -432,12 +449,21 @@ void HttpServer::Impl::Configure() {
       [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         SendError(res, 500, "internal", "internal error", {});
       });
-  server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+  server.set_error_handler([this](const httplib::Request& req, httplib::Response& res) {
     // cpp-httplib's own failures (400 for a malformed request, 413 over the global cap ...),
     // which PreRoute never saw: the security headers too. PreRoute's answers that close the
     // connection have their body in a content provider.
     if (res.headers.find("X-Content-Type-Options") == res.headers.end()) {
       for (const auto& [name, value] : ApiSecurityHeaders()) res.headers.emplace(name, value);
+    }
+    // A request cut off by Stop's shutdown of the reads (its body was still arriving): the
+    // client should send it again to the next server, not drop it as malformed.
+    if (stopping.load(std::memory_order_acquire) && res.status == 400 && res.body.empty() &&
+        !res.content_provider_) {
+      res.set_header("Retry-After", "1");
+      SendError(res, 503, "unavailable", "the server is shutting down: send the request again",
+                {});
+      return;
     }
     if (res.body.empty() && !res.content_provider_) {
       SendError(res, res.status, res.status == 413 ? "too_large" : "bad_request",
@@ -448,8 +474,10 @@ void HttpServer::Impl::Configure() {
   // cpp-httplib adds "Keep-Alive: timeout, max" to every answer that the request did not ask to
   // close; PreRoute's answers that close the connection say "Connection: close" alone.
   // While connections wait for a worker, every answer ends its connection (NamedThreadPool).
-  server.set_post_routing_handler([this](const httplib::Request&, httplib::Response& res) {
-    if (!res.content_provider_ && waiting.load(std::memory_order_relaxed) > 0) {
+  server.set_post_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (!res.content_provider_ && !res.body.empty() && req.method != "HEAD" &&
+        waiting.load(std::memory_order_relaxed) > 0 && !stopping.load(std::memory_order_acquire) &&
+        req.get_header_value("Connection") != "close") {
       CloseAfterAnswer(res);
     }
     if (res.content_provider_ && res.get_header_value("Connection") == "close") {
@@ -501,6 +529,7 @@ Status HttpServer::Serve() {
 
 void HttpServer::Stop() {
   const bool running = impl_->server.is_running();
+  impl_->stopping.store(true, std::memory_order_release);
   if (running) impl_->server.stop();  // closes the listening socket: nothing new is accepted
   impl_->watch.Stop();
   // The receiving side of every accepted connection: workers waiting in recv for up to the

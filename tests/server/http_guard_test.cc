@@ -57,6 +57,8 @@ TEST(HttpGuardTest, HostHeaderMustNameTheLoopbackServer) {
   EXPECT_FALSE(HostAllowed("anything", "0.0.0.0", 8080, {}));
   EXPECT_FALSE(HostAllowed("evil.example:8080", "0.0.0.0", 8080, {}));
   EXPECT_FALSE(HostAllowed("robot.lab:8080", "192.168.1.5", 8080, {}));
+  EXPECT_TRUE(HostAllowed("robot.lab:8080", "0.0.0.0", 8080, {"robot.lab"}));  // name alone
+  EXPECT_FALSE(HostAllowed("robot.lab:9090", "0.0.0.0", 8080, {"robot.lab"}));  // port still
   EXPECT_FALSE(HostAllowed("192.168.1.5:9090", "0.0.0.0", 8080, {}));
   EXPECT_FALSE(HostAllowed("1.2.3.4.5:8080", "0.0.0.0", 8080, {}));
   EXPECT_FALSE(HostAllowed("[not-an-ip]:8080", "0.0.0.0", 8080, {}));

@@ -662,6 +662,36 @@ TEST(HttpTest, ANonLoopbackBindWithoutATokenIsRefused) {
   EXPECT_NE(bound.status().message().find("--token"), std::string::npos);
 }
 
+// Range headers are ignored: a refused request's answer (a content provider that closes the
+// connection) is its own bytes and no more (cpp-httplib applied the range to the declared
+// length: up to ~100 KB of heap went out), and an ordinary answer is whole (200, not 206).
+TEST(HttpTest, RangeHeadersAreIgnored) {
+  TestServer server;
+  const std::string port = std::to_string(server.port());
+  RawConnection refused(server.port());
+  ASSERT_TRUE(refused.connected());
+  refused.Send("POST /v1/nowhere HTTP/1.1\r\nHost: 127.0.0.1:" + port +
+               "\r\nRange: bytes=0-99999\r\nContent-Length: 1\r\n\r\n");
+  bool closed = false;
+  std::string answer = refused.ReadAnswer(&closed);
+  EXPECT_EQ(answer.rfind("HTTP/1.1 404", 0), 0u) << answer.substr(0, 200);
+  const std::size_t head = answer.find("\r\n\r\n");
+  ASSERT_NE(head, std::string::npos);
+  const std::string body = answer.substr(head + 4);
+  EXPECT_LT(answer.size(), 2000u);
+  EXPECT_TRUE(json::accept(body)) << body.substr(0, 200);
+  EXPECT_NE(answer.find("Content-Length: " + std::to_string(body.size()) + "\r\n"),
+            std::string::npos)
+      << answer.substr(0, head);
+  std::string more = refused.ReadAnswer(&closed, std::chrono::seconds(2));
+  EXPECT_TRUE(more.empty()) << more.size() << " bytes beyond the answer";
+  auto client = server.Client();
+  auto health = client.Get("/v1/health", {{"Range", "bytes=0-5"}});
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  EXPECT_TRUE(json::accept(health->body)) << health->body;
+}
+
 TEST(HttpTest, ReadOnlyServerRefusesWrites) {
   testing::TempDir dir;
   std::string db = dir.File("shared.db");
