@@ -36,6 +36,7 @@ add_library(bblib_http
   ${dashboard_header}
   connection_watch.cc
   dashboard_routes.cc
+  http_answers.cc
   http_guard.cc
   http_router.cc
   http_routes.cc

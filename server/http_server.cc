@@ -17,6 +17,7 @@
 #include "core/canonical.h"
 #include "server/connection_watch.h"
 #include "server/dashboard_routes.h"
+#include "server/http_answers.h"
 #include "server/http_guard.h"
 #include "server/http_router.h"
 #include "server/http_routes.h"
@@ -25,21 +26,6 @@
 
 namespace bblib {
 
-int HttpStatusFor(StatusCode code) {
-  switch (code) {
-    case StatusCode::kOk: return 200;
-    case StatusCode::kInvalidArgument: return 400;
-    case StatusCode::kUnprocessable: return 422;
-    case StatusCode::kNotFound: return 404;
-    case StatusCode::kConflict: return 409;
-    case StatusCode::kFailedPrecondition: return 409;
-    case StatusCode::kTooLarge: return 413;
-    case StatusCode::kUnavailable: return 503;
-    case StatusCode::kDataLoss: return 500;
-    case StatusCode::kInternal: return 500;
-  }
-  return 500;
-}
 
 namespace {
 
@@ -52,58 +38,6 @@ namespace {
 // net.core.somaxconn caps it). See docs/server.md.
 constexpr int kListenBacklog = 1024;
 
-// cpp-httplib's thread pool with its workers named "bblib-http" (for `top -H`, perf and gdb):
-// each job is wrapped so that a worker names itself once, when it runs its first connection.
-// A job is one accepted connection (all its keep-alive requests), so the wrapper costs one
-// allocation per connection, not per request. Thread-safety and failure as httplib::ThreadPool.
-//
-// It also counts the connections that wait for a worker (accepted, not yet served): while any
-// does, each answer closes its connection (Impl::Configure's post-routing handler), so the
-// worker moves on to a waiting connection instead of keeping an idle keep-alive client. Without
-// that, as many keep-alive clients as workers (robots that post every second) held the whole
-// pool, and a further client waited until one of them sent keep_alive_max requests.
-class NamedThreadPool : public httplib::ThreadPool {
- public:
-  NamedThreadPool(std::size_t threads, std::atomic<int>* waiting, ConnectionWatch* watch)
-      : httplib::ThreadPool(threads), waiting_(waiting), watch_(watch) {}
-  void enqueue(std::function<void()> fn) override {
-    waiting_->fetch_add(1, std::memory_order_relaxed);
-    httplib::ThreadPool::enqueue([fn = std::move(fn), waiting = waiting_, watch = watch_] {
-      waiting->fetch_sub(1, std::memory_order_relaxed);
-      thread_local bool named = false;
-      if (!named) {
-        (void)pthread_setname_np(pthread_self(), "bblib-http");
-        named = true;
-      }
-      fn();
-      watch->ConnectionEnded();  // the worker's slot names no connection until its next one
-    });
-  }
-
- private:
-  std::atomic<int>* waiting_;  // owned by HttpServer::Impl, which outlives the pool
-  ConnectionWatch* watch_;     // the same
-};
-
-// Sends `res`'s body through a content provider that writes all of it and then reports
-// failure, which makes cpp-httplib 0.11.4 close the connection after the answer (it decides
-// keep-alive from the request before routing; see PreRoute).
-void CloseAfterAnswer(httplib::Response& res) {
-  auto answer = std::make_shared<std::string>(std::move(res.body));
-  res.body.clear();
-  std::string type = res.get_header_value("Content-Type");
-  res.headers.erase("Content-Type");  // set again by set_content_provider
-  res.set_header("Connection", "close");
-  res.set_content_provider(
-      answer->size(), type, [answer](std::size_t offset, std::size_t size, httplib::DataSink& sink) {
-        // Within the answer whatever cpp-httplib asks (Admit drops Range headers, which it
-        // would otherwise apply to the declared length, not to the answer).
-        if (offset < answer->size()) {
-          sink.write(answer->data() + offset, std::min(size, answer->size() - offset));
-        }
-        return false;  // all written: the failure makes cpp-httplib close the connection
-      });
-}
 
 // Per-request state from the pre-routing handler to the handler and the logger. cpp-httplib
 // serves one request at a time on a worker thread, from headers to logging.
@@ -129,23 +63,6 @@ const HeaderNames& Names() {
   return names;
 }
 
-// The security headers as a header map, made once: a new response's (empty) headers are
-// assigned a copy of it, which clones the tree without the case-insensitive comparisons of
-// five inserts (cpp-httplib's `ci` compares through tolower, a character at a time).
-const httplib::Headers& SecurityHeaderMap(bool document) {
-  static const httplib::Headers* const documents = [] {
-    auto* map = new httplib::Headers;
-    for (const auto& [name, value] : SecurityHeaders()) map->emplace(name, value);
-    return map;
-  }();
-  static const httplib::Headers* const answers = [] {
-    auto* map = new httplib::Headers;
-    for (const auto& [name, value] : ApiSecurityHeaders()) map->emplace(name, value);
-    return map;
-  }();
-  return document ? *documents : *answers;
-}
-
 const std::string& HeaderValue(const httplib::Request& req, const std::string& key) {
   auto it = req.headers.lower_bound(key);
   if (it == req.headers.end() || req.headers.key_comp()(key, it->first)) return Names().none;
@@ -154,83 +71,6 @@ const std::string& HeaderValue(const httplib::Request& req, const std::string& k
 
 }  // namespace
 
-namespace {
-
-// `text` as valid UTF-8: each byte that does not start a well-formed sequence (RFC 3629: no
-// overlong forms, no surrogates, nothing above U+10FFFF) becomes U+FFFD. Error messages quote
-// client input (a path, a name), which may be any bytes; the error body must stay JSON.
-std::string ValidUtf8(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  std::size_t i = 0;
-  while (i < text.size()) {
-    const auto b = static_cast<unsigned char>(text[i]);
-    std::size_t n = b < 0x80 ? 1 : (b >= 0xC2 && b <= 0xDF) ? 2 : (b >= 0xE0 && b <= 0xEF) ? 3
-                    : (b >= 0xF0 && b <= 0xF4) ? 4 : 0;
-    bool ok = n > 0 && i + n <= text.size();
-    for (std::size_t k = 1; ok && k < n; ++k) {
-      ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
-    }
-    if (ok && n >= 3) {
-      const auto c1 = static_cast<unsigned char>(text[i + 1]);
-      ok = !(b == 0xE0 && c1 < 0xA0) && !(b == 0xED && c1 >= 0xA0) &&
-           !(b == 0xF0 && c1 < 0x90) && !(b == 0xF4 && c1 >= 0x90);
-    }
-    if (ok) {
-      out.append(text.data() + i, n);
-      i += n;
-    } else {
-      out += "\xEF\xBF\xBD";
-      ++i;
-    }
-  }
-  return out;
-}
-
-}  // namespace
-
-std::string ErrorBody(const std::string& code, const std::string& message,
-                      const std::map<std::string, std::string>& details) {
-  std::string out = "{\"error\":{\"code\":" + JsonQuote(ValidUtf8(code)) + ",\"details\":{";
-  bool first = true;
-  for (const auto& [key, value] : details) {
-    if (!first) out += ",";
-    first = false;
-    out += JsonQuote(ValidUtf8(key)) + ":" + JsonQuote(ValidUtf8(value));
-  }
-  out += "},\"message\":" + JsonQuote(ValidUtf8(message)) + "}}";
-  return out;
-}
-
-// The answer's body size: the body, or the Content-Length of one sent by a content provider
-// (PreRoute's answers that close the connection).
-std::size_t BytesOut(const httplib::Response& res) {
-  if (!res.body.empty() || !res.has_header("Content-Length")) return res.body.size();
-  return static_cast<std::size_t>(std::strtoull(res.get_header_value("Content-Length").c_str(),
-                                                nullptr, 10));
-}
-
-void SendJson(httplib::Response& res, int status, const std::string& body) {
-  res.status = status;
-  res.set_content(body, "application/json");
-}
-
-void SendError(httplib::Response& res, int http_status, const std::string& code,
-               const std::string& message, const std::map<std::string, std::string>& details) {
-  SendJson(res, http_status, ErrorBody(code, message, details));
-}
-
-void SendStatus(httplib::Response& res, const Status& status) {
-  int http = HttpStatusFor(status.code());
-  if (status.code() == StatusCode::kUnavailable) res.set_header("Retry-After", "1");
-  // Internal failures keep their detail in the log, never in the response.
-  if (http == 500) {
-    std::fprintf(stderr, "bblib serve: internal error: %s\n", status.ToString().c_str());
-    SendError(res, 500, "internal", "internal error", {});
-    return;
-  }
-  SendError(res, http, StatusCodeName(status.code()), status.message(), status.details());
-}
 
 struct HttpServer::Impl {
   Service* service;

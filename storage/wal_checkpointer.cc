@@ -30,6 +30,10 @@ WalCheckpointer::~WalCheckpointer() {
     std::lock_guard<std::mutex> lock(mutex_);
     stopping_ = true;
   }
+  interrupted_.store(true, std::memory_order_release);
+  // A pass in progress stops at its next page (SQLITE_INTERRUPT): on a slow disk a round can
+  // take seconds, and the server's stop has 2 s. What it copied stays copied.
+  sqlite3_interrupt(db_);
   wake_.notify_one();
   if (thread_.joinable()) thread_.join();
   sqlite3_close_v2(db_);
@@ -67,11 +71,16 @@ void WalCheckpointer::Run() {
     // meanwhile. Stop once what is left is small enough for the writer to copy in passing.
     bool handed_over = true;
     for (int pass = 0; pass < kMaxPasses; ++pass) {
+      if (interrupted_.load(std::memory_order_acquire)) {
+        handed_over = false;
+        break;
+      }
       int wal = 0;
       int copied = 0;
       int rc = sqlite3_wal_checkpoint_v2(db_, "main", SQLITE_CHECKPOINT_PASSIVE, &wal, &copied);
       passes_.fetch_add(1, std::memory_order_relaxed);
-      if (rc == SQLITE_BUSY) {  // another checkpoint (the idle RESTART) is doing the work
+      if (rc == SQLITE_BUSY || interrupted_.load(std::memory_order_acquire)) {
+        // Another checkpoint (the idle RESTART) is doing the work, or the store is closing.
         handed_over = false;
         break;
       }

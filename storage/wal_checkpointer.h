@@ -86,6 +86,7 @@ class WalCheckpointer {
   std::atomic<std::uint64_t> finishes_{0};
   std::atomic<std::uint64_t> failures_{0};
   std::atomic<bool> reported_{false};
+  std::atomic<bool> interrupted_{false};  // the destructor runs: no further pass
   std::thread thread_;
 };
 

@@ -1,0 +1,141 @@
+#include "server/http_answers.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string_view>
+
+#include "core/canonical.h"
+#include "server/dashboard_routes.h"
+#include "server/http_routes.h"
+#include "server/http_server.h"
+
+namespace bblib {
+
+int HttpStatusFor(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk: return 200;
+    case StatusCode::kInvalidArgument: return 400;
+    case StatusCode::kUnprocessable: return 422;
+    case StatusCode::kNotFound: return 404;
+    case StatusCode::kConflict: return 409;
+    case StatusCode::kFailedPrecondition: return 409;
+    case StatusCode::kTooLarge: return 413;
+    case StatusCode::kUnavailable: return 503;
+    case StatusCode::kDataLoss: return 500;
+    case StatusCode::kInternal: return 500;
+  }
+  return 500;
+}
+
+namespace {
+
+// `text` as valid UTF-8: each byte that does not start a well-formed sequence (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF) becomes U+FFFD. Error messages quote
+// client input (a path, a name), which may be any bytes; the error body must stay JSON.
+std::string ValidUtf8(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    std::size_t n = b < 0x80 ? 1 : (b >= 0xC2 && b <= 0xDF) ? 2 : (b >= 0xE0 && b <= 0xEF) ? 3
+                    : (b >= 0xF0 && b <= 0xF4) ? 4 : 0;
+    bool ok = n > 0 && i + n <= text.size();
+    for (std::size_t k = 1; ok && k < n; ++k) {
+      ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+    }
+    if (ok && n >= 3) {
+      const auto c1 = static_cast<unsigned char>(text[i + 1]);
+      ok = !(b == 0xE0 && c1 < 0xA0) && !(b == 0xED && c1 >= 0xA0) &&
+           !(b == 0xF0 && c1 < 0x90) && !(b == 0xF4 && c1 >= 0x90);
+    }
+    if (ok) {
+      out.append(text.data() + i, n);
+      i += n;
+    } else {
+      out += "\xEF\xBF\xBD";
+      ++i;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string ErrorBody(const std::string& code, const std::string& message,
+                      const std::map<std::string, std::string>& details) {
+  std::string out = "{\"error\":{\"code\":" + JsonQuote(ValidUtf8(code)) + ",\"details\":{";
+  bool first = true;
+  for (const auto& [key, value] : details) {
+    if (!first) out += ",";
+    first = false;
+    out += JsonQuote(ValidUtf8(key)) + ":" + JsonQuote(ValidUtf8(value));
+  }
+  out += "},\"message\":" + JsonQuote(ValidUtf8(message)) + "}}";
+  return out;
+}
+
+// The answer's body size: the body, or the Content-Length of one sent by a content provider
+// (PreRoute's answers that close the connection).
+std::size_t BytesOut(const httplib::Response& res) {
+  if (!res.body.empty() || !res.has_header("Content-Length")) return res.body.size();
+  return static_cast<std::size_t>(std::strtoull(res.get_header_value("Content-Length").c_str(),
+                                                nullptr, 10));
+}
+
+void SendJson(httplib::Response& res, int status, const std::string& body) {
+  res.status = status;
+  res.set_content(body, "application/json");
+}
+
+void SendError(httplib::Response& res, int http_status, const std::string& code,
+               const std::string& message, const std::map<std::string, std::string>& details) {
+  SendJson(res, http_status, ErrorBody(code, message, details));
+}
+
+void SendStatus(httplib::Response& res, const Status& status) {
+  int http = HttpStatusFor(status.code());
+  if (status.code() == StatusCode::kUnavailable) res.set_header("Retry-After", "1");
+  // Internal failures keep their detail in the log, never in the response.
+  if (http == 500) {
+    std::fprintf(stderr, "bblib serve: internal error: %s\n", status.ToString().c_str());
+    SendError(res, 500, "internal", "internal error", {});
+    return;
+  }
+  SendError(res, http, StatusCodeName(status.code()), status.message(), status.details());
+}
+
+const httplib::Headers& SecurityHeaderMap(bool document) {
+  static const httplib::Headers* const documents = [] {
+    auto* map = new httplib::Headers;
+    for (const auto& [name, value] : SecurityHeaders()) map->emplace(name, value);
+    return map;
+  }();
+  static const httplib::Headers* const answers = [] {
+    auto* map = new httplib::Headers;
+    for (const auto& [name, value] : ApiSecurityHeaders()) map->emplace(name, value);
+    return map;
+  }();
+  return document ? *documents : *answers;
+}
+
+void CloseAfterAnswer(httplib::Response& res) {
+  auto answer = std::make_shared<std::string>(std::move(res.body));
+  res.body.clear();
+  std::string type = res.get_header_value("Content-Type");
+  res.headers.erase("Content-Type");  // set again by set_content_provider
+  res.set_header("Connection", "close");
+  res.set_content_provider(
+      answer->size(), type, [answer](std::size_t offset, std::size_t size, httplib::DataSink& sink) {
+        // Within the answer whatever cpp-httplib asks (Admit drops Range headers, which it
+        // would otherwise apply to the declared length, not to the answer).
+        if (offset < answer->size()) {
+          sink.write(answer->data() + offset, std::min(size, answer->size() - offset));
+        }
+        return false;  // all written: the failure makes cpp-httplib close the connection
+      });
+}
+
+}  // namespace bblib
