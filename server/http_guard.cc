@@ -80,6 +80,9 @@ std::optional<AuthFailure> CheckAuth(const AuthConfig& config, bool writes,
 
 bool HostAllowed(std::string_view host_header, std::string_view bound_host, int port,
                  const std::vector<std::string>& extra) {
+  for (const auto& allowed : extra) {  // a listed value as sent
+    if (host_header == allowed) return true;
+  }
   // Split "name:port" ("[::1]:port" for IPv6).
   std::string_view name = host_header;
   std::string_view port_text;
@@ -98,8 +101,8 @@ bool HostAllowed(std::string_view host_header, std::string_view bound_host, int 
       port_text != std::string_view(decimal, static_cast<std::size_t>(decimal_end - decimal))) {
     return false;
   }
-  for (const auto& allowed : extra) {  // "name:port" as sent, or the name with any port
-    if (host_header == allowed || name == allowed) return true;
+  for (const auto& allowed : extra) {  // a listed name, with the bound port or none
+    if (name == allowed) return true;
   }
   if (name == "localhost" || name == bound_host) return true;
   if (IsLoopbackHost(bound_host)) return name == "127.0.0.1" || name == "[::1]";

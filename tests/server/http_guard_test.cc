@@ -59,6 +59,8 @@ TEST(HttpGuardTest, HostHeaderMustNameTheLoopbackServer) {
   EXPECT_FALSE(HostAllowed("robot.lab:8080", "192.168.1.5", 8080, {}));
   EXPECT_TRUE(HostAllowed("robot.lab:8080", "0.0.0.0", 8080, {"robot.lab"}));  // name alone
   EXPECT_FALSE(HostAllowed("robot.lab:9090", "0.0.0.0", 8080, {"robot.lab"}));  // port still
+  // A listed value is taken as sent, before the port is read (fuzz_http_guard's invariant).
+  EXPECT_TRUE(HostAllowed("127.0.0.1:08080", "127.0.0.1", 8080, {"127.0.0.1:08080"}));
   EXPECT_FALSE(HostAllowed("192.168.1.5:9090", "0.0.0.0", 8080, {}));
   EXPECT_FALSE(HostAllowed("1.2.3.4.5:8080", "0.0.0.0", 8080, {}));
   EXPECT_FALSE(HostAllowed("[not-an-ip]:8080", "0.0.0.0", 8080, {}));
