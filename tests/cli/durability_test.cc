@@ -5,15 +5,13 @@
 #include <httplib.h>
 #include <signal.h>
 #include <sqlite3.h>
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <set>
 #include <thread>
@@ -71,6 +69,16 @@ std::string IntegrityCheck(const std::string& db) {
   sqlite3_finalize(stmt);
   sqlite3_close(handle);
   return result;
+}
+
+// SIGTERM: the server exits 0 within 2 s (the bound).
+void ExpectStopsCleanlyWithinTwoSeconds(const Process& server) {
+  auto start = std::chrono::steady_clock::now();
+  kill(server.pid, SIGTERM);
+  EXPECT_EQ(Wait(server.pid), 0);
+  double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(seconds, 2.0);
 }
 
 TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
@@ -193,12 +201,7 @@ TEST(DurabilityTest, SigtermStopsCleanlyWithinTwoSeconds) {
   // An idle keep-alive connection must not hold the shutdown.
   httplib::Client client("127.0.0.1", server.port);
   ASSERT_EQ(client.Get("/v1/health")->status, 200);
-  auto start = std::chrono::steady_clock::now();
-  kill(server.pid, SIGTERM);
-  EXPECT_EQ(Wait(server.pid), 0);
-  double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 2.0);
+  ExpectStopsCleanlyWithinTwoSeconds(server);
   EXPECT_EQ(IntegrityCheck(db), "ok");
 }
 
@@ -219,27 +222,14 @@ TEST(DurabilityTest, SigtermStopsWithinTwoSecondsWhileClientsHoldHalfSentRequest
           "Content-Type: application/json\r\nContent-Length: 1000\r\n\r\n{\"name\": ",
       "GET /v1/health HTTP/1.1\r\nHost: 127.0",
   };
-  std::vector<int> sockets;
+  std::vector<std::unique_ptr<testing::RawConnection>> connections;
   for (const std::string& bytes : partial) {
-    int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    ASSERT_GE(fd, 0);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<std::uint16_t>(server.port));
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
-    ASSERT_EQ(::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL),
-              static_cast<ssize_t>(bytes.size()));
-    sockets.push_back(fd);
+    connections.push_back(std::make_unique<testing::RawConnection>(server.port));
+    ASSERT_TRUE(connections.back()->connected());
+    ASSERT_TRUE(connections.back()->Send(bytes));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the workers wait in recv
-  auto start = std::chrono::steady_clock::now();
-  kill(server.pid, SIGTERM);
-  EXPECT_EQ(Wait(server.pid), 0);
-  double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 2.0);
-  for (int fd : sockets) ::close(fd);
+  ExpectStopsCleanlyWithinTwoSeconds(server);
   EXPECT_EQ(IntegrityCheck(db), "ok");
 }
 

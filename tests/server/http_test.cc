@@ -24,6 +24,7 @@ using nlohmann::json;
 using testing::ExperienceJson;
 using testing::kPatternJson;
 using testing::kWalkJson;
+using testing::RawConnection;
 using testing::TestServer;
 
 json Body(const httplib::Result& r) { return json::parse(r->body); }
@@ -426,60 +427,6 @@ TEST(HttpTest, FramingAndHostAreCheckedBeforeTheBody) {
   EXPECT_EQ(local.find("Access-Control-Allow-Origin"), std::string::npos);
   EXPECT_EQ(server.service().Count("hexapod")->behaviors, 0);
 }
-
-// One raw connection to the server: what a client that sends a body after its headers sees.
-class RawConnection {
- public:
-  explicit RawConnection(int port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<std::uint16_t>(port));
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = fd_ >= 0 && ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
-  }
-  ~RawConnection() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  bool connected() const { return connected_; }
-  void Send(const std::string& bytes) {
-    (void)::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL);
-  }
-  // One answer: its headers and Content-Length bytes of body, or what came before the server
-  // closed the connection (`closed`), or before `wait` passed.
-  std::string ReadAnswer(bool* closed, std::chrono::milliseconds wait = std::chrono::seconds(5)) {
-    std::string out;
-    *closed = false;
-    auto deadline = std::chrono::steady_clock::now() + wait;
-    while (!Complete(out)) {
-      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-          deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) break;
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) break;
-      char buffer[4096];
-      ssize_t n = ::recv(fd_, buffer, sizeof(buffer), 0);
-      if (n <= 0) {
-        *closed = true;
-        break;
-      }
-      out.append(buffer, static_cast<std::size_t>(n));
-    }
-    return out;
-  }
-
- private:
-  static bool Complete(const std::string& answer) {
-    std::size_t end = answer.find("\r\n\r\n");
-    if (end == std::string::npos) return false;
-    std::size_t field = answer.find("Content-Length: ");
-    if (field == std::string::npos || field > end) return true;
-    std::size_t length = std::stoul(answer.substr(field + 16));
-    return answer.size() >= end + 4 + length;
-  }
-
-  int fd_;
-  bool connected_ = false;
-};
 
 // A request refused before its body is read (PreRoute: wrong host, route or method, missing or
 // wrong token, a read-only server) leaves the body on the connection. The answer must close

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
-#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -27,6 +26,16 @@ namespace bblib {
 namespace {
 
 using testing::TestServer;
+
+// A newcomer's GET of `path` (a new connection, up to 10 s) and how long its answer took.
+std::pair<httplib::Result, std::chrono::steady_clock::duration> TimedGet(const TestServer& server,
+                                                                         const std::string& path) {
+  auto newcomer = server.Client();
+  newcomer.set_read_timeout(10, 0);
+  const auto start = std::chrono::steady_clock::now();
+  auto response = newcomer.Get(path);
+  return {std::move(response), std::chrono::steady_clock::now() - start};
+}
 
 // The pool's workers name themselves "bblib-http" (for top -H, perf and gdb) when they serve
 // their first connection; each connection holds a worker while it is open.
@@ -136,11 +145,7 @@ TEST(KeepAliveTest, ANewClientIsServedWhileKeepAliveClientsHoldEveryWorker) {
     });
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // both hold a worker
-  auto newcomer = server.Client();
-  newcomer.set_read_timeout(10, 0);
-  const auto start = std::chrono::steady_clock::now();
-  auto response = newcomer.Get("/v1/casebases");
-  const auto waited = std::chrono::steady_clock::now() - start;
+  auto [response, waited] = TimedGet(server, "/v1/casebases");
   stop.store(true);
   for (auto& t : holders) t.join();
   ASSERT_TRUE(response);
@@ -167,33 +172,19 @@ TEST(KeepAliveTest, ClientsThatDripTheirHeadersAreCutAndOthersAreServed) {
   std::vector<std::thread> drippers;
   for (int c = 0; c < 2; ++c) {
     drippers.emplace_back([&] {
-      int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-      sockaddr_in addr{};
-      addr.sin_family = AF_INET;
-      addr.sin_port = htons(static_cast<std::uint16_t>(server.port()));
-      addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-      if (fd < 0 || ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) return;
+      testing::RawConnection connection(server.port());
+      if (!connection.connected()) return;
       for (std::size_t i = 0; i < 80 && i < request.size(); ++i) {  // bounded: 8 s at most
-        if (::send(fd, request.data() + i, 1, MSG_NOSIGNAL) != 1) {
+        if (!connection.Send(request.substr(i, 1)) ||
+            connection.ClosedWithin(std::chrono::milliseconds(100))) {
           cut.fetch_add(1);
           break;
         }
-        pollfd p{fd, POLLIN, 0};
-        if (::poll(&p, 1, 100) > 0) {  // the server closed (or answered, which it must not)
-          char byte;
-          if (::recv(fd, &byte, 1, 0) <= 0) cut.fetch_add(1);
-          break;
-        }
       }
-      ::close(fd);
     });
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // both hold a worker
-  auto newcomer = server.Client();
-  newcomer.set_read_timeout(10, 0);
-  const auto start = std::chrono::steady_clock::now();
-  auto response = newcomer.Get("/v1/health");
-  const auto waited = std::chrono::steady_clock::now() - start;
+  auto [response, waited] = TimedGet(server, "/v1/health");
   for (auto& t : drippers) t.join();
   ASSERT_TRUE(response);
   EXPECT_EQ(response->status, 200);

@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -85,6 +86,64 @@ std::string ExperienceJson(const std::string& id, double velocity_x,
          ", \"std\": 3.1}, \"velocity_y\": 1, \"turn_rate\": 0, \"body_height\": 250, "
          "\"body_width\": 890, \"ssm\": 140, \"dsa\": 20, \"epd\": 0.73, \"power\": 119, "
          "\"body_vibration\": 4}}";
+}
+
+RawConnection::RawConnection(int port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  connected_ = fd_ >= 0 && ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
+}
+
+RawConnection::~RawConnection() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool RawConnection::Send(const std::string& bytes) {
+  return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) ==
+         static_cast<ssize_t>(bytes.size());
+}
+
+namespace {
+
+bool Complete(const std::string& answer) {
+  std::size_t end = answer.find("\r\n\r\n");
+  if (end == std::string::npos) return false;
+  std::size_t field = answer.find("Content-Length: ");
+  if (field == std::string::npos || field > end) return true;
+  std::size_t length = std::stoul(answer.substr(field + 16));
+  return answer.size() >= end + 4 + length;
+}
+
+}  // namespace
+
+std::string RawConnection::ReadAnswer(bool* closed, std::chrono::milliseconds wait) {
+  std::string out;
+  *closed = false;
+  auto deadline = std::chrono::steady_clock::now() + wait;
+  while (!Complete(out)) {
+    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) break;
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) break;
+    char buffer[4096];
+    ssize_t n = ::recv(fd_, buffer, sizeof(buffer), 0);
+    if (n <= 0) {
+      *closed = true;
+      break;
+    }
+    out.append(buffer, static_cast<std::size_t>(n));
+  }
+  return out;
+}
+
+bool RawConnection::ClosedWithin(std::chrono::milliseconds wait) {
+  pollfd p{fd_, POLLIN, 0};
+  if (::poll(&p, 1, static_cast<int>(wait.count())) <= 0) return false;
+  char byte;
+  return ::recv(fd_, &byte, 1, 0) <= 0;
 }
 
 }  // namespace bblib::testing

@@ -4,6 +4,7 @@
 
 #include <httplib.h>
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <thread>
@@ -39,6 +40,28 @@ class TestServer {
   std::unique_ptr<HttpServer> http_;
   std::thread thread_;
   int port_ = 0;
+};
+
+// One raw connection to a server on 127.0.0.1 (a client that sends a body after its headers,
+// drips its headers, or leaves a request half sent). Closes its socket when destroyed.
+class RawConnection {
+ public:
+  explicit RawConnection(int port);
+  ~RawConnection();
+  RawConnection(const RawConnection&) = delete;
+  RawConnection& operator=(const RawConnection&) = delete;
+  bool connected() const { return connected_; }
+  // Sends every byte; false when the connection is gone.
+  bool Send(const std::string& bytes);
+  // One answer: its headers and Content-Length bytes of body, or what came before the server
+  // closed the connection (`closed`), or before `wait` passed.
+  std::string ReadAnswer(bool* closed, std::chrono::milliseconds wait = std::chrono::seconds(5));
+  // True when the server closed the connection within `wait` (or sent something: it must not).
+  bool ClosedWithin(std::chrono::milliseconds wait);
+
+ private:
+  int fd_;
+  bool connected_ = false;
 };
 
 // The parameter behavior "pattern" and the configuration "walk" that uses it, as JSON bodies.

@@ -40,6 +40,15 @@ std::int64_t FileSize(const std::string& path) {
   return ::stat(path.c_str(), &info) == 0 ? static_cast<std::int64_t>(info.st_size) : 0;
 }
 
+// Everything written is there after close and reopen.
+void ExpectExperiencesAfterReopen(const std::string& path, std::int64_t expected) {
+  auto reopened = testing::MustOpen(path);
+  ASSERT_NE(reopened, nullptr);
+  auto counts = reopened->Count("hexapod");
+  ASSERT_TRUE(counts.ok());
+  EXPECT_EQ(counts->experiences, expected);
+}
+
 TEST(WalBoundTest, CommitsCheckpointOnlyPastTheBoundAndTheWalStaysBounded) {
   testing::TempDir dir;
   const std::string path = dir.File("library.db");
@@ -122,11 +131,7 @@ TEST(WalBoundTest, AWalThatAReaderLetGrowIsCutBackToTheBound) {
   EXPECT_LE(FileSize(path + "-wal"), kBound) << "grown to " << grown;
   EXPECT_GT(FileSize(path + "-wal"), 0);  // kept for reuse, not deleted
   store.reset();
-  auto reopened = testing::MustOpen(path);
-  ASSERT_NE(reopened, nullptr);
-  auto counts = reopened->Count("hexapod");
-  ASSERT_TRUE(counts.ok());
-  EXPECT_EQ(counts->experiences, static_cast<std::int64_t>(kPerBatch) * batches);
+  ExpectExperiencesAfterReopen(path, static_cast<std::int64_t>(kPerBatch) * batches);
 }
 
 // The server's mode: checkpoints run on the WalCheckpointer's thread, the writer only copies
@@ -175,11 +180,7 @@ TEST(WalBoundTest, ABackgroundCheckpointerKeepsTheWalBoundedWhileCommitsGoOn) {
   RecordProperty("passes", static_cast<int>(sqlite->checkpointer()->passes()));
   RecordProperty("finishes", static_cast<int>(sqlite->checkpointer()->finishes()));
   store.reset();
-  auto reopened = testing::MustOpen(path);
-  ASSERT_NE(reopened, nullptr);
-  auto counts = reopened->Count("hexapod");
-  ASSERT_TRUE(counts.ok());
-  EXPECT_EQ(counts->experiences, static_cast<std::int64_t>(kPerBatch) * batches);
+  ExpectExperiencesAfterReopen(path, static_cast<std::int64_t>(kPerBatch) * batches);
 }
 
 }  // namespace
