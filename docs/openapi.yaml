@@ -26,9 +26,11 @@ info:
        411; a Content-Encoding other than identity (compressed bodies) is a 415, and so is a POST
        whose Content-Type is not application/json (import also takes application/yaml,
        application/x-yaml, text/yaml and text/x-yaml); a malformed Content-Length is a 400; a
-       Content-Length over the route's cap (8 MiB, 256 MiB for import; GET routes have the
-       8 MiB cap too) is a 413. Such an answer closes the connection (the body is never read).
-    Before these, cpp-httplib answers a request line over 8192 bytes with 414 and a request it
+       Content-Length over the route's cap (`--max-body`, 8 MiB by default; import 256 MiB or
+       `--max-body` when larger; GET routes have the same cap) is a 413. Such an answer closes
+       the connection (the body is never read).
+    Before these, cpp-httplib answers a request line over 8192 bytes with 414, which closes the
+    connection (its headers are not parsed, so a body would be left unread), and a request it
     cannot parse with 400. With --cors-origin, OPTIONS on any path is a 204 preflight answer
     (Access-Control-Allow-Origin, -Methods, -Headers) after the Host check; without it OPTIONS
     is a 405 like any other method a path does not serve. HEAD is answered as GET.
@@ -57,7 +59,7 @@ components:
       schema: {type: string}
   headers:
     Connection:
-      description: "close when the request's body was refused unread"
+      description: "close when the request's body was refused unread (always on a 414)"
       schema: {type: string}
   responses:
     BadRequest:
@@ -113,7 +115,8 @@ components:
           schema: {$ref: "#/components/schemas/Error"}
     TooLarge:
       description: >-
-        code too_large: the Content-Length is over the route's cap (8 MiB, 256 MiB for import)
+        code too_large: the Content-Length is over the route's cap (--max-body, 8 MiB by
+        default; import 256 MiB or --max-body when larger)
       headers:
         Connection: {$ref: "#/components/headers/Connection"}
       content:
@@ -122,7 +125,9 @@ components:
     UriTooLong:
       description: >-
         code bad_request: the request line is over 8192 bytes (a long query string); answered
-        by cpp-httplib before any other check
+        by cpp-httplib before any other check; closes the connection
+      headers:
+        Connection: {$ref: "#/components/headers/Connection"}
       content:
         application/json:
           schema: {$ref: "#/components/schemas/Error"}
@@ -485,7 +490,9 @@ paths:
       summary: Prometheus metrics (text format 0.0.4)
       responses:
         "200":
-          description: "metrics"
+          description: >-
+            the series of docs/server.md: requests, latencies, group commits, the library's
+            counts and (SQLite) its synchronous mode, bblib_library_synchronous{mode="full"} 1
           content:
             text/plain:
               schema: {type: string}

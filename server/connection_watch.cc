@@ -134,7 +134,7 @@ void ConnectionWatch::Handling() {
 }
 
 void ConnectionWatch::Answered(const std::string& addr, int port) {
-  Set(addr, port, kWaiting, timeout_);
+  Set(addr, port, kWaiting, timeout_ + idle_);  // the idle wait does not count (see the header)
 }
 
 void ConnectionWatch::ConnectionEnded() {

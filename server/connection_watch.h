@@ -11,7 +11,11 @@
 //   runs), Answered (the answer is written: the logger). A request's headers and body must
 //   arrive within `request_timeout` of the connection's previous answer, plus 1 s per MiB of the
 //   declared body (an import of 256 MiB gets 256 s more); while a handler runs there is no
-//   deadline (that time is the server's).
+//   deadline (that time is the server's). The idle wait of a keep-alive connection for its next
+//   request does not count: cpp-httplib ends that wait itself after its keep-alive timeout
+//   (`idle_allowance`), so the next request gets `request_timeout` from the latest moment it
+//   could start. Otherwise a keep-alive timeout at least as long as the request timeout would
+//   have idle connections cut by the watch, not ended by cpp-httplib.
 // - A connection no worker has reported yet (its first request's headers are not complete) gets
 //   `request_timeout` from when the watch first saw it, but only while nothing waits unread in
 //   its receive queue: a connection queued for a busy pool has its request there and is left
@@ -44,8 +48,10 @@ namespace bblib {
 
 class ConnectionWatch {
  public:
-  explicit ConnectionWatch(std::chrono::milliseconds request_timeout)
-      : timeout_(request_timeout) {}
+  // `idle_allowance`: the server's keep-alive timeout (see above).
+  explicit ConnectionWatch(std::chrono::milliseconds request_timeout,
+                           std::chrono::milliseconds idle_allowance = {})
+      : timeout_(request_timeout), idle_(idle_allowance) {}
   ~ConnectionWatch() { Stop(); }
   ConnectionWatch(const ConnectionWatch&) = delete;
   ConnectionWatch& operator=(const ConnectionWatch&) = delete;
@@ -81,6 +87,7 @@ class ConnectionWatch {
   void Scan();
 
   const std::chrono::milliseconds timeout_;
+  const std::chrono::milliseconds idle_;  // a kept-alive connection's wait for its next request
   int port_ = 0;
   std::mutex mutex_;  // guards slots_, stopping_
   std::deque<Slot> slots_;

@@ -138,4 +138,24 @@ void CloseAfterAnswer(httplib::Response& res) {
       });
 }
 
+void PoolPressure::Started() {
+  // waiting_ first: between the two steps closing_ may exceed waiting_, which refuses a close
+  // (the other order would allow one too many).
+  waiting_.fetch_sub(1, std::memory_order_relaxed);
+  int closing = closing_.load(std::memory_order_relaxed);
+  while (closing > 0 &&
+         !closing_.compare_exchange_weak(closing, closing - 1, std::memory_order_relaxed)) {
+  }
+}
+
+bool PoolPressure::TakeClose() {
+  int closing = closing_.load(std::memory_order_relaxed);
+  while (closing < waiting_.load(std::memory_order_relaxed)) {
+    if (closing_.compare_exchange_weak(closing, closing + 1, std::memory_order_relaxed)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace bblib

@@ -37,24 +37,45 @@ const httplib::Headers& SecurityHeaderMap(bool document);
 // keep-alive from the request before routing; see PreRoute).
 void CloseAfterAnswer(httplib::Response& res);
 
+// The connections that wait for a worker, and the closes owed to them (NamedThreadPool counts,
+// the post-routing handler decides). cpp-httplib serves one connection per worker, so as many
+// keep-alive clients as workers (robots that post every second) would hold the whole pool, and
+// a further client would wait until one of them sent keep_alive_max requests. While a
+// connection waits, an answer may close its connection so that its worker moves on, but only
+// one per waiting connection: `closing` counts the connections closed for a waiting one whose
+// worker has not yet taken a waiting connection; an answer closes only while closing < waiting,
+// so the other keep-alive clients keep their connections. An answer that closes anyway (the
+// client asked, keep_alive_max, a refusal before the body) also counts as one.
+// Thread-safe (atomics; a pair read slightly apart errs towards fewer closes).
+class PoolPressure {
+ public:
+  void Enqueued() { waiting_.fetch_add(1, std::memory_order_relaxed); }
+  // A waiting connection got a worker: it no longer waits, and a close owed to it is paid.
+  void Started();
+  int waiting() const { return waiting_.load(std::memory_order_relaxed); }
+  // True, and one close counted, when a waiting connection has no close yet: the caller's
+  // answer closes its connection (or closes anyway).
+  bool TakeClose();
+
+ private:
+  std::atomic<int> waiting_{0};  // accepted connections without a worker
+  std::atomic<int> closing_{0};  // closes made for them, their workers not yet moved on
+};
+
 // cpp-httplib's thread pool with its workers named "bblib-http" (for `top -H`, perf and gdb):
 // each job is wrapped so that a worker names itself once, when it runs its first connection.
 // A job is one accepted connection (all its keep-alive requests), so the wrapper costs one
-// allocation per connection, not per request. Thread-safety and failure as httplib::ThreadPool.
-//
-// It also counts the connections that wait for a worker (accepted, not yet served): while any
-// does, each answer closes its connection (Impl::Configure's post-routing handler), so the
-// worker moves on to a waiting connection instead of keeping an idle keep-alive client. Without
-// that, as many keep-alive clients as workers (robots that post every second) held the whole
-// pool, and a further client waited until one of them sent keep_alive_max requests.
+// allocation per connection, not per request. It reports waiting connections to `pressure`
+// (above) and the end of each connection to `watch`. Thread-safety and failure as
+// httplib::ThreadPool.
 class NamedThreadPool : public httplib::ThreadPool {
  public:
-  NamedThreadPool(std::size_t threads, std::atomic<int>* waiting, ConnectionWatch* watch)
-      : httplib::ThreadPool(threads), waiting_(waiting), watch_(watch) {}
+  NamedThreadPool(std::size_t threads, PoolPressure* pressure, ConnectionWatch* watch)
+      : httplib::ThreadPool(threads), pressure_(pressure), watch_(watch) {}
   void enqueue(std::function<void()> fn) override {
-    waiting_->fetch_add(1, std::memory_order_relaxed);
-    httplib::ThreadPool::enqueue([fn = std::move(fn), waiting = waiting_, watch = watch_] {
-      waiting->fetch_sub(1, std::memory_order_relaxed);
+    pressure_->Enqueued();
+    httplib::ThreadPool::enqueue([fn = std::move(fn), pressure = pressure_, watch = watch_] {
+      pressure->Started();
       thread_local bool named = false;
       if (!named) {
         (void)pthread_setname_np(pthread_self(), "bblib-http");
@@ -66,8 +87,8 @@ class NamedThreadPool : public httplib::ThreadPool {
   }
 
  private:
-  std::atomic<int>* waiting_;  // owned by HttpServer::Impl, which outlives the pool
-  ConnectionWatch* watch_;     // the same
+  PoolPressure* pressure_;  // owned by HttpServer::Impl, which outlives the pool
+  ConnectionWatch* watch_;  // the same
 };
 
 }  // namespace bblib

@@ -44,6 +44,9 @@ constexpr int kListenBacklog = 1024;
 struct RequestState {
   std::chrono::steady_clock::time_point start;
   RouteMatch match;
+  // Set by Admit, cleared by Log: cpp-httplib's own answers (400 for a request it cannot parse,
+  // 414) never reach Admit, and must not be logged with the thread's previous request's route.
+  bool admitted = false;
 };
 thread_local RequestState tls_request;
 
@@ -76,10 +79,11 @@ struct HttpServer::Impl {
   Service* service;
   Metrics* metrics;
   HttpOptions options;
+  std::size_t import_cap;  // the import route's body cap: the larger of the two options
   HttpRouter router;
   AuthConfig auth;  // the tokens, made once
   // Before `server`, so they outlive its worker pool, which points at them.
-  std::atomic<int> waiting{0};  // accepted connections without a worker (NamedThreadPool)
+  PoolPressure pressure;  // connections waiting for a worker, closes owed to them
   std::atomic<bool> stopping{false};  // Stop() was called
   ConnectionWatch watch;
   httplib::Server server;
@@ -90,9 +94,11 @@ struct HttpServer::Impl {
       : service(s),
         metrics(m),
         options(std::move(o)),
-        router(options.body_cap, options.import_body_cap),
+        import_cap(std::max(options.body_cap, options.import_body_cap)),
+        router(options.body_cap, import_cap),
         auth{options.token, options.read_token},
-        watch(std::chrono::seconds(std::max(0, options.request_timeout_s))) {}
+        watch(std::chrono::seconds(std::max(0, options.request_timeout_s)),
+              std::chrono::seconds(std::max(0, options.keep_alive_timeout_s))) {}
 
   httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
   httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
@@ -131,6 +137,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
                                                          httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
   tls_request.start = std::chrono::steady_clock::now();
+  tls_request.admitted = true;
   // The API serves no byte ranges. cpp-httplib would apply a Range header to any answer (206),
   // and to a content provider's declared length rather than to the answer.
   const_cast<httplib::Request&>(req).ranges.clear();
@@ -139,7 +146,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
     const unsigned long long declared = std::strtoull(length.c_str(), nullptr, 10);
     watch.RequestStarted(req.remote_addr, req.remote_port,
                          static_cast<std::size_t>(std::min<unsigned long long>(
-                             declared, options.import_body_cap)));  // larger: refused below
+                             declared, import_cap)));  // larger: refused below
   }
   router.MatchInto(req.method, req.path, &tls_request.match);  // reuses the thread's strings
   const RouteMatch& match = tls_request.match;
@@ -244,12 +251,17 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
 
 void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response& res) {
   watch.Answered(req.remote_addr, req.remote_port);  // the next request's clock starts
-  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                 tls_request.start)
-                       .count();
+  // cpp-httplib's own answers were never admitted: no route, and no start time (0 s).
+  const bool admitted = tls_request.admitted;
+  tls_request.admitted = false;
+  double seconds = admitted ? std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                            tls_request.start)
+                                  .count()
+                            : 0.0;
   const RouteMatch& match = tls_request.match;
   static const std::string* const kUnmatched = new std::string("unmatched");
-  const std::string& route = match.kind == RouteMatch::Kind::kFound ? match.pattern : *kUnmatched;
+  const std::string& route =
+      admitted && match.kind == RouteMatch::Kind::kFound ? match.pattern : *kUnmatched;
   if (metrics != nullptr) metrics->ObserveRequest(route, req.method, res.status, seconds);
   if (!options.log_requests) return;
   std::time_t now = std::time(nullptr);
@@ -258,8 +270,8 @@ void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response&
   char when[32];
   std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", &utc);
   std::fprintf(stderr, "ts=%s method=%s route=%s status=%d bytes_in=%zu bytes_out=%zu ms=%.3f\n",
-               when, req.method.c_str(), JsonQuote(route).c_str(), res.status, req.body.size(),
-               BytesOut(res), seconds * 1e3);
+               when, req.method.empty() ? "-" : req.method.c_str(), JsonQuote(route).c_str(),
+               res.status, req.body.size(), BytesOut(res), seconds * 1e3);
 }
 
 void HttpServer::Impl::Configure() {
@@ -273,10 +285,10 @@ void HttpServer::Impl::Configure() {
   server.set_read_timeout(options.read_timeout_s, 0);
   server.set_write_timeout(options.write_timeout_s, 0);
   // A global guard above every route's cap; the pre-routing handler enforces the route's own.
-  server.set_payload_max_length(options.import_body_cap + 1);
+  server.set_payload_max_length(import_cap + 1);
   std::size_t threads = options.threads;
   server.new_task_queue = [this, threads] {
-    return new NamedThreadPool(threads, &waiting, &watch);
+    return new NamedThreadPool(threads, &pressure, &watch);
   };
   server.set_pre_routing_handler(
       [this](const httplib::Request& req, httplib::Response& res) { return PreRoute(req, res); });
@@ -305,20 +317,33 @@ void HttpServer::Impl::Configure() {
                 {});
       return;
     }
+    // cpp-httplib's 414 (a request line over 8192 bytes) reads the headers but leaves a body
+    // unread on the connection, and keeps the connection: closed after the answer, as PreRoute's
+    // refusals are (the body would otherwise be parsed as the next request).
+    if (res.status == 414 && res.body.empty() && !res.content_provider_) {
+      SendError(res, 414, "bad_request", "the request line is over 8192 bytes", {});
+      if (!stopping.load(std::memory_order_acquire)) CloseAfterAnswer(res);
+      return;
+    }
     if (res.body.empty() && !res.content_provider_) {
       SendError(res, res.status, res.status == 413 ? "too_large" : "bad_request",
                 res.status == 413 ? "the body is too large" : "malformed request", {});
     }
     (void)req;
   });
-  // cpp-httplib adds "Keep-Alive: timeout, max" to every answer that the request did not ask to
-  // close; PreRoute's answers that close the connection say "Connection: close" alone.
-  // While connections wait for a worker, every answer ends its connection (NamedThreadPool).
+  // cpp-httplib adds "Keep-Alive: timeout, max" to every answer that does not close its
+  // connection, and "Connection: close" to those that do (the client asked, keep_alive_max);
+  // PreRoute's answers that close the connection say "Connection: close" alone.
+  // While connections wait for a worker, one answer per waiting connection ends its connection
+  // (PoolPressure); an answer that closes anyway counts as one.
   server.set_post_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    if (!res.content_provider_ && !res.body.empty() && req.method != "HEAD" &&
-        waiting.load(std::memory_order_relaxed) > 0 && !stopping.load(std::memory_order_acquire) &&
-        req.get_header_value("Connection") != "close") {
-      CloseAfterAnswer(res);
+    if (pressure.waiting() > 0 && !stopping.load(std::memory_order_acquire)) {
+      if (res.get_header_value("Connection") == "close") {
+        (void)pressure.TakeClose();  // its worker moves on anyway
+      } else if (!res.content_provider_ && !res.body.empty() && req.method != "HEAD" &&
+                 pressure.TakeClose()) {
+        CloseAfterAnswer(res);
+      }
     }
     if (res.content_provider_ && res.get_header_value("Connection") == "close") {
       res.headers.erase("Keep-Alive");
@@ -342,6 +367,7 @@ Result<int> HttpServer::Bind() {
                               " (not loopback) needs --token so that writes are protected");
   }
   if (o.port < 0 || o.port > 65535) return InvalidArgument("port out of range", "--port");
+  if (o.body_cap == 0) return InvalidArgument("the body cap must be at least 1 byte", "--max-body");
   int port = o.port == 0 ? impl_->server.bind_to_any_port(o.host)
                          : (impl_->server.bind_to_port(o.host, o.port) ? o.port : -1);
   if (port < 0) {

@@ -29,6 +29,8 @@ struct HttpOptions {
   std::string read_token;  // reads
   std::vector<std::string> allowed_hosts;  // further Host header values to accept
   std::string cors_origin;                 // empty: no CORS headers
+  // Every route's body cap (--max-body), checked from Content-Length before the body is read
+  // (413); import takes import_body_cap, or body_cap when that is larger. Bind() refuses 0.
   std::size_t body_cap = 8u << 20;
   std::size_t import_body_cap = 256u << 20;
   int keep_alive_max = 100;

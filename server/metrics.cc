@@ -103,7 +103,17 @@ std::string Metrics::Render() const {
   out += "# TYPE bblib_commit_duration_seconds histogram\n";
   RenderHistogram(out, "bblib_commit_duration_seconds", "", commits_.buckets,
                   kLatencyBuckets.data(), kLatencyBuckets.size(), commits_.count, commits_.sum);
+  if (!synchronous_.empty()) {
+    out += "# HELP bblib_library_synchronous The SQLite synchronous mode the library's write "
+           "connection was opened with (--sync).\n# TYPE bblib_library_synchronous gauge\n";
+    out += "bblib_library_synchronous{mode=\"" + Label(synchronous_) + "\"} 1\n";
+  }
   return out;
+}
+
+void Metrics::SetSynchronous(const std::string& mode) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  synchronous_ = mode;
 }
 
 std::string Metrics::RenderLibrary(const std::vector<std::pair<std::string, Counts>>* casebases) {

@@ -1,6 +1,6 @@
 // Prometheus metrics of the server: requests by route and status, request latency histograms
-// by route, group-commit batch sizes and commit durations; and the library's counts as gauges
-// (RenderLibrary). Rendered in
+// by route, group-commit batch sizes and commit durations, the library's synchronous mode; and
+// the library's counts as gauges (RenderLibrary). Rendered in
 // the Prometheus text exposition format (version 0.0.4). Thread-safe (one mutex; updates are
 // a few map operations per request).
 #pragma once
@@ -32,6 +32,10 @@ class Metrics {
   // CommitHook).
   void ObserveBatch(std::size_t operations, double commit_seconds);
   std::string Render() const;
+  // The synchronous mode ("full" or "normal", --sync) of a SQLite library's write connection,
+  // rendered as bblib_library_synchronous{mode="..."} 1 once set (RunServe sets it after the
+  // library opened; a PostgreSQL library has none).
+  void SetSynchronous(const std::string& mode);
 
   // The library's contents by case base as gauges, one per count of /v1/health
   // (bblib_library_experiences{casebase="hexapod"}, ...), and bblib_library_up: 1, or 0 and no
@@ -59,6 +63,7 @@ class Metrics {
   std::map<std::string, RouteStats, std::less<>> routes_;
   Histogram batches_;
   Histogram commits_;  // commit durations (kLatencyBuckets)
+  std::string synchronous_;  // empty: not rendered
 };
 
 }  // namespace bblib

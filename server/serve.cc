@@ -32,6 +32,9 @@ int RunServe(const ServeOptions& options) {
     std::fprintf(stderr, "bblib: error: %s\n", service.status().ToString().c_str());
     return 1;
   }
+  if (options.service.db.find("://") == std::string::npos) {  // SQLite (PostgreSQL: a URL)
+    metrics.SetSynchronous(options.service.sync == SyncMode::kFull ? "full" : "normal");
+  }
   HttpOptions http = options.http;
   http.read_only = options.service.read_only;
   HttpServer server(service->get(), &metrics, http);

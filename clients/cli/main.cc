@@ -3,8 +3,10 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <thread>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -193,6 +195,25 @@ int main(int argc, char** argv) {
                       "slower connections are cut (0: no limit)")
       ->check(CLI::Range(0, 86400))
       ->capture_default_str();
+  // The largest body a request may declare (413 from its headers, before the body is read);
+  // at most 1 GiB (kMaxBodyCeiling): a larger cap is a mistake, not a use.
+  constexpr std::int64_t kMaxBodyCeiling = std::int64_t{1} << 30;
+  std::int64_t serve_max_body = static_cast<std::int64_t>(serve.http.body_cap);
+  c_serve->add_option("--max-body", serve_max_body,
+                      "largest request body in bytes (import: 256 MiB or this if larger)")
+      ->check(CLI::Validator(
+          [kMaxBodyCeiling](std::string& value) -> std::string {
+            std::int64_t bytes = 0;
+            const char* end = value.data() + value.size();
+            auto [at, error] = std::from_chars(value.data(), end, bytes);
+            if (error == std::errc() && at == end && bytes >= 1 && bytes <= kMaxBodyCeiling) {
+              return "";
+            }
+            return "the largest body is a whole number of bytes from 1 to " +
+                   std::to_string(kMaxBodyCeiling) + " (1 GiB), not '" + value + "'";
+          },
+          "BYTES"))
+      ->capture_default_str();
   c_serve->add_option("--allow-host", serve.http.allowed_hosts,
                       "another Host header value to accept (behind a proxy)");
   c_serve->add_option("--cors-origin", serve.http.cors_origin,
@@ -212,6 +233,7 @@ int main(int argc, char** argv) {
   c_serve->callback([&] {
     serve.service.sync = serve_sync == "normal" ? bblib::SyncMode::kNormal : bblib::SyncMode::kFull;
     serve.http.threads = static_cast<std::size_t>(serve_threads);
+    serve.http.body_cap = static_cast<std::size_t>(serve_max_body);
     serve.service.follow_interval = std::chrono::milliseconds(serve_follow_ms);
     serve.service.read_connections = static_cast<std::size_t>(
         serve_read_connections > 0 ? serve_read_connections : std::max(2, serve_threads / 2));

@@ -8,6 +8,8 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -230,10 +232,47 @@ TEST(HttpTest, InlineConfigurationIsStoredWithTheExperience) {
   EXPECT_EQ(client.Get("/v1/casebases/hexapod/configurations/inline_walk")->status, 200);
 }
 
+// Waits (polling every 20 ms, up to `limit`) until `condition` holds.
+template <typename Condition>
+bool WaitFor(std::chrono::milliseconds limit, Condition condition) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
+// True when the server's writer thread ("bblib-writer") sleeps in clock_nanosleep or nanosleep
+// (x86-64 syscalls 230 and 35) in 3 samples 20 ms apart: SQLite's busy handler, which sleeps
+// between its tries for the library's write lock. Idle, the writer waits on a futex. Linux only
+// (/proc/self/task/*/syscall, readable by the process itself).
+bool WriterWaitsForTheWriteLock() {
+  for (int sample = 0; sample < 3; ++sample) {
+    if (sample > 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    bool sleeping = false;
+    std::error_code error;
+    for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", error)) {
+      std::ifstream comm(task.path() / "comm"), syscall(task.path() / "syscall");
+      std::string name, call;  // empty when the thread ended meanwhile
+      std::getline(comm, name);
+      std::getline(syscall, call);
+      if (name != "bblib-writer") continue;
+      sleeping |= call.rfind("230 ", 0) == 0 || call.rfind("35 ", 0) == 0;
+    }
+    if (!sleeping) return false;
+  }
+  return true;
+}
+
 // Queries (the snapshot) and reads (read-only connections) never wait for the writer: while
-// another connection holds the library's write lock, a posted experience waits in the writer
-// (its busy handler), and queries, health and evaluation pages are answered meanwhile; once the
-// lock is released the experience is stored and answered.
+// another connection holds the library's write lock and a posted experience waits for it in the
+// writer (its busy handler: observed, not assumed after a pause), queries, health and evaluation
+// pages are answered, and the write is still waiting after them. Once the lock is released it
+// is stored and answered: the writer never gave up, so it was blocked until after every read,
+// and a read that waited for it could not have been answered. No time bound: when the reads
+// outlast the writer's 5 s busy timeout (a loaded machine), the write fails with 503 and the
+// round is repeated (3 at most); reads that wait for the writer make every round end so.
 TEST(HttpTest, QueriesAndReadsDoNotWaitForABlockedWriter) {
   TestServer server;
   Seed(server);
@@ -241,51 +280,58 @@ TEST(HttpTest, QueriesAndReadsDoNotWaitForABlockedWriter) {
   ASSERT_EQ(client.Post("/v1/casebases/hexapod/experiences", ExperienceJson("w0", 45),
                         "application/json")->status,
             201);
-  sqlite3* blocker = nullptr;
-  ASSERT_EQ(sqlite3_open_v2(server.db().c_str(), &blocker, SQLITE_OPEN_READWRITE, nullptr),
-            SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(blocker, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
-  std::atomic<int> posted{0};
-  std::thread writer([&] {
-    auto c = server.Client();
-    c.set_read_timeout(20, 0);
-    auto r = c.Post("/v1/casebases/hexapod/experiences", ExperienceJson("w1", 46),
-                    "application/json");
-    posted = r ? r->status : -1;
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the writer waits for the lock
-  EXPECT_EQ(posted.load(), 0);
-  const char* query = R"({"state": {"step_hazard": 0.04, "slope_x": 5, "slope_y": 0, "roughness": 0.1},
-                          "task": {"velocity_x": {"value": 45, "weight": 1}}})";
-  const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < 20; ++i) {
-    auto answer = client.Post("/v1/casebases/hexapod/query", query, "application/json");
-    ASSERT_TRUE(answer);
-    EXPECT_EQ(answer->status, 200) << answer->body;
+  const char* query =
+      R"({"state": {"step_hazard": 0.04, "slope_x": 5, "slope_y": 0, "roughness": 0.1},
+          "task": {"velocity_x": {"value": 45, "weight": 1}}})";
+  bool conclusive = false;
+  for (int round = 1; round <= 3 && !conclusive; ++round) {
+    SCOPED_TRACE("round " + std::to_string(round));
+    sqlite3* blocker = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(server.db().c_str(), &blocker, SQLITE_OPEN_READWRITE, nullptr),
+              SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(blocker, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+    std::atomic<int> posted{0};
+    std::thread writer([&] {
+      auto c = server.Client();
+      c.set_read_timeout(60, 0);
+      auto r = c.Post("/v1/casebases/hexapod/experiences",
+                      ExperienceJson("w" + std::to_string(round), 46), "application/json");
+      posted = r ? r->status : -1;
+    });
+    const bool waiting = WaitFor(std::chrono::seconds(30), WriterWaitsForTheWriteLock);
+    EXPECT_TRUE(waiting) << "the write never waited for the lock in the writer";
+    EXPECT_EQ(posted.load(), 0);
+    for (int i = 0; i < 5; ++i) {
+      auto answer = client.Post("/v1/casebases/hexapod/query", query, "application/json");
+      ASSERT_TRUE(answer);
+      EXPECT_EQ(answer->status, 200) << answer->body;
+    }
+    EXPECT_EQ(client.Get("/v1/health")->status, 200);
+    EXPECT_EQ(client.Get("/v1/casebases/hexapod/evaluations")->status, 200);
+    const int after_reads = posted.load();
+    ASSERT_EQ(sqlite3_exec(blocker, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(blocker);
+    writer.join();
+    if (posted.load() == 503) continue;  // the writer's busy timeout passed during the reads
+    EXPECT_EQ(after_reads, 0) << "the write did not wait for the lock";
+    EXPECT_EQ(posted.load(), 201);
+    conclusive = waiting && after_reads == 0 && posted.load() == 201;
+    EXPECT_EQ(Experiences(server), 2);
   }
-  EXPECT_EQ(client.Get("/v1/health")->status, 200);
-  EXPECT_EQ(client.Get("/v1/casebases/hexapod/evaluations")->status, 200);
-  const auto reads = std::chrono::steady_clock::now() - start;
-  EXPECT_LT(reads, std::chrono::seconds(2));  // the writer's busy handler waits up to 5 s
-  EXPECT_EQ(posted.load(), 0) << "the write did not wait for the lock";
-  ASSERT_EQ(sqlite3_exec(blocker, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
-  sqlite3_close(blocker);
-  writer.join();
-  EXPECT_EQ(posted.load(), 201);
-  EXPECT_EQ(Experiences(server), 2);
+  EXPECT_TRUE(conclusive) << "in every round the write gave up before the reads were answered";
 }
 
-// The experiences as the main database file alone has them (immutable: the WAL is not read):
+// The rows of `table` as the main database file alone has them (immutable: the WAL is not read):
 // what checkpoints have moved there; -1 while the file cannot be read consistently.
-int CheckpointedExperiences(const std::string& db) {
+int CheckpointedRows(const std::string& db, const std::string& table) {
   sqlite3* handle = nullptr;
   const std::string uri = "file:" + db + "?immutable=1";
   int count = -1;
   if (sqlite3_open_v2(uri.c_str(), &handle, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) ==
       SQLITE_OK) {
     sqlite3_stmt* stmt = nullptr;
-    if (sqlite3_prepare_v2(handle, "SELECT count(*) FROM experiences", -1, &stmt, nullptr) ==
-            SQLITE_OK &&
+    if (sqlite3_prepare_v2(handle, ("SELECT count(*) FROM " + table).c_str(), -1, &stmt,
+                           nullptr) == SQLITE_OK &&
         sqlite3_step(stmt) == SQLITE_ROW) {
       count = sqlite3_column_int(stmt, 0);
     }
@@ -296,29 +342,45 @@ int CheckpointedExperiences(const std::string& db) {
 }
 
 // The WAL is checkpointed when the writer has been idle (WriteQueueOptions::idle_after), not by
-// the commits of a small load: the experiences reach the main file only after the pause.
+// the commits of a small load: experiences posted and looked for within the idle period are not
+// in the main file yet; after the pause they are. The look is conclusive only when the posts and
+// the look took less than the idle period (else an idle period may have fitted between them):
+// on a loaded machine the round is repeated (5 at most). Every wait is on a condition.
 TEST(HttpTest, TheWalIsCheckpointedWhenTheWriterIsIdle) {
+  constexpr std::chrono::milliseconds kIdle(1500);
   ServiceOptions service;
-  service.queue.idle_after = std::chrono::milliseconds(400);
+  service.queue.idle_after = kIdle;
   TestServer server({}, service);
   Seed(server);
   auto client = server.Client();
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // the seed's idle checkpoint
-  const int before = CheckpointedExperiences(server.db());
+  // The seed's idle checkpoint: its behavior reaches the main file.
+  ASSERT_TRUE(WaitFor(std::chrono::seconds(30),
+                      [&] { return CheckpointedRows(server.db(), "behaviors") >= 1; }));
+  int before = CheckpointedRows(server.db(), "experiences");
   ASSERT_GE(before, 0);
-  for (int i = 0; i < 3; ++i) {
-    ASSERT_EQ(client.Post("/v1/casebases/hexapod/experiences",
-                          ExperienceJson("idle" + std::to_string(i), 40 + i), "application/json")
-                  ->status,
-              201);
+  bool conclusive = false;
+  for (int round = 0; round < 5 && !conclusive; ++round) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_EQ(client.Post("/v1/casebases/hexapod/experiences",
+                            ExperienceJson("idle" + std::to_string(3 * round + i), 40 + i),
+                            "application/json")
+                    ->status,
+                201);
+    }
+    const int during = CheckpointedRows(server.db(), "experiences");
+    conclusive = std::chrono::steady_clock::now() - start < kIdle;
+    if (conclusive) {
+      EXPECT_EQ(during, before) << "committed, still in the WAL";
+    }
+    int after = -1;
+    EXPECT_TRUE(WaitFor(std::chrono::seconds(30), [&] {
+      after = CheckpointedRows(server.db(), "experiences");
+      return after == before + 3;
+    })) << "the idle checkpoint did not come: " << after << " of " << before + 3;
+    before = after;
   }
-  EXPECT_EQ(CheckpointedExperiences(server.db()), before);  // committed, still in the WAL
-  int after = -1;
-  for (int i = 0; i < 60 && after != before + 3; ++i) {  // bounded: 3 s
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    after = CheckpointedExperiences(server.db());
-  }
-  EXPECT_EQ(after, before + 3);
+  EXPECT_TRUE(conclusive) << "each round of 3 posts took longer than the idle period";
 }
 
 TEST(HttpTest, QueryAnswersFromTheSnapshotAfterEachWrite) {
@@ -481,6 +543,45 @@ TEST(HttpTest, ARequestRefusedBeforeItsBodyClosesTheConnection) {
   connection.Send("GET /v1/health HTTP/1.1\r\n" + host + "\r\n");
   std::string second = connection.ReadAnswer(&closed);
   EXPECT_EQ(second.rfind("HTTP/1.1 200", 0), 0u) << second;
+}
+
+// cpp-httplib's own 414 (a request line over 8192 bytes, answered before PreRoute) reads the
+// headers but not a body, and kept the connection: a body that spells a request was then
+// answered as the next request on it, past every check. It closes the connection now, body or
+// not, and is logged and counted as unmatched (not under the worker's previous route).
+TEST(HttpTest, CppHttplibsUriTooLongClosesTheConnection) {
+  TestServer server;
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\n";
+  const std::string smuggled = "GET /v1/casebases HTTP/1.1\r\n" + host + "\r\n";
+  const std::string long_line = "GET /v1/health?pad=" + std::string(9000, 'a') + " HTTP/1.1\r\n";
+  for (const bool with_body : {true, false}) {
+    SCOPED_TRACE(with_body ? "with a body" : "without a body");
+    ASSERT_EQ(server.Client().Get("/v1/casebases")->status, 200);  // a worker's previous route
+    RawConnection connection(server.port());
+    ASSERT_TRUE(connection.connected());
+    connection.Send(long_line + host +
+                    (with_body ? "Content-Length: " + std::to_string(smuggled.size()) + "\r\n"
+                               : std::string()) +
+                    "\r\n");
+    bool closed = false;
+    std::string answer = connection.ReadAnswer(&closed);
+    EXPECT_EQ(answer.rfind("HTTP/1.1 414", 0), 0u) << answer;
+    EXPECT_NE(answer.find("Connection: close"), std::string::npos) << answer;
+    EXPECT_EQ(answer.find("Keep-Alive"), std::string::npos) << answer;
+    EXPECT_NE(answer.find("\"error\""), std::string::npos) << answer;
+    EXPECT_NE(answer.find("X-Content-Type-Options: nosniff"), std::string::npos) << answer;
+    // The body, or a next request, after the answer: never answered.
+    connection.Send(smuggled);
+    std::string after = connection.ReadAnswer(&closed, std::chrono::seconds(2));
+    EXPECT_EQ(after.find("HTTP/1.1"), std::string::npos) << "answered after the 414: " << after;
+    EXPECT_TRUE(closed);
+  }
+  // Both 414s under "unmatched" (with no method: the request line was not parsed).
+  const std::string metrics = server.Client().Get("/metrics")->body;
+  EXPECT_NE(metrics.find("bblib_http_requests_total{route=\"unmatched\",method=\"\","
+                         "status=\"414\"} 2\n"),
+            std::string::npos)
+      << metrics;
 }
 
 // A POST without a Content-Length (its body would be read until the connection closes, past

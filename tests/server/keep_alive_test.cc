@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <chrono>
 #include <latch>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -35,6 +36,35 @@ std::pair<httplib::Result, std::chrono::steady_clock::duration> TimedGet(const T
   const auto start = std::chrono::steady_clock::now();
   auto response = newcomer.Get(path);
   return {std::move(response), std::chrono::steady_clock::now() - start};
+}
+
+// The connections the server (this process) has accepted on `port` and not yet closed: the
+// sockets with that local port and a peer.
+int AcceptedConnections(int port) {
+  int accepted = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+    const int fd = std::atoi(entry.path().filename().c_str());
+    sockaddr_in local{};
+    socklen_t length = sizeof(local);
+    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &length) != 0 ||
+        local.sin_family != AF_INET || ntohs(local.sin_port) != port) {
+      continue;
+    }
+    sockaddr_in peer{};
+    length = sizeof(peer);
+    if (::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &length) == 0) ++accepted;
+  }
+  return accepted;
+}
+
+// Waits (up to 10 s) until the server has accepted `count` connections.
+bool AcceptedWithin(int port, int count) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (AcceptedConnections(port) < count) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
 }
 
 // The pool's workers name themselves "bblib-http" (for top -H, perf and gdb) when they serve
@@ -154,6 +184,108 @@ TEST(KeepAliveTest, ANewClientIsServedWhileKeepAliveClientsHoldEveryWorker) {
   EXPECT_LT(waited, std::chrono::seconds(2));
   EXPECT_EQ(failed.load(), 0);
   EXPECT_GT(answered.load(), 4);
+}
+
+// One newcomer waits for a worker while 4 keep-alive clients hold all 4, and all 4 are answered
+// meanwhile: only one of those answers closes its connection (PoolPressure's budget: one close
+// per waiting connection); the other clients keep theirs. Before, every answer given while
+// anyone waited closed its connection: all 4. The answers are large (about 4.9 MB) and the
+// clients do not read them until all 4 have begun, so no worker can move on to the newcomer
+// before every answer has chosen to close or not (a small answer is written at once, and the
+// newcomer was taken after one or two closes whichever way they were chosen).
+TEST(KeepAliveTest, AWaitingClientClosesOneKeepAliveConnectionNotAll) {
+  constexpr int kWorkers = 4;
+  HttpOptions options;
+  options.threads = kWorkers;
+  options.keep_alive_timeout_s = 10;  // idle holders are not ended by cpp-httplib meanwhile
+  options.write_timeout_s = 60;       // nor the answers waiting for their reader
+  TestServer server(options);
+  std::string big = R"({"name": "big", "type": "parameter", "parameters": {"g": {)";
+  for (int p = 0; p < 10000; ++p) {
+    big += (p > 0 ? ", \"p" : "\"p") + std::to_string(p) + std::string(480, 'x') + "\": 1";
+  }
+  big += "}}}";
+  auto client = server.Client();
+  client.set_read_timeout(60, 0);
+  auto stored = client.Post("/v1/casebases/hexapod/behaviors", big, "application/json");
+  ASSERT_TRUE(stored);
+  ASSERT_EQ(stored->status, 201) << stored->body.substr(0, 300);
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\n";
+  const std::string request =
+      "GET /v1/casebases/hexapod/behaviors/big HTTP/1.1\r\n" + host + "\r\n";
+  std::vector<std::unique_ptr<testing::RawConnection>> holders;
+  for (int c = 0; c < kWorkers; ++c) {  // each worker waits for the request's last byte
+    holders.push_back(std::make_unique<testing::RawConnection>(server.port(), 4096));
+    ASSERT_TRUE(holders.back()->connected());
+    ASSERT_TRUE(holders.back()->Send(request.substr(0, request.size() - 1)));
+  }
+  ASSERT_TRUE(AcceptedWithin(server.port(), kWorkers));
+  testing::RawConnection newcomer(server.port());
+  ASSERT_TRUE(newcomer.connected());
+  ASSERT_TRUE(newcomer.Send("GET /v1/health HTTP/1.1\r\n" + host + "\r\n"));
+  ASSERT_TRUE(AcceptedWithin(server.port(), kWorkers + 1));
+  bool closed = false;
+  // Not answered: it waits for a worker.
+  ASSERT_EQ(newcomer.ReadAnswer(&closed, std::chrono::milliseconds(200)), "");
+  for (auto& holder : holders) ASSERT_TRUE(holder->Send(request.substr(request.size() - 1)));
+  // Every answer has begun (its headers are sent after it chose): none has been read yet.
+  for (auto& holder : holders) ASSERT_TRUE(holder->ReadableWithin(std::chrono::seconds(60)));
+  int closes = 0;
+  for (auto& holder : holders) {
+    std::size_t body = 0;
+    const std::string head = holder->ReadAnswerHead(&body, &closed, std::chrono::seconds(60));
+    EXPECT_EQ(head.rfind("HTTP/1.1 200", 0), 0u) << head;
+    EXPECT_GT(body, std::size_t{4} << 20);
+    closes += head.find("Connection: close") != std::string::npos ? 1 : 0;
+  }
+  const std::string welcome = newcomer.ReadAnswer(&closed, std::chrono::seconds(10));
+  EXPECT_EQ(welcome.rfind("HTTP/1.1 200", 0), 0u) << welcome;
+  EXPECT_EQ(closes, 1);
+  // The holders that were not closed are still served on their connections.
+  int kept = 0;
+  for (auto& holder : holders) {
+    if (!holder->Send("GET /v1/health HTTP/1.1\r\n" + host + "\r\n")) continue;
+    kept += holder->ReadAnswer(&closed).rfind("HTTP/1.1 200", 0) == 0 ? 1 : 0;
+  }
+  EXPECT_EQ(kept, kWorkers - closes);
+}
+
+// The idle wait of a kept-alive connection for its next request is not a slow request: with a
+// keep-alive timeout (2 s) longer than the request timeout (1 s), a client that sends its next
+// request 1.5 s after an answer is answered on the same connection (the watch cut such
+// connections after 1 s, before cpp-httplib's own keep-alive timeout). A request that drips
+// after the answer is still cut: within the keep-alive timeout plus the request timeout.
+TEST(KeepAliveTest, AnIdleKeepAliveConnectionIsNotCutByTheRequestTimeout) {
+  HttpOptions options;
+  options.threads = 2;
+  options.request_timeout_s = 1;
+  options.keep_alive_timeout_s = 2;
+  TestServer server(options);
+  const std::string request =
+      "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(server.port()) + "\r\n\r\n";
+  testing::RawConnection connection(server.port());
+  ASSERT_TRUE(connection.connected());
+  bool closed = false;
+  ASSERT_TRUE(connection.Send(request));
+  std::string answer = connection.ReadAnswer(&closed);
+  ASSERT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u) << answer;
+  EXPECT_FALSE(connection.ClosedWithin(std::chrono::milliseconds(1500)));  // idle: not cut
+  ASSERT_TRUE(connection.Send(request));
+  answer = connection.ReadAnswer(&closed);
+  EXPECT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u) << answer;
+  EXPECT_FALSE(closed);
+  // A dripped request after this answer: one byte every 100 ms, never complete (80 bytes of a
+  // long header line), cut after the 2 s + 1 s the watch allows (its scan adds up to 0.25 s).
+  const std::string drip = "GET /v1/health HTTP/1.1\r\nX-Slow: " + std::string(200, 'a');
+  const auto start = std::chrono::steady_clock::now();
+  bool cut = false;
+  for (std::size_t i = 0; i < 80 && !cut; ++i) {  // bounded: 8 s at least
+    cut = !connection.Send(drip.substr(i, 1)) ||
+          connection.ClosedWithin(std::chrono::milliseconds(100));
+  }
+  const auto took = std::chrono::steady_clock::now() - start;
+  EXPECT_TRUE(cut);
+  EXPECT_GE(took, std::chrono::milliseconds(2900));
 }
 
 // Slow clients (slowloris): as many connections as workers, each sending one header byte

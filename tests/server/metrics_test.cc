@@ -138,5 +138,21 @@ TEST(MetricsTest, LibraryCountsAreGaugesByCaseBaseAndNoneWhenUncounted) {
   EXPECT_EQ(down.find("bblib_library_experiences"), std::string::npos);
 }
 
+// The synchronous mode (--sync) appears once set, as one gauge with the mode as its label, after
+// the histograms; a Metrics without it (PostgreSQL, the in-process tests) renders no such series.
+TEST(MetricsTest, TheSynchronousModeIsRenderedOnceSet) {
+  Metrics metrics;
+  EXPECT_EQ(metrics.Render().find("bblib_library_synchronous"), std::string::npos);
+  metrics.SetSynchronous("normal");
+  const std::string text = metrics.Render();
+  EXPECT_EQ(Lines(text, "bblib_library_synchronous"),
+            "bblib_library_synchronous{mode=\"normal\"} 1\n");
+  EXPECT_NE(text.find("# TYPE bblib_library_synchronous gauge\nbblib_library_synchronous{"),
+            std::string::npos)
+      << text;
+  EXPECT_GT(text.find("bblib_library_synchronous{"),
+            text.find("bblib_commit_duration_seconds_count"));
+}
+
 }  // namespace
 }  // namespace bblib

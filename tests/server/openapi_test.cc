@@ -8,7 +8,8 @@
 // - with tokens: none is a 401 with WWW-Authenticate: Bearer, another scheme a 401, a wrong
 //   token a 403, the read token a 403 on a write; a read-only server refuses each write (403);
 //   a foreign Host header is a 403;
-// - a request line over cpp-httplib's 8192 bytes is a 414;
+// - a request line over cpp-httplib's 8192 bytes is a 414 (which closes the connection: the raw
+//   probe reads until it is closed);
 // - framing: chunked 411, a POST without Content-Length 411, compressed 415, a POST of another
 //   Content-Type 415, a Content-Length over the route's cap 413, a malformed one 400;
 // - each POST refuses its documented body without each required member, and with each
@@ -112,9 +113,6 @@ struct Probe {
   // "Name: value"; Host, Content-Type (POST) and Content-Length are added unless given, and
   // "X-No-Length: 1" leaves Content-Length out.
   std::vector<std::string> headers;
-  // Sent by cpp-httplib's client, which reads the answer by its length: cpp-httplib's own 414
-  // does not read the request's headers, so it keeps the connection open past "close".
-  bool client = false;
 };
 
 struct Reply {
@@ -156,19 +154,6 @@ class OpenApiTest : public ::testing::Test {
 };
 
 Reply OpenApiTest::Send(const TestServer& server, const Probe& p) {
-  if (p.client) {
-    ++probes_;
-    httplib::Client client = server.Client();
-    httplib::Result res = p.method == "GET"      ? client.Get(p.url)
-                          : p.method == "DELETE" ? client.Delete(p.url)
-                                                 : client.Post(p.url, p.body, "application/json");
-    Reply reply;
-    if (!res) return reply;
-    reply.status = res->status;
-    for (const auto& [name, value] : res->headers) reply.headers[Lower(name)] = value;
-    reply.body = res->body;
-    return reply;
-  }
   std::string request = p.method + " " + p.url + " HTTP/1.1\r\nConnection: close\r\n";
   bool host = false, type = false, length = false;
   for (const auto& h : p.headers) {
@@ -440,7 +425,7 @@ void OpenApiTest::ProbeEveryOperation(TestServer& server) {
     Check(server, {method, url, "", {"Content-Length: 12abc"}}, {400});
     Check(
         server,
-        {method, url + (query.empty() ? "?" : "&") + "pad=" + std::string(9000, 'a'), "", {}, true},
+        {method, url + (query.empty() ? "?" : "&") + "pad=" + std::string(9000, 'a'), "", {}},
         {414});
     Check(server, {method, url, "0\r\n\r\n", {"Transfer-Encoding: chunked"}}, {411});
     Check(server, {method, url, "{}", {"Content-Encoding: gzip"}}, {415});

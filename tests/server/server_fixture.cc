@@ -88,7 +88,11 @@ std::string ExperienceJson(const std::string& id, double velocity_x,
          "\"body_vibration\": 4}}";
 }
 
-RawConnection::RawConnection(int port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+RawConnection::RawConnection(int port, int receive_buffer)
+    : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+  if (fd_ >= 0 && receive_buffer > 0) {
+    (void)::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof(receive_buffer));
+  }
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<std::uint16_t>(port));
@@ -144,6 +148,46 @@ bool RawConnection::ClosedWithin(std::chrono::milliseconds wait) {
   if (::poll(&p, 1, static_cast<int>(wait.count())) <= 0) return false;
   char byte;
   return ::recv(fd_, &byte, 1, 0) <= 0;
+}
+
+bool RawConnection::ReadableWithin(std::chrono::milliseconds wait) {
+  pollfd p{fd_, POLLIN, 0};
+  return ::poll(&p, 1, static_cast<int>(wait.count())) > 0;
+}
+
+std::string RawConnection::ReadAnswerHead(std::size_t* body_bytes, bool* closed,
+                                          std::chrono::milliseconds wait) {
+  std::string head;
+  *body_bytes = 0;
+  *closed = false;
+  std::size_t length = 0;
+  bool have_head = false;
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  while (!have_head || *body_bytes < length) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return "";
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) return "";
+    char buffer[65536];
+    // Before the headers are complete, one byte at a time: nothing of the body is taken as head.
+    const ssize_t n = ::recv(fd_, buffer, have_head ? sizeof(buffer) : 1, 0);
+    if (n <= 0) {
+      *closed = true;
+      return "";
+    }
+    if (have_head) {
+      *body_bytes += static_cast<std::size_t>(n);
+      continue;
+    }
+    head.push_back(buffer[0]);
+    if (head.size() >= 4 && head.compare(head.size() - 4, 4, "\r\n\r\n") == 0) {
+      have_head = true;
+      const std::size_t field = head.find("Content-Length: ");
+      length = field == std::string::npos ? 0 : std::stoul(head.substr(field + 16));
+    }
+  }
+  return head;
 }
 
 }  // namespace bblib::testing

@@ -46,7 +46,9 @@ class TestServer {
 // drips its headers, or leaves a request half sent). Closes its socket when destroyed.
 class RawConnection {
  public:
-  explicit RawConnection(int port);
+  // `receive_buffer` > 0: the socket's SO_RCVBUF (set before connecting), for a client that
+  // reads slowly or not at all.
+  explicit RawConnection(int port, int receive_buffer = 0);
   ~RawConnection();
   RawConnection(const RawConnection&) = delete;
   RawConnection& operator=(const RawConnection&) = delete;
@@ -58,6 +60,12 @@ class RawConnection {
   std::string ReadAnswer(bool* closed, std::chrono::milliseconds wait = std::chrono::seconds(5));
   // True when the server closed the connection within `wait` (or sent something: it must not).
   bool ClosedWithin(std::chrono::milliseconds wait);
+  // True when something (bytes or the end) arrived within `wait`; nothing is read.
+  bool ReadableWithin(std::chrono::milliseconds wait);
+  // One answer of any size: its headers are returned, its body only counted (`body_bytes`, up to
+  // its Content-Length); "" unless the headers and the whole body arrived within `wait`.
+  std::string ReadAnswerHead(std::size_t* body_bytes, bool* closed,
+                             std::chrono::milliseconds wait = std::chrono::seconds(10));
 
  private:
   int fd_;
