@@ -39,8 +39,9 @@ struct HttpOptions {
   int read_timeout_s = 5;   // per recv (cpp-httplib)
   int write_timeout_s = 5;  // per send
   // A request's headers and body must arrive within this of the connection's previous answer
-  // (plus 1 s per MiB of declared body), or the connection is cut (ConnectionWatch: slow
-  // clients cannot hold the pool). 0 disables.
+  // (plus 1 s per MiB of declared body, plus keep_alive_timeout_s: the idle wait for a next
+  // request is not counted), or the connection is cut (ConnectionWatch: slow clients cannot
+  // hold the pool). 0 disables.
   int request_timeout_s = 30;
   bool log_requests = true;
   bool read_only = false;  // writes get 403 (the service refuses them too)

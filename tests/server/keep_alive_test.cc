@@ -199,6 +199,7 @@ TEST(KeepAliveTest, AWaitingClientClosesOneKeepAliveConnectionNotAll) {
   options.threads = kWorkers;
   options.keep_alive_timeout_s = 10;  // idle holders are not ended by cpp-httplib meanwhile
   options.write_timeout_s = 60;       // nor the answers waiting for their reader
+  options.read_timeout_s = 60;        // nor the requests waiting for their last byte
   TestServer server(options);
   std::string big = R"({"name": "big", "type": "parameter", "parameters": {"g": {)";
   for (int p = 0; p < 10000; ++p) {
@@ -251,7 +252,7 @@ TEST(KeepAliveTest, AWaitingClientClosesOneKeepAliveConnectionNotAll) {
 }
 
 // The idle wait of a kept-alive connection for its next request is not a slow request: with a
-// keep-alive timeout (2 s) longer than the request timeout (1 s), a client that sends its next
+// keep-alive timeout (3 s) longer than the request timeout (1 s), a client that sends its next
 // request 1.5 s after an answer is answered on the same connection (the watch cut such
 // connections after 1 s, before cpp-httplib's own keep-alive timeout). A request that drips
 // after the answer is still cut: within the keep-alive timeout plus the request timeout.
@@ -259,7 +260,7 @@ TEST(KeepAliveTest, AnIdleKeepAliveConnectionIsNotCutByTheRequestTimeout) {
   HttpOptions options;
   options.threads = 2;
   options.request_timeout_s = 1;
-  options.keep_alive_timeout_s = 2;
+  options.keep_alive_timeout_s = 3;
   TestServer server(options);
   const std::string request =
       "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(server.port()) + "\r\n\r\n";
@@ -275,7 +276,8 @@ TEST(KeepAliveTest, AnIdleKeepAliveConnectionIsNotCutByTheRequestTimeout) {
   EXPECT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u) << answer;
   EXPECT_FALSE(closed);
   // A dripped request after this answer: one byte every 100 ms, never complete (80 bytes of a
-  // long header line), cut after the 2 s + 1 s the watch allows (its scan adds up to 0.25 s).
+  // long header line), cut after the 3 s + 1 s the watch allows (its scan adds up to 0.25 s;
+  // the answer left the server a little before this loop starts).
   const std::string drip = "GET /v1/health HTTP/1.1\r\nX-Slow: " + std::string(200, 'a');
   const auto start = std::chrono::steady_clock::now();
   bool cut = false;
@@ -285,7 +287,7 @@ TEST(KeepAliveTest, AnIdleKeepAliveConnectionIsNotCutByTheRequestTimeout) {
   }
   const auto took = std::chrono::steady_clock::now() - start;
   EXPECT_TRUE(cut);
-  EXPECT_GE(took, std::chrono::milliseconds(2900));
+  EXPECT_GE(took, std::chrono::milliseconds(3500));
 }
 
 // Slow clients (slowloris): as many connections as workers, each sending one header byte
