@@ -74,6 +74,9 @@ class Service {
   // costs one read of its change counter per call, which fails with kUnavailable while the
   // database is down.
   Result<Health> GetHealth();
+  // How the write connection makes a commit durable, as the engine reported it when the
+  // library was opened (Store::SynchronousMode): what --sync actually set, for /metrics.
+  const std::string& synchronous_mode() const { return synchronous_mode_; }
   Result<std::vector<Schema>> ListCaseBases();
   Result<Schema> GetCaseBase(const std::string& casebase);  // a copy from the cache; kNotFound
   // The cached schema itself, shared and immutable (no copy: what every request uses);
@@ -133,6 +136,7 @@ class Service {
   ServiceOptions options_;
   Metrics* metrics_ = nullptr;
   std::string uuid_;
+  std::string synchronous_mode_;  // Store::SynchronousMode() at open
   int schema_version_ = 0;
   std::unique_ptr<ReadPool> readers_;
   std::unique_ptr<WriteQueue> writer_;

@@ -263,6 +263,13 @@ Status SqliteStore::Checkpoint() {
   return Status::Ok();
 }
 
+Result<std::string> SqliteStore::SynchronousMode() {
+  BBLIB_ASSIGN_OR_RETURN(std::int64_t level, connection_->QueryInt("PRAGMA synchronous"));
+  static constexpr const char* kLevels[] = {"off", "normal", "full", "extra"};
+  if (level < 0 || level > 3) return Internal("PRAGMA synchronous answered " + std::to_string(level));
+  return std::string(kLevels[level]);
+}
+
 Status SqliteStore::Backup(const std::string& out_path) {
   if (connection_->InTransaction()) {
     return FailedPrecondition("cannot back up " + path_ + " inside a write batch");

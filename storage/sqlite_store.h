@@ -75,6 +75,8 @@ class SqliteStore final : public Store {
   // it bounded). Busy readers make it partial, which is not an error; inside a transaction it
   // is refused.
   Status Checkpoint() override;
+  // PRAGMA synchronous of the connection: "off", "normal", "full" or "extra".
+  Result<std::string> SynchronousMode() override;
 
  private:
   SqliteStore() = default;

@@ -178,6 +178,11 @@ class Store {
   // without a WAL to manage keep the default.
   virtual Status Checkpoint() { return Status::Ok(); }
 
+  // How this store's connection makes a commit durable, as the engine reports it (not as it
+  // was asked): SQLite's PRAGMA synchronous ("off", "normal", "full", "extra"), PostgreSQL's
+  // synchronous_commit ("on", "remote_apply", "remote_write", "local", "off"). For /metrics.
+  virtual Result<std::string> SynchronousMode() { return std::string("unknown"); }
+
   // Change tracking, for libraries that several processes write at once (PostgreSQL): the
   // library counts its write transactions, and the store remembers up to which count its owner
   // has seen every commit, so a server can tell that others changed the library under its

@@ -302,6 +302,16 @@ Result<std::int64_t> PgStore::ChangeCounter() {
   return changes;
 }
 
+Result<std::string> PgStore::SynchronousMode() {
+  std::string mode;
+  Status done = Transact(Mode::kRead, [&](pg::Tx& tx) -> Status {
+    mode = pg::Text(tx.exec1("SHOW synchronous_commit")[0]);
+    return Status::Ok();
+  });
+  if (!done.ok()) return done;
+  return mode;
+}
+
 Status PgStore::Backup(const std::string& out_path) {
   if (batch_ != nullptr) {
     return FailedPrecondition("cannot back up " + display_ + " inside a write batch");

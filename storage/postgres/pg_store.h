@@ -89,6 +89,8 @@ class PgStore final : public Store {
   // The number of write transactions committed to the library so far (table writer): a
   // follower polls it to learn that its snapshot is stale.
   Result<std::int64_t> ChangeCounter() override;
+  // SHOW synchronous_commit of the session.
+  Result<std::string> SynchronousMode() override;
   // Starts at the counter read when the store was opened; each own commit that counted n moves
   // it to n when it was n - 1 (no foreign commit in between).
   std::int64_t synced_changes() const override { return synced_; }

@@ -66,6 +66,27 @@ TEST_P(ReopenTest, ReopenKeepsEverything) {
   EXPECT_NE(other->uuid(), uuid);
 }
 
+// What --sync asked for is what the engine reports back for the store's connection (the server
+// puts it in /metrics): SQLite's PRAGMA synchronous follows OpenOptions::sync on every open;
+// PostgreSQL reports its session's synchronous_commit.
+TEST_P(ReopenTest, TheStoreReportsTheSynchronousModeOfItsConnection) {
+  std::string path = Location("lib.db");
+  if (GetParam() == Backend::kPostgres) {
+    auto mode = MustOpen(path)->SynchronousMode();
+    ASSERT_TRUE(mode.ok()) << mode.status().ToString();
+    EXPECT_TRUE(std::regex_match(*mode, std::regex("on|off|local|remote_write|remote_apply")))
+        << *mode;
+    return;
+  }
+  for (SyncMode sync : {SyncMode::kFull, SyncMode::kNormal, SyncMode::kFull}) {
+    OpenOptions options;
+    options.sync = sync;
+    auto mode = MustOpen(path, options)->SynchronousMode();
+    ASSERT_TRUE(mode.ok()) << mode.status().ToString();
+    EXPECT_EQ(*mode, sync == SyncMode::kFull ? "full" : "normal");
+  }
+}
+
 // PRAGMA page_size of a closed file, read without bblib.
 int FilePageSize(const std::string& path) {
   sqlite3* db = nullptr;
