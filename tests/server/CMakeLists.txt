@@ -14,6 +14,10 @@ if(TARGET bblib_http)
     server_fixture.cc
     LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST PkgConfig::YAMLCPP
     nlohmann_json::nlohmann_json)
+  # HttpServer::Stop under a saturated pool (about 4 s).
+  bblib_add_test(NAME server_stop_test
+    SOURCES stop_test.cc server_fixture.cc
+    LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST nlohmann_json::nlohmann_json)
   bblib_add_test(NAME maturity_http_test
     SOURCES maturity_routes_test.cc maturity_fixture.cc server_fixture.cc
     LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST nlohmann_json::nlohmann_json)

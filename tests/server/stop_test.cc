@@ -1,0 +1,307 @@
+// HttpServer::Stop while a small pool is saturated: keep-alive clients hold every worker (one
+// holds it with a half-sent body), more connections wait for one, so answers go out through
+// CloseAfterAnswer (server/http_answers.h) when Stop comes (docs/server.md, "Slow clients,
+// saturated pools, shutdown"). Checked: the stop takes under 2 s, no client hangs, every answer
+// that arrives whole is complete and valid (a 503 with Retry-After allowed for the body the
+// shutdown cut), and every acknowledged write is in the library after reopening. That no answer
+// is cut short and every committed write is answered does not hold yet (the disabled test).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "storage/store.h"
+#include "tests/server/server_fixture.h"
+
+namespace bblib {
+namespace {
+
+using json = nlohmann::json;
+using testing::RawConnection;
+using testing::TestServer;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kWriters = 6;  // keep-alive clients posting experiences
+constexpr int kReaders = 2;  // keep-alive clients listing evaluations
+constexpr const char* kExperiences = "/v1/casebases/hexapod/experiences";
+
+// One answer as a client read it off its connection.
+struct Answer {
+  int status = 0;
+  std::string headers;  // the status line and header lines, each ending in CRLF
+  std::string body;
+  bool complete = false;  // the header block and Content-Length bytes of body, nothing more
+};
+
+Answer Parse(const std::string& raw) {
+  Answer a;
+  const std::size_t end = raw.find("\r\n\r\n");
+  if (end == std::string::npos || raw.rfind("HTTP/1.1 ", 0) != 0) return a;
+  a.status = std::atoi(raw.c_str() + 9);
+  a.headers = raw.substr(0, end + 2);
+  a.body = raw.substr(end + 4);
+  const std::size_t field = a.headers.find("\r\nContent-Length: ");
+  if (field == std::string::npos) return a;  // the server sends a length with every answer
+  a.complete = a.body.size() == std::strtoul(a.headers.c_str() + field + 18, nullptr, 10);
+  return a;
+}
+
+bool HasHeader(const Answer& a, const std::string& line) {
+  return a.headers.find("\r\n" + line + "\r\n") != std::string::npos;
+}
+
+// Why `a` is not a complete, valid answer (empty when it is): to a post, the report of one
+// stored experience (201); to a listing, a page of evaluations (200); to either, a 503 with
+// Retry-After and the error body.
+std::string Invalid(const Answer& a, bool post) {
+  if (!a.complete) return "incomplete answer";
+  const json body = json::parse(a.body, nullptr, false);
+  if (body.is_discarded() || !body.is_object()) return "the body is not a JSON object";
+  if (a.status == 503) {
+    if (!HasHeader(a, "Retry-After: 1")) return "a 503 without Retry-After";
+    if (!body.contains("error") || body["error"].value("code", "") != "unavailable") {
+      return "a 503 without the error body";
+    }
+    return "";
+  }
+  if (post) {
+    if (a.status != 201 || body.value("stored", -1) != 1 || body.value("duplicates", -1) != 0 ||
+        !body["evaluations"].is_array() || body["evaluations"].size() != 1) {
+      return "not the report of one stored experience";
+    }
+  } else if (a.status != 200 || !body["evaluations"].is_array()) {
+    return "not a page of evaluations";
+  }
+  return "";
+}
+
+std::string PostRequest(const std::string& host, const std::string& body) {
+  return "POST " + std::string(kExperiences) + " HTTP/1.1\r\n" + host +
+         "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+         "\r\n\r\n" + body;
+}
+
+// What the clients saw, per client and merged.
+struct Tally {
+  std::set<std::string> sent, acknowledged;  // experience ids
+  std::vector<std::string> problems;         // hangs, wrong or malformed answers
+  std::vector<std::string> cut;              // answers the server ended before their end
+  int answers = 0, after_stop = 0, unavailable = 0, closed_after_answer = 0, unanswered = 0;
+
+  void Add(const Tally& t) {
+    sent.insert(t.sent.begin(), t.sent.end());
+    acknowledged.insert(t.acknowledged.begin(), t.acknowledged.end());
+    problems.insert(problems.end(), t.problems.begin(), t.problems.end());
+    cut.insert(cut.end(), t.cut.begin(), t.cut.end());
+    answers += t.answers;
+    after_stop += t.after_stop;
+    unavailable += t.unavailable;
+    closed_after_answer += t.closed_after_answer;
+    unanswered += t.unanswered;
+  }
+};
+
+// Sorts what a client read into `tally`; false when the connection is done.
+bool Count(const std::string& raw, bool closed, bool post, Tally* tally, Answer* answer) {
+  if (raw.empty()) {
+    if (closed) {
+      ++tally->unanswered;  // closed without a byte of answer
+    } else {
+      tally->problems.push_back("neither an answer nor a close within 5 s");
+    }
+    return false;
+  }
+  *answer = Parse(raw);
+  if (!answer->complete && closed) {
+    tally->cut.push_back(raw.substr(0, 300));
+    return false;
+  }
+  if (std::string why = Invalid(*answer, post); !why.empty()) {
+    tally->problems.push_back(why + ": " + raw.substr(0, 300));
+    return false;
+  }
+  ++tally->answers;
+  return true;
+}
+
+// A client that sends requests on one keep-alive connection, reconnects when the server ends it,
+// and stops when it can no longer connect (the listening socket is closed).
+void RunClient(int port, int client, bool writer, const std::atomic<bool>& stopping,
+               std::atomic<int>* acknowledged, Tally* tally) {
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(port) + "\r\n";
+  int n = 0;
+  for (bool connected = true; connected;) {
+    RawConnection connection(port);
+    connected = connection.connected();
+    while (connected) {
+      const std::string id = "w" + std::to_string(client) + "-" + std::to_string(n++);
+      if (writer) tally->sent.insert(id);
+      const std::string request =
+          writer ? PostRequest(host, testing::ExperienceJson(id, 30.0 + n % 40))
+                 : "GET /v1/casebases/hexapod/evaluations HTTP/1.1\r\n" + host + "\r\n";
+      if (!connection.Send(request)) break;
+      bool closed = false;
+      const std::string raw = connection.ReadAnswer(&closed, std::chrono::seconds(5));
+      Answer answer;
+      if (!Count(raw, closed, writer, tally, &answer)) break;
+      if (stopping.load()) ++tally->after_stop;
+      if (answer.status == 503) {
+        ++tally->unavailable;
+      } else if (writer) {
+        tally->acknowledged.insert(id);
+        acknowledged->fetch_add(1);
+      }
+      if (HasHeader(answer, "Connection: close")) {
+        ++tally->closed_after_answer;
+        break;  // reconnect
+      }
+    }
+  }
+}
+
+// The experience ids in the library at `db`, opened read-only after the server released it.
+std::set<std::string> StoredIds(const std::string& db) {
+  std::set<std::string> ids;
+  OpenOptions options;
+  options.read_only = true;
+  options.create = false;
+  auto store = OpenStore(db, options);
+  EXPECT_TRUE(store.ok()) << store.status().ToString();
+  if (!store.ok()) return ids;
+  auto content = (*store)->Read("hexapod");
+  EXPECT_TRUE(content.ok()) << content.status().ToString();
+  if (!content.ok()) return ids;
+  for (const auto& casebase : content->casebases) {
+    for (const auto& e : casebase.experiences) ids.insert(e.experience_id);
+  }
+  return ids;
+}
+
+// One stop under load, on a fresh server: three workers, one held by a body that never
+// completes, eight keep-alive clients, stopped about 300 ms into the load.
+struct StopRound {
+  Tally clients;  // the eight, and the cut body's client
+  std::chrono::milliseconds stop_took{0}, clients_took{0};
+  std::set<std::string> stored;  // experience ids after reopening
+};
+
+void RunStopRound(StopRound* out) {
+  HttpOptions options;
+  options.threads = 3;
+  TestServer server(options);
+  {
+    auto setup = server.Client();
+    auto behavior =
+        setup.Post("/v1/casebases/hexapod/behaviors", testing::kPatternJson, "application/json");
+    ASSERT_TRUE(behavior && behavior->status == 201);
+    auto walk =
+        setup.Post("/v1/casebases/hexapod/configurations", testing::kWalkJson, "application/json");
+    ASSERT_TRUE(walk && walk->status == 201);
+  }
+  // Headers and most of the body: a worker reads them and waits in recv for the rest.
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\n";
+  const std::string request = PostRequest(host, testing::ExperienceJson("cut", 40.0));
+  RawConnection cut(server.port());
+  ASSERT_TRUE(cut.connected());
+  ASSERT_TRUE(cut.Send(request.substr(0, request.size() - 100)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+
+  std::atomic<bool> stopping{false};
+  std::atomic<int> acknowledged{0};
+  std::vector<Tally> tallies(kWriters + kReaders);
+  std::vector<std::thread> clients;
+  for (int c = 0; c < kWriters + kReaders; ++c) {
+    clients.emplace_back(RunClient, server.port(), c, c < kWriters, std::cref(stopping),
+                         &acknowledged, &tallies[static_cast<std::size_t>(c)]);
+  }
+  const auto load_start = Clock::now();
+  while (acknowledged.load() < 30 && Clock::now() - load_start < std::chrono::seconds(5)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  stopping.store(true);
+  const auto stop_start = Clock::now();
+  server.Shutdown();  // HttpServer::Stop, the workers' end, then the service's
+  using std::chrono::duration_cast;
+  using std::chrono::milliseconds;
+  out->stop_took = duration_cast<milliseconds>(Clock::now() - stop_start);
+  for (auto& client : clients) client.join();
+  out->clients_took = duration_cast<milliseconds>(Clock::now() - stop_start);
+  for (const Tally& t : tallies) out->clients.Add(t);
+  // The cut body's answer, if any, was written during the stop: a 503 to send it again.
+  bool closed = false;
+  const std::string raw = cut.ReadAnswer(&closed, std::chrono::seconds(1));
+  Answer answer;
+  if (Count(raw, closed, true, &out->clients, &answer)) {
+    if (answer.status == 503) {
+      ++out->clients.unavailable;
+    } else {
+      out->clients.problems.push_back("the cut body was answered " + raw.substr(0, 300));
+    }
+  }
+  out->stored = StoredIds(server.db());
+}
+
+std::string Describe(const StopRound& r) {
+  const Tally& t = r.clients;
+  return std::to_string(t.answers) + " answers (" + std::to_string(t.after_stop) +
+         " after Stop began, " + std::to_string(t.unavailable) + " 503, " +
+         std::to_string(t.closed_after_answer) + " closing), " + std::to_string(t.cut.size()) +
+         " cut, " + std::to_string(t.unanswered) + " unanswered, " +
+         std::to_string(static_cast<long>(r.stored.size()) -
+                        static_cast<long>(t.acknowledged.size())) +
+         " stored unacknowledged; stop " + std::to_string(r.stop_took.count()) + " ms";
+}
+
+// What holds today: the stop is bounded, no client waits it out, every answer that arrives whole
+// is a valid one, every acknowledged write is in the library and nothing else but what was sent;
+// the cut body is not stored. (Answers cut short are counted, as "cut"; the test below.)
+TEST(StopTest, StopUnderASaturatedPoolIsBoundedAndKeepsEveryAcknowledgedWrite) {
+  for (int round = 0; round < 3; ++round) {
+    SCOPED_TRACE("round " + std::to_string(round));
+    StopRound r;
+    RunStopRound(&r);
+    ASSERT_FALSE(HasFatalFailure());
+    RecordProperty("round" + std::to_string(round), Describe(r));
+    EXPECT_LT(r.stop_took.count(), 2000);
+    EXPECT_LT(r.clients_took.count(), 3000);  // no client waited out its 5 s read
+    EXPECT_TRUE(r.clients.problems.empty())
+        << r.clients.problems.size() << " bad answers, the first: " << r.clients.problems[0];
+    EXPECT_GE(r.clients.acknowledged.size(), 30u);
+    // The pool was saturated: answers closed their connections so that waiting ones were served.
+    EXPECT_GT(r.clients.closed_after_answer, 0);
+    for (const std::string& id : r.clients.acknowledged) EXPECT_EQ(r.stored.count(id), 1u) << id;
+    for (const std::string& id : r.stored) EXPECT_EQ(r.clients.sent.count(id), 1u) << id;
+    EXPECT_EQ(r.stored.count("cut"), 0u);
+  }
+}
+
+// What the issue and docs/server.md promise besides ("finish in-flight requests"; "requests
+// being handled are still answered"): no answer is cut short, and every write the server
+// committed was answered. Fails with cpp-httplib 0.11.4: Stop's shutdown of the accepted
+// sockets' reads makes SocketStream::is_writable false (is_socket_alive peeks the EOF), so an
+// answer written after it is dropped, or cut after its headers; and a content provider's body
+// is not written once the listening socket is closed. Run with --gtest_also_run_disabled_tests.
+TEST(StopTest, DISABLED_EveryAnswerDuringStopIsWholeAndEveryCommittedWriteAnswered) {
+  for (int round = 0; round < 5; ++round) {
+    SCOPED_TRACE("round " + std::to_string(round));
+    StopRound r;
+    RunStopRound(&r);
+    ASSERT_FALSE(HasFatalFailure());
+    RecordProperty("round" + std::to_string(round), Describe(r));
+    EXPECT_TRUE(r.clients.problems.empty()) << r.clients.problems[0];
+    EXPECT_TRUE(r.clients.cut.empty())
+        << r.clients.cut.size() << " answers cut short, the first: " << r.clients.cut[0];
+    EXPECT_EQ(r.stored.size(), r.clients.acknowledged.size());
+  }
+}
+
+}  // namespace
+}  // namespace bblib
