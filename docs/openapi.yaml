@@ -492,7 +492,7 @@ paths:
         "200":
           description: >-
             the series of docs/server.md: requests, latencies, group commits, the library's
-            counts and (SQLite) its synchronous mode, bblib_library_synchronous{mode="full"} 1
+            counts and how its commits are made durable, bblib_library_synchronous{mode="full"} 1
           content:
             text/plain:
               schema: {type: string}

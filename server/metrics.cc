@@ -104,8 +104,9 @@ std::string Metrics::Render() const {
   RenderHistogram(out, "bblib_commit_duration_seconds", "", commits_.buckets,
                   kLatencyBuckets.data(), kLatencyBuckets.size(), commits_.count, commits_.sum);
   if (!synchronous_.empty()) {
-    out += "# HELP bblib_library_synchronous The SQLite synchronous mode the library's write "
-           "connection was opened with (--sync).\n# TYPE bblib_library_synchronous gauge\n";
+    out += "# HELP bblib_library_synchronous How the library's write connection makes a commit "
+           "durable, as the engine reports it (SQLite PRAGMA synchronous, set by --sync; "
+           "PostgreSQL synchronous_commit).\n# TYPE bblib_library_synchronous gauge\n";
     out += "bblib_library_synchronous{mode=\"" + Label(synchronous_) + "\"} 1\n";
   }
   return out;

@@ -32,9 +32,10 @@ class Metrics {
   // CommitHook).
   void ObserveBatch(std::size_t operations, double commit_seconds);
   std::string Render() const;
-  // The synchronous mode ("full" or "normal", --sync) of a SQLite library's write connection,
-  // rendered as bblib_library_synchronous{mode="..."} 1 once set (RunServe sets it after the
-  // library opened; a PostgreSQL library has none).
+  // How the library's write connection makes a commit durable, as the engine reported it at
+  // open (Service::synchronous_mode: SQLite's PRAGMA synchronous, "full" or "normal" from
+  // --sync; PostgreSQL's synchronous_commit, "on" ...), rendered as
+  // bblib_library_synchronous{mode="..."} 1 once set (RunServe sets it; empty: not rendered).
   void SetSynchronous(const std::string& mode);
 
   // The library's contents by case base as gauges, one per count of /v1/health

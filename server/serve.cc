@@ -32,9 +32,8 @@ int RunServe(const ServeOptions& options) {
     std::fprintf(stderr, "bblib: error: %s\n", service.status().ToString().c_str());
     return 1;
   }
-  if (options.service.db.find("://") == std::string::npos) {  // SQLite (PostgreSQL: a URL)
-    metrics.SetSynchronous(options.service.sync == SyncMode::kFull ? "full" : "normal");
-  }
+  // What the engine reports for the write connection (--sync as applied, not as asked).
+  metrics.SetSynchronous((*service)->synchronous_mode());
   HttpOptions http = options.http;
   http.read_only = options.service.read_only;
   HttpServer server(service->get(), &metrics, http);
