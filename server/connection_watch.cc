@@ -78,8 +78,24 @@ thread_local ThreadSlot tls_slot;
 
 }  // namespace
 
-void ConnectionWatch::ShutdownReads(int port) {
-  ForEachAccepted(port, [](int fd, const std::string&) { (void)::shutdown(fd, SHUT_RD); });
+void ConnectionWatch::CloseForStop(int port) {
+  // The flag first, then each slot under its lock: a worker that took its slot lock before us
+  // is in kHandling when we look (and keeps its connection); one after us sees the flag and
+  // refuses (Handling).
+  handlers_closed_.store(true, std::memory_order_seq_cst);
+  std::set<std::string> handling;  // peers whose answer is still to be written
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (Slot& slot : slots_) {
+      std::lock_guard<std::mutex> peer_lock(slot.mutex);
+      if (!slot.peer.empty() && slot.phase.load(std::memory_order_acquire) == kHandling) {
+        handling.insert(slot.peer);
+      }
+    }
+  }
+  ForEachAccepted(port, [&handling](int fd, const std::string& peer) {
+    if (handling.count(peer) == 0) (void)::shutdown(fd, SHUT_RD);
+  });
 }
 
 void ConnectionWatch::Start(int port) {
@@ -111,7 +127,8 @@ ConnectionWatch::Slot* ConnectionWatch::Own() {
 
 void ConnectionWatch::Set(const std::string& addr, int port, Phase phase,
                           std::chrono::nanoseconds allowance) {
-  if (timeout_.count() <= 0 || addr.empty() || port < 0) return;  // (cpp-httplib's own 400s)
+  // Kept without a request timeout too: CloseForStop needs each worker's peer and phase.
+  if (addr.empty() || port < 0) return;  // (cpp-httplib's own 400s)
   Slot* slot = Own();
   const std::string peer = Peer(addr, port);  // short: no allocation
   // Peer, deadline and phase change together: a scan never pairs a new peer with an old
@@ -128,9 +145,15 @@ void ConnectionWatch::RequestStarted(const std::string& addr, int port, std::siz
   Set(addr, port, kBody, timeout_ + std::chrono::seconds(body_length >> 20));
 }
 
-void ConnectionWatch::Handling() {
-  if (tls_slot.owner != this || tls_slot.slot == nullptr) return;
-  static_cast<Slot*>(tls_slot.slot)->phase.store(kHandling, std::memory_order_release);
+bool ConnectionWatch::Handling() {
+  if (tls_slot.owner != this || tls_slot.slot == nullptr) {
+    return !handlers_closed_.load(std::memory_order_seq_cst);  // no peer reported (see Set)
+  }
+  Slot* slot = static_cast<Slot*>(tls_slot.slot);
+  std::lock_guard<std::mutex> lock(slot->mutex);
+  if (handlers_closed_.load(std::memory_order_seq_cst)) return false;
+  slot->phase.store(kHandling, std::memory_order_release);
+  return true;
 }
 
 void ConnectionWatch::Answered(const std::string& addr, int port) {

@@ -27,8 +27,14 @@
 // atomic stores into their own slot (the peer text is compared, and copied only when a worker
 // starts on another connection).
 //
-// Also ShutdownReads(), for Stop(): the receiving side of every accepted connection, so workers
-// waiting for bytes end at once while requests being handled are still answered.
+// Also CloseForStop(), for Stop(): no handler starts after it (Handling() answers false), and the
+// receiving side of every accepted connection whose worker is not in a handler is shut down, so
+// workers waiting for bytes (an idle keep-alive connection, a request cut off after its headers)
+// end at once, while a request being handled keeps its connection and gets its whole answer.
+// (cpp-httplib 0.11.4 writes nothing to a socket whose receiving side is shut down: its
+// is_writable() peeks the end of the stream. So a connection is either shut down or answered.)
+// A handler's check and Stop's look at that worker's phase take the worker's slot lock, so a
+// request is either handled and answered, or refused before anything of it was done.
 //
 // Thread-safety: the reports come from any worker thread (each into its own slot); Start/Stop
 // from the owner. Linux only (/proc/self/fd).
@@ -62,7 +68,9 @@ class ConnectionWatch {
   // Reports of the worker thread serving the connection from `addr`:`port` (the request's
   // remote_addr and remote_port).
   void RequestStarted(const std::string& addr, int port, std::size_t body_length);
-  void Handling();
+  // The handler is about to run: false once CloseForStop began (the caller answers 503 and
+  // does nothing of the request; its connection's reads may be shut down already).
+  [[nodiscard]] bool Handling();
   void Answered(const std::string& addr, int port);
   // The worker is done with its connection (NamedThreadPool, after each job): its slot names
   // none, so a later connection from the same address and port is not judged by it.
@@ -70,8 +78,9 @@ class ConnectionWatch {
 
   std::uint64_t cut() const { return cut_.load(); }  // connections shut down for being slow
 
-  // Shuts down the receiving side of every connection accepted on `port` (see above).
-  static void ShutdownReads(int port);
+  // Stop(): from now on Handling() answers false; shuts down the receiving side of every
+  // connection accepted on `port` whose worker is not in a handler (see above).
+  void CloseForStop(int port);
 
  private:
   enum Phase : int { kWaiting = 0, kBody = 1, kHandling = 2 };
@@ -95,6 +104,7 @@ class ConnectionWatch {
   std::condition_variable wake_;
   std::map<std::string, std::chrono::steady_clock::time_point> first_seen_;  // the thread's
   std::atomic<std::uint64_t> cut_{0};
+  std::atomic<bool> handlers_closed_{false};  // CloseForStop began (seq_cst: see Handling)
   std::thread thread_;
 };
 

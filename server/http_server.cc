@@ -12,6 +12,7 @@
 #include <ctime>
 #include <memory>
 #include <string_view>
+#include <thread>
 #include <utility>
 
 #include "core/canonical.h"
@@ -47,6 +48,9 @@ struct RequestState {
   // Set by Admit, cleared by Log: cpp-httplib's own answers (400 for a request it cannot parse,
   // 414) never reach Admit, and must not be logged with the thread's previous request's route.
   bool admitted = false;
+  // This answer's body is in CloseAfterAnswer's content provider, counted in closing_answers
+  // (released by Log, or by the next request's Admit when a failed write skipped the logger).
+  bool closing = false;
 };
 thread_local RequestState tls_request;
 
@@ -85,6 +89,10 @@ struct HttpServer::Impl {
   // Before `server`, so they outlive its worker pool, which points at them.
   PoolPressure pressure;  // connections waiting for a worker, closes owed to them
   std::atomic<bool> stopping{false};  // Stop() was called
+  // Answers whose body is in a content provider (CloseAfterAnswer) and not yet written:
+  // cpp-httplib writes no provider's body once the listening socket is closed, so Stop waits
+  // for them before it closes it (TryCloseAfterAnswer, Stop; seq_cst with `stopping`).
+  std::atomic<int> closing_answers{0};
   ConnectionWatch watch;
   httplib::Server server;
   int port = 0;
@@ -101,6 +109,8 @@ struct HttpServer::Impl {
               std::chrono::seconds(std::max(0, options.keep_alive_timeout_s))) {}
 
   httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
+  bool TryCloseAfterAnswer(httplib::Response& res);
+  void ReleaseClose();
   httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
   void Handle(const httplib::Request& req, httplib::Response& res);
   void Log(const httplib::Request& req, const httplib::Response& res);
@@ -126,10 +136,31 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   const bool no_body = HeaderValue(req, Names().transfer_encoding).empty() &&
                        (length == "0" || (length.empty() && req.method != "POST"));
   if (no_body) return outcome;  // nothing is left unread
-  // While stopping cpp-httplib writes no provider's body (the listening socket is closed); the
-  // shutdown of the connections' reads ends this one after its answer anyway.
-  if (!stopping.load(std::memory_order_acquire)) CloseAfterAnswer(res);
+  // While stopping the shutdown of the connections' reads ends this one after its answer.
+  (void)TryCloseAfterAnswer(res);
   return outcome;
+}
+
+// CloseAfterAnswer unless Stop began; counted until Log (Stop waits for the count). The
+// increment comes before the look at `stopping` and Stop stores `stopping` before it looks at
+// the count (both seq_cst): either Stop sees this answer and waits for it, or this answer sees
+// Stop and keeps its plain body (which the shutdown of the reads then ends after it).
+bool HttpServer::Impl::TryCloseAfterAnswer(httplib::Response& res) {
+  closing_answers.fetch_add(1, std::memory_order_seq_cst);
+  if (stopping.load(std::memory_order_seq_cst)) {
+    closing_answers.fetch_sub(1, std::memory_order_seq_cst);
+    return false;
+  }
+  ReleaseClose();  // a count a failed write left (the logger did not run for it)
+  tls_request.closing = true;
+  CloseAfterAnswer(res);
+  return true;
+}
+
+void HttpServer::Impl::ReleaseClose() {
+  if (!tls_request.closing) return;
+  tls_request.closing = false;
+  closing_answers.fetch_sub(1, std::memory_order_seq_cst);
 }
 
 // The checks before the body is read; Handled with the answer in `res` when one fails.
@@ -138,6 +169,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
   using HR = httplib::Server::HandlerResponse;
   tls_request.start = std::chrono::steady_clock::now();
   tls_request.admitted = true;
+  ReleaseClose();  // the previous answer's, if its write failed before the logger
   // The API serves no byte ranges. cpp-httplib would apply a Range header to any answer (206),
   // and to a content provider's declared length rather than to the answer.
   const_cast<httplib::Request&>(req).ranges.clear();
@@ -224,7 +256,13 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
 }
 
 void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& res) {
-  watch.Handling();  // the body is read: no deadline while the server works
+  // The body is read: no deadline while the server works. Once Stop began, nothing new starts
+  // (this connection's reads may be shut down already, and then the answer is not delivered).
+  if (!watch.Handling()) {
+    res.set_header("Retry-After", "1");
+    SendError(res, 503, "unavailable", "the server is shutting down: send the request again", {});
+    return;
+  }
   const RouteMatch& match = tls_request.match;
   if (match.kind != RouteMatch::Kind::kFound) {  // PreRoute answers those itself
     SendError(res, 404, "not_found", "no such route", {});
@@ -250,6 +288,7 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
 }
 
 void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response& res) {
+  ReleaseClose();  // the answer is written (cpp-httplib logs after the body)
   watch.Answered(req.remote_addr, req.remote_port);  // the next request's clock starts
   // cpp-httplib's own answers were never admitted: no route, and no start time (0 s).
   const bool admitted = tls_request.admitted;
@@ -308,21 +347,12 @@ void HttpServer::Impl::Configure() {
     if (res.headers.find("X-Content-Type-Options") == res.headers.end()) {
       for (const auto& [name, value] : ApiSecurityHeaders()) res.headers.emplace(name, value);
     }
-    // A request cut off by Stop's shutdown of the reads (its body was still arriving): the
-    // client should send it again to the next server, not drop it as malformed.
-    if (stopping.load(std::memory_order_acquire) && res.status == 400 && res.body.empty() &&
-        !res.content_provider_) {
-      res.set_header("Retry-After", "1");
-      SendError(res, 503, "unavailable", "the server is shutting down: send the request again",
-                {});
-      return;
-    }
     // cpp-httplib's 414 (a request line over 8192 bytes) reads the headers but leaves a body
     // unread on the connection, and keeps the connection: closed after the answer, as PreRoute's
     // refusals are (the body would otherwise be parsed as the next request).
     if (res.status == 414 && res.body.empty() && !res.content_provider_) {
       SendError(res, 414, "bad_request", "the request line is over 8192 bytes", {});
-      if (!stopping.load(std::memory_order_acquire)) CloseAfterAnswer(res);
+      (void)TryCloseAfterAnswer(res);
       return;
     }
     if (res.body.empty() && !res.content_provider_) {
@@ -342,7 +372,7 @@ void HttpServer::Impl::Configure() {
         (void)pressure.TakeClose();  // its worker moves on anyway
       } else if (!res.content_provider_ && !res.body.empty() && req.method != "HEAD" &&
                  pressure.TakeClose()) {
-        CloseAfterAnswer(res);
+        (void)TryCloseAfterAnswer(res);
       }
     }
     if (res.content_provider_ && res.get_header_value("Connection") == "close") {
@@ -395,13 +425,22 @@ Status HttpServer::Serve() {
 
 void HttpServer::Stop() {
   const bool running = impl_->server.is_running();
-  impl_->stopping.store(true, std::memory_order_release);
+  impl_->stopping.store(true, std::memory_order_seq_cst);
+  // Answers whose body is in a content provider are written first: cpp-httplib writes no
+  // provider's body after the listening socket is closed, so they would end after their
+  // headers. Bounded (a client that does not read its answer must not hold the stop).
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+  while (impl_->closing_answers.load(std::memory_order_seq_cst) > 0 &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   if (running) impl_->server.stop();  // closes the listening socket: nothing new is accepted
   impl_->watch.Stop();
-  // The receiving side of every accepted connection: workers waiting in recv for up to the
-  // read timeout (a request cut off after its headers) or the keep-alive timeout end at once,
-  // while requests being handled are still answered.
-  if (running && impl_->port > 0) ConnectionWatch::ShutdownReads(impl_->port);
+  // No handler starts from now on, and every accepted connection whose worker is not in a
+  // handler has its receiving side shut down: workers waiting in recv for up to the read
+  // timeout (a request cut off after its headers) or the keep-alive timeout end at once, while
+  // requests being handled keep their connection and are answered (ConnectionWatch).
+  if (running && impl_->port > 0) impl_->watch.CloseForStop(impl_->port);
 }
 
 bool HttpServer::running() const { return impl_->server.is_running(); }

@@ -2,9 +2,8 @@
 // holds it with a half-sent body), more connections wait for one, so answers go out through
 // CloseAfterAnswer (server/http_answers.h) when Stop comes (docs/server.md, "Slow clients,
 // saturated pools, shutdown"). Checked: the stop takes under 2 s, no client hangs, every answer
-// that arrives whole is complete and valid (a 503 with Retry-After allowed for the body the
-// shutdown cut), and every acknowledged write is in the library after reopening. That no answer
-// is cut short and every committed write is answered does not hold yet (the disabled test).
+// is complete and valid (none cut short), every committed write is answered and every
+// acknowledged one is in the library after reopening.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -235,7 +234,8 @@ void RunStopRound(StopRound* out) {
   for (auto& client : clients) client.join();
   out->clients_took = duration_cast<milliseconds>(Clock::now() - stop_start);
   for (const Tally& t : tallies) out->clients.Add(t);
-  // The cut body's answer, if any, was written during the stop: a 503 to send it again.
+  // The cut body: its connection's reads are shut down, so it gets no answer (cpp-httplib writes
+  // none to such a socket) and nothing of it was done; an answer, if one came, must be a 503.
   bool closed = false;
   const std::string raw = cut.ReadAnswer(&closed, std::chrono::seconds(1));
   Answer answer;
@@ -260,11 +260,16 @@ std::string Describe(const StopRound& r) {
          " stored unacknowledged; stop " + std::to_string(r.stop_took.count()) + " ms";
 }
 
-// What holds today: the stop is bounded, no client waits it out, every answer that arrives whole
-// is a valid one, every acknowledged write is in the library and nothing else but what was sent;
-// the cut body is not stored. (Answers cut short are counted, as "cut"; the test below.)
-TEST(StopTest, StopUnderASaturatedPoolIsBoundedAndKeepsEveryAcknowledgedWrite) {
-  for (int round = 0; round < 3; ++round) {
+// The stop is bounded, no client waits it out, every answer is whole and valid (none cut short:
+// "finish in-flight requests"), every write the server committed was answered and every
+// acknowledged one is in the library, with nothing but what was sent; the cut body is not
+// stored. Before session 11's fix (ConnectionWatch::CloseForStop, HttpServer::Stop waiting for
+// closing answers) 0-2 committed writes per round went unanswered and answers were cut after
+// their headers: Stop shut down the reads of connections being answered (cpp-httplib 0.11.4's
+// SocketStream::is_writable peeks the end of the stream) and closed the listening socket while
+// content providers were still to write (cpp-httplib writes no provider body after that).
+TEST(StopTest, StopUnderASaturatedPoolAnswersEveryRequestItHandledAndKeepsEveryWrite) {
+  for (int round = 0; round < 5; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     StopRound r;
     RunStopRound(&r);
@@ -280,26 +285,9 @@ TEST(StopTest, StopUnderASaturatedPoolIsBoundedAndKeepsEveryAcknowledgedWrite) {
     for (const std::string& id : r.clients.acknowledged) EXPECT_EQ(r.stored.count(id), 1u) << id;
     for (const std::string& id : r.stored) EXPECT_EQ(r.clients.sent.count(id), 1u) << id;
     EXPECT_EQ(r.stored.count("cut"), 0u);
-  }
-}
-
-// What the issue and docs/server.md promise besides ("finish in-flight requests"; "requests
-// being handled are still answered"): no answer is cut short, and every write the server
-// committed was answered. Fails with cpp-httplib 0.11.4: Stop's shutdown of the accepted
-// sockets' reads makes SocketStream::is_writable false (is_socket_alive peeks the EOF), so an
-// answer written after it is dropped, or cut after its headers; and a content provider's body
-// is not written once the listening socket is closed. Run with --gtest_also_run_disabled_tests.
-TEST(StopTest, DISABLED_EveryAnswerDuringStopIsWholeAndEveryCommittedWriteAnswered) {
-  for (int round = 0; round < 5; ++round) {
-    SCOPED_TRACE("round " + std::to_string(round));
-    StopRound r;
-    RunStopRound(&r);
-    ASSERT_FALSE(HasFatalFailure());
-    RecordProperty("round" + std::to_string(round), Describe(r));
-    EXPECT_TRUE(r.clients.problems.empty()) << r.clients.problems[0];
     EXPECT_TRUE(r.clients.cut.empty())
         << r.clients.cut.size() << " answers cut short, the first: " << r.clients.cut[0];
-    EXPECT_EQ(r.stored.size(), r.clients.acknowledged.size());
+    EXPECT_EQ(r.stored.size(), r.clients.acknowledged.size());  // every committed write answered
   }
 }
 
