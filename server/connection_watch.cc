@@ -79,10 +79,10 @@ thread_local ThreadSlot tls_slot;
 }  // namespace
 
 void ConnectionWatch::CloseForStop(int port) {
-  // The flag first, then each slot under its lock: a worker that took its slot lock before us
-  // is in kHandling when we look (and keeps its connection); one after us sees the flag and
-  // refuses (Handling).
-  handlers_closed_.store(true, std::memory_order_seq_cst);
+  // The flag first (CloseHandlers may have set it earlier), then each slot under its lock: a
+  // worker that took its slot lock before us is in kHandling when we look (and keeps its
+  // connection); one after us sees the flag and refuses (Handling).
+  CloseHandlers();
   std::set<std::string> handling;  // peers whose answer is still to be written
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -78,8 +78,10 @@ class ConnectionWatch {
 
   std::uint64_t cut() const { return cut_.load(); }  // connections shut down for being slow
 
-  // Stop(): from now on Handling() answers false; shuts down the receiving side of every
-  // connection accepted on `port` whose worker is not in a handler (see above).
+  // Stop(): from now on Handling() answers false (idempotent).
+  void CloseHandlers() { handlers_closed_.store(true, std::memory_order_seq_cst); }
+  // Stop(): CloseHandlers, then shuts down the receiving side of every connection accepted on
+  // `port` whose worker is not in a handler (see above).
   void CloseForStop(int port);
 
  private:

@@ -141,7 +141,11 @@ void CloseAfterAnswer(httplib::Response& res) {
 void PoolPressure::Started() {
   // waiting_ first: between the two steps closing_ may exceed waiting_, which refuses a close
   // (the other order would allow one too many).
-  waiting_.fetch_sub(1, std::memory_order_relaxed);
+  if (waiting_.fetch_sub(1, std::memory_order_relaxed) == 1) {
+    // Nobody waits any more: no close is owed (a stale close may have made more than waited).
+    closing_.store(0, std::memory_order_relaxed);
+    return;
+  }
   int closing = closing_.load(std::memory_order_relaxed);
   while (closing > 0 &&
          !closing_.compare_exchange_weak(closing, closing - 1, std::memory_order_relaxed)) {
@@ -149,13 +153,21 @@ void PoolPressure::Started() {
 }
 
 bool PoolPressure::TakeClose() {
+  const std::int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                               std::chrono::steady_clock::now().time_since_epoch())
+                               .count();
   int closing = closing_.load(std::memory_order_relaxed);
-  while (closing < waiting_.load(std::memory_order_relaxed)) {
+  while (true) {
+    const int waiting = waiting_.load(std::memory_order_relaxed);
+    const bool owed = closing < waiting;
+    const bool stale =
+        !owed && waiting > 0 && now - last_close_ns_.load(std::memory_order_relaxed) > stale_ns_;
+    if (!owed && !stale) return false;
     if (closing_.compare_exchange_weak(closing, closing + 1, std::memory_order_relaxed)) {
+      last_close_ns_.store(now, std::memory_order_relaxed);
       return true;
     }
   }
-  return false;
 }
 
 }  // namespace bblib

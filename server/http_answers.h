@@ -8,7 +8,9 @@
 #include <pthread.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -46,20 +48,29 @@ void CloseAfterAnswer(httplib::Response& res);
 // worker has not yet taken a waiting connection; an answer closes only while closing < waiting,
 // so the other keep-alive clients keep their connections. An answer that closes anyway (the
 // client asked, keep_alive_max, a refusal before the body) also counts as one.
+// A close whose worker has not moved on after `stale` (its answer is a large body going to a
+// slow reader: the worker is in that write for as long as the client keeps reading) no longer
+// blocks the next one: a waiting connection then gets another close, so it waits at most about
+// `stale` longer than with a prompt close, not for the whole slow transfer.
 // Thread-safe (atomics; a pair read slightly apart errs towards fewer closes).
 class PoolPressure {
  public:
+  explicit PoolPressure(std::chrono::milliseconds stale = std::chrono::milliseconds(250))
+      : stale_ns_(std::chrono::nanoseconds(stale).count()) {}
   void Enqueued() { waiting_.fetch_add(1, std::memory_order_relaxed); }
   // A waiting connection got a worker: it no longer waits, and a close owed to it is paid.
   void Started();
   int waiting() const { return waiting_.load(std::memory_order_relaxed); }
-  // True, and one close counted, when a waiting connection has no close yet: the caller's
-  // answer closes its connection (or closes anyway).
+  // True, and one close counted, when a waiting connection has no close yet, or when the last
+  // close is older than `stale` and a connection still waits: the caller's answer closes its
+  // connection (or closes anyway).
   bool TakeClose();
 
  private:
+  const std::int64_t stale_ns_;
   std::atomic<int> waiting_{0};  // accepted connections without a worker
   std::atomic<int> closing_{0};  // closes made for them, their workers not yet moved on
+  std::atomic<std::int64_t> last_close_ns_{0};  // steady clock of the last close taken
 };
 
 // cpp-httplib's thread pool with its workers named "bblib-http" (for `top -H`, perf and gdb):

@@ -49,7 +49,8 @@ struct RequestState {
   // 414) never reach Admit, and must not be logged with the thread's previous request's route.
   bool admitted = false;
   // This answer's body is in CloseAfterAnswer's content provider, counted in closing_answers
-  // (released by Log, or by the next request's Admit when a failed write skipped the logger).
+  // (released by Log: cpp-httplib logs every answer it wrote or tried to; the next request's
+  // Admit releases a count that was somehow left, as a safeguard).
   bool closing = false;
 };
 thread_local RequestState tls_request;
@@ -89,6 +90,8 @@ struct HttpServer::Impl {
   // Before `server`, so they outlive its worker pool, which points at them.
   PoolPressure pressure;  // connections waiting for a worker, closes owed to them
   std::atomic<bool> stopping{false};  // Stop() was called
+  std::atomic<bool> serve_called{false};    // Serve() began (see there)
+  std::atomic<bool> serve_returned{false};  // and returned
   // Answers whose body is in a content provider (CloseAfterAnswer) and not yet written:
   // cpp-httplib writes no provider's body once the listening socket is closed, so Stop waits
   // for them before it closes it (TryCloseAfterAnswer, Stop; seq_cst with `stopping`).
@@ -110,6 +113,7 @@ struct HttpServer::Impl {
 
   httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
   bool TryCloseAfterAnswer(httplib::Response& res);
+  void MustCloseAfterAnswer(httplib::Response& res);
   void ReleaseClose();
   httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
   void Handle(const httplib::Request& req, httplib::Response& res);
@@ -136,25 +140,37 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   const bool no_body = HeaderValue(req, Names().transfer_encoding).empty() &&
                        (length == "0" || (length.empty() && req.method != "POST"));
   if (no_body) return outcome;  // nothing is left unread
-  // While stopping the shutdown of the connections' reads ends this one after its answer.
-  (void)TryCloseAfterAnswer(res);
+  // The unread body must never be parsed as the next request: closed even while stopping.
+  MustCloseAfterAnswer(res);
   return outcome;
 }
 
-// CloseAfterAnswer unless Stop began; counted until Log (Stop waits for the count). The
-// increment comes before the look at `stopping` and Stop stores `stopping` before it looks at
-// the count (both seq_cst): either Stop sees this answer and waits for it, or this answer sees
-// Stop and keeps its plain body (which the shutdown of the reads then ends after it).
+// An optional close (PoolPressure): CloseAfterAnswer unless Stop began; counted until Log (Stop
+// waits for the count). The increment comes before the look at `stopping` and Stop stores
+// `stopping` before it looks at the count (both seq_cst): either Stop sees this answer and
+// waits for it, or this answer sees Stop and keeps its plain body (the connection's reads are
+// shut down after it, or its keep-alive loop ends with the listening socket).
 bool HttpServer::Impl::TryCloseAfterAnswer(httplib::Response& res) {
   closing_answers.fetch_add(1, std::memory_order_seq_cst);
   if (stopping.load(std::memory_order_seq_cst)) {
     closing_answers.fetch_sub(1, std::memory_order_seq_cst);
     return false;
   }
-  ReleaseClose();  // a count a failed write left (the logger did not run for it)
+  ReleaseClose();  // a count left by an earlier answer of this thread (a safeguard)
   tls_request.closing = true;
   CloseAfterAnswer(res);
   return true;
+}
+
+// A close the connection needs (a body left unread: PreRoute's refusals, cpp-httplib's 414):
+// always, also while stopping; counted like the optional ones so Stop waits for its body. One
+// made after Stop's wait may lose its body to the closed listening socket (cpp-httplib writes
+// no provider body then), but its connection still closes: never a request smuggled in a body.
+void HttpServer::Impl::MustCloseAfterAnswer(httplib::Response& res) {
+  ReleaseClose();
+  closing_answers.fetch_add(1, std::memory_order_seq_cst);
+  tls_request.closing = true;
+  CloseAfterAnswer(res);
 }
 
 void HttpServer::Impl::ReleaseClose() {
@@ -169,7 +185,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
   using HR = httplib::Server::HandlerResponse;
   tls_request.start = std::chrono::steady_clock::now();
   tls_request.admitted = true;
-  ReleaseClose();  // the previous answer's, if its write failed before the logger
+  ReleaseClose();  // a safeguard: Log releases every count
   // The API serves no byte ranges. cpp-httplib would apply a Range header to any answer (206),
   // and to a content provider's declared length rather than to the answer.
   const_cast<httplib::Request&>(req).ranges.clear();
@@ -352,7 +368,7 @@ void HttpServer::Impl::Configure() {
     // refusals are (the body would otherwise be parsed as the next request).
     if (res.status == 414 && res.body.empty() && !res.content_provider_) {
       SendError(res, 414, "bad_request", "the request line is over 8192 bytes", {});
-      (void)TryCloseAfterAnswer(res);
+      MustCloseAfterAnswer(res);
       return;
     }
     if (res.body.empty() && !res.content_provider_) {
@@ -416,16 +432,32 @@ Result<int> HttpServer::Bind() {
 }
 
 Status HttpServer::Serve() {
-  impl_->watch.Start(impl_->port);
-  if (!impl_->server.listen_after_bind()) {
-    return Status(StatusCode::kUnavailable, "the listening socket failed");
+  // A Stop that came first (a SIGTERM right after the bind) is not lost: cpp-httplib's stop()
+  // does nothing before listen_after_bind has started. Either Stop sees `serve_called` and
+  // waits until the server listens (or Serve returned), or Serve sees `stopping` (seq_cst).
+  impl_->serve_called.store(true, std::memory_order_seq_cst);
+  if (impl_->stopping.load(std::memory_order_seq_cst)) {
+    impl_->serve_returned.store(true);
+    return Status::Ok();
   }
+  impl_->watch.Start(impl_->port);
+  const bool listened = impl_->server.listen_after_bind();
+  impl_->serve_returned.store(true);
+  if (!listened) return Status(StatusCode::kUnavailable, "the listening socket failed");
   return Status::Ok();
 }
 
 void HttpServer::Stop() {
-  const bool running = impl_->server.is_running();
   impl_->stopping.store(true, std::memory_order_seq_cst);
+  impl_->watch.CloseHandlers();  // from now on a request gets a 503, nothing of it done
+  if (impl_->serve_called.load(std::memory_order_seq_cst)) {  // it listens now or very soon
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    while (!impl_->server.is_running() && !impl_->serve_returned.load() &&
+           std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  const bool running = impl_->server.is_running();
   // Answers whose body is in a content provider are written first: cpp-httplib writes no
   // provider's body after the listening socket is closed, so they would end after their
   // headers. Bounded (a client that does not read its answer must not hold the stop).

@@ -35,7 +35,9 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
     // Another server on the same database may have created it meanwhile.
     if (!created.ok() && !(is_url && created.code() == StatusCode::kConflict)) return created;
   }
-  BBLIB_ASSIGN_OR_RETURN(service->synchronous_mode_, store->SynchronousMode());
+  // Only a label for /metrics: a store that cannot say is served all the same.
+  Result<std::string> synchronous = store->SynchronousMode();
+  service->synchronous_mode_ = synchronous.ok() ? *synchronous : "unknown";
   bool shared = store->shared();
   service->shared_ = shared;
   service->uuid_ = store->uuid();

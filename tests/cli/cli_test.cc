@@ -366,6 +366,52 @@ std::string JsonHeaders(std::size_t length) {
 
 // --max-body takes whole byte counts from 1 to 1 GiB; anything else is refused by name before
 // the library is opened.
+// A SIGTERM that comes right after the port is bound (before the server listens) stops it as
+// one that comes later does: exit 0 within 2 s. Before session 11 such a signal was lost
+// (cpp-httplib's stop() does nothing until listening has begun) and the server ran on.
+TEST(CliTest, ServeStopsOnASigtermRightAfterItBinds) {
+  TempDir dir;
+  const std::string port_file = dir.File("port"), err_file = dir.File("serve_stderr.txt");
+  for (int round = 0; round < 20; ++round) {
+    SCOPED_TRACE("round " + std::to_string(round));
+    std::filesystem::remove(port_file);
+    Serving server;
+    server.err_file = err_file;
+    std::vector<std::string> args = {std::string(BBLIB_BIN_DIR) + "/bblib", "serve", "--db",
+                                      dir.File("served.db"), "--port", "0", "--port-file",
+                                      port_file, "--no-log"};
+    server.pid = fork();
+    if (server.pid == 0) {
+      std::vector<char*> argv;
+      for (auto& arg : args) argv.push_back(arg.data());
+      argv.push_back(nullptr);
+      if (!freopen("/dev/null", "w", stdout) || !freopen(err_file.c_str(), "w", stderr)) _exit(126);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    // The port file is written just before the server listens: the signal is sent the moment
+    // it appears (a tight, bounded poll), so some rounds catch the server before it listens.
+    for (int i = 0; i < 3'000'000 && !std::filesystem::exists(port_file); ++i) {
+      std::this_thread::sleep_for(std::chrono::microseconds(10));
+    }
+    ASSERT_TRUE(std::filesystem::exists(port_file)) << ReadFile(err_file);
+    kill(server.pid, SIGTERM);
+    int status = 0;
+    pid_t done = 0;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while ((done = waitpid(server.pid, &status, WNOHANG)) == 0 &&
+           std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (done == 0) {  // still running: fail, and do not leave it behind
+      kill(server.pid, SIGKILL);
+      waitpid(server.pid, &status, 0);
+      FAIL() << "the server did not stop within 2 s of SIGTERM";
+    }
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << ReadFile(server.err_file);
+  }
+}
+
 TEST(CliTest, ServeRefusesABadMaxBody) {
   TempDir dir;
   for (const std::string value :
@@ -378,6 +424,15 @@ TEST(CliTest, ServeRefusesABadMaxBody) {
               std::string::npos)
         << run.err;
     EXPECT_FALSE(std::filesystem::exists(dir.File("lib.db")));
+  }
+  // The bounds themselves are taken: the server starts with either.
+  for (const std::string value : {"1", "1073741824"}) {
+    SCOPED_TRACE(value);
+    Serving server = StartServe(dir, {"--max-body", value, "--no-log"});
+    EXPECT_GT(server.port, 0) << ReadFile(server.err_file);
+    if (server.pid > 0) {
+      EXPECT_EQ(StopServe(server), 0);
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -244,7 +245,7 @@ bool WaitFor(std::chrono::milliseconds limit, Condition condition) {
 }
 
 // True when the server's writer thread ("bblib-writer") sleeps in clock_nanosleep or nanosleep
-// (x86-64 syscalls 230 and 35) in 3 samples 20 ms apart: SQLite's busy handler, which sleeps
+// (SYS_clock_nanosleep, SYS_nanosleep: 230 and 35 on x86-64) in 3 samples 20 ms apart: SQLite's busy handler, which sleeps
 // between its tries for the library's write lock. Idle, the writer waits on a futex. Linux only
 // (/proc/self/task/*/syscall, readable by the process itself).
 bool WriterWaitsForTheWriteLock() {
@@ -258,7 +259,10 @@ bool WriterWaitsForTheWriteLock() {
       std::getline(comm, name);
       std::getline(syscall, call);
       if (name != "bblib-writer") continue;
-      sleeping |= call.rfind("230 ", 0) == 0 || call.rfind("35 ", 0) == 0;
+      sleeping |= call.rfind(std::to_string(SYS_clock_nanosleep) + " ", 0) == 0;
+#ifdef SYS_nanosleep
+      sleeping |= call.rfind(std::to_string(SYS_nanosleep) + " ", 0) == 0;
+#endif
     }
     if (!sleeping) return false;
   }

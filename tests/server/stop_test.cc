@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -288,6 +289,79 @@ TEST(StopTest, StopUnderASaturatedPoolAnswersEveryRequestItHandledAndKeepsEveryW
     EXPECT_TRUE(r.clients.cut.empty())
         << r.clients.cut.size() << " answers cut short, the first: " << r.clients.cut[0];
     EXPECT_EQ(r.stored.size(), r.clients.acknowledged.size());  // every committed write answered
+  }
+}
+
+// A request refused before its body is read (here: a wrong Host) must close its connection even
+// while Stop waits for closing answers: else its unread body is parsed as the next request and
+// run past the Host and token checks (request smuggling). The review of session 11 found that
+// skipping every close once Stop began did exactly that during the wait (the body's POST was
+// answered 201 and stored). Set-up: 2 workers; one blocked writing a 4.9 MB answer that closes
+// its connection (a newcomer waits for a worker) to a client that reads nothing, so Stop waits
+// for it; the other worker serves a keep-alive client that sends the refused request then.
+TEST(StopTest, ARefusalDuringStopsWaitClosesItsConnectionSoItsBodyIsNeverRun) {
+  HttpOptions options;
+  options.threads = 2;
+  options.keep_alive_timeout_s = 10;
+  options.read_timeout_s = 60;
+  options.write_timeout_s = 60;
+  TestServer server(options);
+  std::string big = R"({"name": "big", "type": "parameter", "parameters": {"g": {)";
+  for (int p = 0; p < 10000; ++p) {
+    big += (p > 0 ? ", \"p" : "\"p") + std::to_string(p) + std::string(480, 'x') + "\": 1";
+  }
+  big += "}}}";
+  {
+    auto client = server.Client();
+    client.set_read_timeout(60, 0);
+    auto stored = client.Post("/v1/casebases/hexapod/behaviors", big, "application/json");
+    ASSERT_TRUE(stored && stored->status == 201);
+  }
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\n";
+  const std::string get_big = "GET /v1/casebases/hexapod/behaviors/big HTTP/1.1\r\n" + host + "\r\n";
+  auto slow_reader = std::make_unique<RawConnection>(server.port(), 4096);
+  ASSERT_TRUE(slow_reader->Send(get_big.substr(0, get_big.size() - 1)));  // holds worker 1
+  RawConnection keep_alive(server.port());  // worker 2
+  ASSERT_TRUE(keep_alive.Send("GET /v1/health HTTP/1.1\r\n" + host + "\r\n"));
+  bool closed = false;
+  const std::string health = keep_alive.ReadAnswer(&closed);
+  ASSERT_EQ(health.rfind("HTTP/1.1 200", 0), 0u) << health;
+  ASSERT_FALSE(closed);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  RawConnection newcomer(server.port());  // waits for a worker: the big answer closes
+  ASSERT_TRUE(newcomer.Send("GET /v1/health HTTP/1.1\r\n" + host + "\r\n"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(slow_reader->Send(get_big.substr(get_big.size() - 1)));  // never read
+  ASSERT_TRUE(slow_reader->ReadableWithin(std::chrono::seconds(10)));    // its answer started
+  std::thread stopper([&] { server.Shutdown(); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // Stop waits for the big answer
+  const std::string inner_body =
+      R"({"name": "smuggled", "type": "parameter", "parameters": {"a": {"b": 1}}})";
+  const std::string inner = "POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n" + host +
+                            "Content-Type: application/json\r\nContent-Length: " +
+                            std::to_string(inner_body.size()) + "\r\n\r\n" + inner_body;
+  ASSERT_TRUE(keep_alive.Send("POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n"
+                              "Host: evil.example\r\nContent-Type: application/json\r\n"
+                              "Content-Length: " + std::to_string(inner.size()) + "\r\n\r\n"));
+  const std::string refusal = keep_alive.ReadAnswer(&closed, std::chrono::seconds(2));
+  EXPECT_EQ(refusal.rfind("HTTP/1.1 403", 0), 0u) << refusal;
+  EXPECT_NE(refusal.find("Connection: close"), std::string::npos) << refusal;
+  (void)keep_alive.Send(inner);  // the declared body: it must not be run
+  std::string after;
+  for (int i = 0; i < 2 && !closed; ++i) after += keep_alive.ReadAnswer(&closed, std::chrono::seconds(2));
+  EXPECT_EQ(after.find("HTTP/1.1"), std::string::npos) << "the refused request's body was run:\n"
+                                                      << after;
+  slow_reader.reset();  // the blocked worker's write ends
+  stopper.join();
+  OpenOptions read;
+  read.read_only = true;
+  read.create = false;
+  auto store = OpenStore(server.db(), read);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  auto content = (*store)->Read("hexapod");
+  ASSERT_TRUE(content.ok()) << content.status().ToString();
+  for (const auto& casebase : content->casebases) {
+    for (const auto& behavior : casebase.behaviors) EXPECT_NE(behavior.name, "smuggled");
   }
 }
 
