@@ -88,7 +88,7 @@ struct HttpServer::Impl {
   HttpRouter router;
   AuthConfig auth;  // the tokens, made once
   // Before `server`, so they outlive its worker pool, which points at them.
-  PoolPressure pressure;  // connections waiting for a worker, closes owed to them
+  PoolPressure pressure;  // connections waiting for a worker, closes owed to them (after options)
   std::atomic<bool> stopping{false};  // Stop() was called
   std::atomic<bool> serve_called{false};    // Serve() began (see there)
   std::atomic<bool> serve_returned{false};  // and returned
@@ -108,6 +108,7 @@ struct HttpServer::Impl {
         import_cap(std::max(options.body_cap, options.import_body_cap)),
         router(options.body_cap, import_cap),
         auth{options.token, options.read_token},
+        pressure(std::chrono::milliseconds(std::max(0, options.pool_close_stale_ms))),
         watch(std::chrono::seconds(std::max(0, options.request_timeout_s)),
               std::chrono::seconds(std::max(0, options.keep_alive_timeout_s))) {}
 

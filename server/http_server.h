@@ -43,6 +43,10 @@ struct HttpOptions {
   // request is not counted), or the connection is cut (ConnectionWatch: slow clients cannot
   // hold the pool). 0 disables.
   int request_timeout_s = 30;
+  // While connections wait for a worker, one answer per waiting connection closes its
+  // connection; a close whose worker has not moved on after this (a large answer to a slow
+  // reader) lets another answer close (PoolPressure, server/http_answers.h).
+  int pool_close_stale_ms = 250;
   bool log_requests = true;
   bool read_only = false;  // writes get 403 (the service refuses them too)
 };

@@ -200,6 +200,9 @@ TEST(KeepAliveTest, AWaitingClientClosesOneKeepAliveConnectionNotAll) {
   options.keep_alive_timeout_s = 10;  // idle holders are not ended by cpp-httplib meanwhile
   options.write_timeout_s = 60;       // nor the answers waiting for their reader
   options.read_timeout_s = 60;        // nor the requests waiting for their last byte
+  // The closed holder reads nothing until every answer began: no stale renewal of its close
+  // meanwhile (PoolPressureTest covers that), however slow the machine (ThreadSanitizer).
+  options.pool_close_stale_ms = 60'000;
   TestServer server(options);
   std::string big = R"({"name": "big", "type": "parameter", "parameters": {"g": {)";
   for (int p = 0; p < 10000; ++p) {
