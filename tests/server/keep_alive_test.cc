@@ -204,11 +204,7 @@ TEST(KeepAliveTest, AWaitingClientClosesOneKeepAliveConnectionNotAll) {
   // meanwhile (PoolPressureTest covers that), however slow the machine (ThreadSanitizer).
   options.pool_close_stale_ms = 60'000;
   TestServer server(options);
-  std::string big = R"({"name": "big", "type": "parameter", "parameters": {"g": {)";
-  for (int p = 0; p < 10000; ++p) {
-    big += (p > 0 ? ", \"p" : "\"p") + std::to_string(p) + std::string(480, 'x') + "\": 1";
-  }
-  big += "}}}";
+  const std::string big = testing::BigBehaviorJson();
   auto client = server.Client();
   client.set_read_timeout(60, 0);
   auto stored = client.Post("/v1/casebases/hexapod/behaviors", big, "application/json");

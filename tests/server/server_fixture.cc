@@ -74,6 +74,14 @@ std::string TestServer::Raw(const std::string& request) const {
   return response;
 }
 
+std::string BigBehaviorJson(const std::string& name) {
+  std::string big = R"({"name": ")" + name + R"(", "type": "parameter", "parameters": {"g": {)";
+  for (int p = 0; p < 10000; ++p) {
+    big += (p > 0 ? ", \"p" : "\"p") + std::to_string(p) + std::string(480, 'x') + "\": 1";
+  }
+  return big + "}}}";
+}
+
 std::string ExperienceJson(const std::string& id, double velocity_x,
                            const std::string& configuration, const std::string& source,
                            double slope_x) {

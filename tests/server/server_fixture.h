@@ -80,6 +80,10 @@ inline constexpr const char* kPatternJson =
 inline constexpr const char* kWalkJson =
     R"({"name": "walk", "merge_type": "wta", "behaviors": {"pattern": 1}})";
 
+// A parameter behavior `name` of about 4.9 MB (10 000 parameters with 480-character names): an
+// answer large enough that a client that reads nothing keeps its worker in the write.
+std::string BigBehaviorJson(const std::string& name = "big");
+
 // A complete hexapod experience body with the given id and velocity.
 std::string ExperienceJson(const std::string& id, double velocity_x,
                            const std::string& configuration = "walk",

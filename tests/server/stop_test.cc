@@ -306,11 +306,7 @@ TEST(StopTest, ARefusalDuringStopsWaitClosesItsConnectionSoItsBodyIsNeverRun) {
   options.read_timeout_s = 60;
   options.write_timeout_s = 60;
   TestServer server(options);
-  std::string big = R"({"name": "big", "type": "parameter", "parameters": {"g": {)";
-  for (int p = 0; p < 10000; ++p) {
-    big += (p > 0 ? ", \"p" : "\"p") + std::to_string(p) + std::string(480, 'x') + "\": 1";
-  }
-  big += "}}}";
+  const std::string big = testing::BigBehaviorJson();
   {
     auto client = server.Client();
     client.set_read_timeout(60, 0);
