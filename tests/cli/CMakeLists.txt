@@ -5,7 +5,8 @@ if(TARGET bblib)
     pkg_check_modules(HTTPLIB_DURABILITY REQUIRED IMPORTED_TARGET cpp-httplib)
     bblib_add_test(NAME durability_test
       SOURCES durability_test.cc ${PROJECT_SOURCE_DIR}/tests/server/server_fixture.cc
-      LIBS bblib_storage bblib_http PkgConfig::HTTPLIB_DURABILITY PkgConfig::SQLITE3
+      LIBS bblib_storage bblib_http bblib_testing_store PkgConfig::HTTPLIB_DURABILITY
+      PkgConfig::SQLITE3
       LABELS slow)
     add_dependencies(durability_test bblib)
   endif()

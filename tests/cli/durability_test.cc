@@ -18,6 +18,7 @@
 
 #include "storage/store.h"
 #include "tests/server/server_fixture.h"
+#include "tests/testing/read_only_store.h"
 #include "tests/testing/temp_dir.h"
 
 namespace bblib {
@@ -175,10 +176,7 @@ TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
   EXPECT_GT(acknowledged.size(), 20u) << "too few writes to prove anything";
   EXPECT_GT(retried, 0) << "no batch was in flight at a kill";
   // Every acknowledged experience is in the library, and every evaluation counts each once.
-  OpenOptions options;
-  options.read_only = true;
-  options.create = false;
-  auto store = OpenStore(db, options);
+  auto store = testing::OpenReadOnly(db);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
   auto content = (*store)->Read("hexapod");
   ASSERT_TRUE(content.ok());

@@ -12,12 +12,13 @@ if(TARGET bblib_http)
     SOURCES http_test.cc http_guard_test.cc http_router_test.cc openapi_test.cc concurrency_test.cc keep_alive_test.cc
     health_test.cc metrics_test.cc pool_pressure_test.cc
     server_fixture.cc
-    LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST PkgConfig::YAMLCPP
+    LIBS bblib_http bblib_service bblib_testing_store PkgConfig::HTTPLIB_TEST PkgConfig::YAMLCPP
     nlohmann_json::nlohmann_json)
   # HttpServer::Stop under a saturated pool (about 4 s).
   bblib_add_test(NAME server_stop_test
     SOURCES stop_test.cc server_fixture.cc
-    LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST nlohmann_json::nlohmann_json)
+    LIBS bblib_http bblib_service bblib_testing_store PkgConfig::HTTPLIB_TEST
+    nlohmann_json::nlohmann_json)
   bblib_add_test(NAME maturity_http_test
     SOURCES maturity_routes_test.cc maturity_fixture.cc server_fixture.cc
     LIBS bblib_http bblib_service PkgConfig::HTTPLIB_TEST nlohmann_json::nlohmann_json)

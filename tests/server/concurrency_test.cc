@@ -26,6 +26,7 @@
 #include "core/stats.h"
 #include "storage/store.h"
 #include "tests/server/server_fixture.h"
+#include "tests/testing/read_only_store.h"
 
 namespace bblib {
 namespace {
@@ -148,10 +149,7 @@ void ReadLibrary(const std::string& db, Library* out) {
   }
   sqlite3_finalize(stmt);
   sqlite3_close(handle);
-  OpenOptions options;
-  options.read_only = true;
-  options.create = false;
-  auto store = OpenStore(db, options);
+  auto store = testing::OpenReadOnly(db);
   ASSERT_TRUE(store.ok()) << store.status().ToString();
   auto content = (*store)->Read("hexapod");
   ASSERT_TRUE(content.ok()) << content.status().ToString();

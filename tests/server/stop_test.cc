@@ -19,6 +19,7 @@
 
 #include "storage/store.h"
 #include "tests/server/server_fixture.h"
+#include "tests/testing/read_only_store.h"
 
 namespace bblib {
 namespace {
@@ -169,10 +170,7 @@ void RunClient(int port, int client, bool writer, const std::atomic<bool>& stopp
 // The experience ids in the library at `db`, opened read-only after the server released it.
 std::set<std::string> StoredIds(const std::string& db) {
   std::set<std::string> ids;
-  OpenOptions options;
-  options.read_only = true;
-  options.create = false;
-  auto store = OpenStore(db, options);
+  auto store = testing::OpenReadOnly(db);
   EXPECT_TRUE(store.ok()) << store.status().ToString();
   if (!store.ok()) return ids;
   auto content = (*store)->Read("hexapod");
@@ -349,10 +347,7 @@ TEST(StopTest, ARefusalDuringStopsWaitClosesItsConnectionSoItsBodyIsNeverRun) {
                                                       << after;
   slow_reader.reset();  // the blocked worker's write ends
   stopper.join();
-  OpenOptions read;
-  read.read_only = true;
-  read.create = false;
-  auto store = OpenStore(server.db(), read);
+  auto store = testing::OpenReadOnly(server.db());
   ASSERT_TRUE(store.ok()) << store.status().ToString();
   auto content = (*store)->Read("hexapod");
   ASSERT_TRUE(content.ok()) << content.status().ToString();

@@ -1,3 +1,9 @@
 add_library(bblib_testing temp_dir.cc)
 target_include_directories(bblib_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(bblib_testing PUBLIC bblib_core PRIVATE bblib_warnings)
+# OpenReadOnly, for the tests that check a library file after its server stopped.
+if(TARGET bblib_storage)
+  add_library(bblib_testing_store read_only_store.cc)
+  target_include_directories(bblib_testing_store PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(bblib_testing_store PUBLIC bblib_storage PRIVATE bblib_warnings)
+endif()
