@@ -11,6 +11,7 @@
 
 #include <cstdlib>
 #include <set>
+#include <vector>
 #include <string_view>
 #include <utility>
 
@@ -83,14 +84,16 @@ void ConnectionWatch::CloseForStop(int port) {
   // worker that took its slot lock before us is in kHandling when we look (and keeps its
   // connection); one after us sees the flag and refuses (Handling).
   CloseHandlers();
+  // Every slot stays locked while the connections are shut down, so no worker starts writing
+  // an answer (Handling, also a refusal) between our look at its phase and the shutdown: an
+  // answer is either written whole or not at all (never cut after its headers).
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::unique_lock<std::mutex>> held;
   std::set<std::string> handling;  // peers whose answer is still to be written
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (Slot& slot : slots_) {
-      std::lock_guard<std::mutex> peer_lock(slot.mutex);
-      if (!slot.peer.empty() && slot.phase.load(std::memory_order_acquire) == kHandling) {
-        handling.insert(slot.peer);
-      }
+  for (Slot& slot : slots_) {
+    held.emplace_back(slot.mutex);
+    if (!slot.peer.empty() && slot.phase.load(std::memory_order_acquire) == kHandling) {
+      handling.insert(slot.peer);
     }
   }
   ForEachAccepted(port, [&handling](int fd, const std::string& peer) {
@@ -151,9 +154,11 @@ bool ConnectionWatch::Handling() {
   }
   Slot* slot = static_cast<Slot*>(tls_slot.slot);
   std::lock_guard<std::mutex> lock(slot->mutex);
-  if (handlers_closed_.load(std::memory_order_seq_cst)) return false;
+  // A refusal's 503 is an answer too: written whole if CloseForStop has not shut this
+  // connection yet (it keeps connections in kHandling), else not at all.
+  const bool open = !handlers_closed_.load(std::memory_order_seq_cst);
   slot->phase.store(kHandling, std::memory_order_release);
-  return true;
+  return open;
 }
 
 void ConnectionWatch::Answered(const std::string& addr, int port) {

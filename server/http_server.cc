@@ -49,8 +49,8 @@ struct RequestState {
   // 414) never reach Admit, and must not be logged with the thread's previous request's route.
   bool admitted = false;
   // This answer's body is in CloseAfterAnswer's content provider, counted in closing_answers
-  // (released by Log: cpp-httplib logs every answer it wrote or tried to; the next request's
-  // Admit releases a count that was somehow left, as a safeguard).
+  // (released by Log: cpp-httplib 0.11.4 logs every answer it wrote or tried to; were one ever
+  // not logged, its count would only make Stop wait its 500 ms).
   bool closing = false;
 };
 thread_local RequestState tls_request;
@@ -157,7 +157,6 @@ bool HttpServer::Impl::TryCloseAfterAnswer(httplib::Response& res) {
     closing_answers.fetch_sub(1, std::memory_order_seq_cst);
     return false;
   }
-  ReleaseClose();  // a count left by an earlier answer of this thread (a safeguard)
   tls_request.closing = true;
   CloseAfterAnswer(res);
   return true;
@@ -168,7 +167,6 @@ bool HttpServer::Impl::TryCloseAfterAnswer(httplib::Response& res) {
 // made after Stop's wait may lose its body to the closed listening socket (cpp-httplib writes
 // no provider body then), but its connection still closes: never a request smuggled in a body.
 void HttpServer::Impl::MustCloseAfterAnswer(httplib::Response& res) {
-  ReleaseClose();
   closing_answers.fetch_add(1, std::memory_order_seq_cst);
   tls_request.closing = true;
   CloseAfterAnswer(res);
@@ -186,7 +184,6 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
   using HR = httplib::Server::HandlerResponse;
   tls_request.start = std::chrono::steady_clock::now();
   tls_request.admitted = true;
-  ReleaseClose();  // a safeguard: Log releases every count
   // The API serves no byte ranges. cpp-httplib would apply a Range header to any answer (206),
   // and to a content provider's declared length rather than to the answer.
   const_cast<httplib::Request&>(req).ranges.clear();
