@@ -41,6 +41,7 @@ add_library(bblib_http
   http_router.cc
   http_routes.cc
   http_server.cc
+  http_server_requests.cc
   serve.cc
 )
 target_include_directories(bblib_http PUBLIC ${PROJECT_SOURCE_DIR}

@@ -1,0 +1,73 @@
+// HttpServer::Impl: the state of one HttpServer, shared by its two halves (internal to the
+// server library): http_server.cc configures cpp-httplib and runs the lifecycle (Bind, Serve,
+// Stop); http_server_requests.cc is the request path (PreRoute's checks before the body, the
+// handler, the logger, and the answers that close their connection).
+//
+// Thread-safety: the members are set up by the constructor and Configure(); afterwards the
+// request path runs on the pool's workers (one request per worker at a time) and Stop() on any
+// thread, through the atomics and the ConnectionWatch.
+#pragma once
+
+#include <httplib.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <utility>
+
+#include "server/connection_watch.h"
+#include "server/http_answers.h"
+#include "server/http_guard.h"
+#include "server/http_router.h"
+#include "server/http_server.h"
+#include "server/metrics.h"
+
+namespace bblib {
+
+class Service;
+
+
+struct HttpServer::Impl {
+  Service* service;
+  Metrics* metrics;
+  HttpOptions options;
+  std::size_t import_cap;  // the import route's body cap: the larger of the two options
+  HttpRouter router;
+  AuthConfig auth;  // the tokens, made once
+  // Before `server`, so they outlive its worker pool, which points at them.
+  PoolPressure pressure;  // connections waiting for a worker, closes owed to them (after options)
+  std::atomic<bool> stopping{false};  // Stop() was called
+  std::atomic<bool> serve_called{false};    // Serve() began (see there)
+  std::atomic<bool> serve_returned{false};  // and returned
+  // Answers whose body is in a content provider (CloseAfterAnswer) and not yet written:
+  // cpp-httplib writes no provider's body once the listening socket is closed, so Stop waits
+  // for them before it closes it (TryCloseAfterAnswer, Stop; seq_cst with `stopping`).
+  std::atomic<int> closing_answers{0};
+  ConnectionWatch watch;
+  httplib::Server server;
+  int port = 0;
+  socket_t listen_socket = INVALID_SOCKET;  // recorded by the socket-options hook, before bind
+
+  Impl(Service* s, Metrics* m, HttpOptions o)
+      : service(s),
+        metrics(m),
+        options(std::move(o)),
+        import_cap(std::max(options.body_cap, options.import_body_cap)),
+        router(options.body_cap, import_cap),
+        auth{options.token, options.read_token},
+        pressure(std::chrono::milliseconds(std::max(0, options.pool_close_stale_ms))),
+        watch(std::chrono::seconds(std::max(0, options.request_timeout_s)),
+              std::chrono::seconds(std::max(0, options.keep_alive_timeout_s))) {}
+
+  httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
+  bool TryCloseAfterAnswer(httplib::Response& res);
+  void MustCloseAfterAnswer(httplib::Response& res);
+  void ReleaseClose();
+  httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
+  void Handle(const httplib::Request& req, httplib::Response& res);
+  void Log(const httplib::Request& req, const httplib::Response& res);
+  void Configure();
+};
+
+}  // namespace bblib
