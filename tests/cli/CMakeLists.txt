@@ -1,5 +1,7 @@
 if(TARGET bblib)
-  bblib_add_test(NAME cli_test SOURCES cli_test.cc LIBS bblib_storage)
+  # Commands on library files (cli_test.cc) and `bblib serve` as a process (serve_process_test.cc).
+  bblib_add_test(NAME cli_test SOURCES cli_test.cc serve_process_test.cc cli_fixture.cc
+    LIBS bblib_storage)
   add_dependencies(cli_test bblib)
   if(TARGET bblib_http)
     pkg_check_modules(HTTPLIB_DURABILITY REQUIRED IMPORTED_TARGET cpp-httplib)

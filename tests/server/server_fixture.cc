@@ -198,4 +198,13 @@ std::string RawConnection::ReadAnswerHead(std::size_t* body_bytes, bool* closed,
   return head;
 }
 
+std::pair<httplib::Result, std::chrono::steady_clock::duration> TimedGet(const TestServer& server,
+                                                                         const std::string& path) {
+  auto newcomer = server.Client();
+  newcomer.set_read_timeout(10, 0);
+  const auto start = std::chrono::steady_clock::now();
+  auto response = newcomer.Get(path);
+  return {std::move(response), std::chrono::steady_clock::now() - start};
+}
+
 }  // namespace bblib::testing

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "server/http_server.h"
 #include "server/metrics.h"
@@ -88,5 +89,10 @@ std::string BigBehaviorJson(const std::string& name = "big");
 std::string ExperienceJson(const std::string& id, double velocity_x,
                            const std::string& configuration = "walk",
                            const std::string& source = "op1", double slope_x = 3.0);
+
+// A newcomer's GET of `path` on `server` (a new connection, up to 10 s) and how long its answer
+// took.
+std::pair<httplib::Result, std::chrono::steady_clock::duration> TimedGet(const TestServer& server,
+                                                                         const std::string& path);
 
 }  // namespace bblib::testing
