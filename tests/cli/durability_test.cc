@@ -6,7 +6,6 @@
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -19,6 +18,7 @@
 #include "storage/store.h"
 #include "tests/server/server_fixture.h"
 #include "tests/testing/read_only_store.h"
+#include "tests/testing/serve_process.h"
 #include "tests/testing/temp_dir.h"
 
 namespace bblib {
@@ -28,35 +28,14 @@ using testing::ExperienceJson;
 using testing::ReadFile;
 using testing::TempDir;
 
-struct Process {
-  pid_t pid = -1;
-  int port = 0;
-};
-
-// Starts `bblib serve` on an OS-chosen port and waits (bounded) for its port file.
-Process StartServer(const TempDir& dir, const std::string& db) {
-  std::string port_file = dir.File("port");
-  std::filesystem::remove(port_file);
-  Process p;
-  p.pid = fork();
-  if (p.pid == 0) {
-    std::string bblib = std::string(BBLIB_BIN_DIR) + "/bblib";
-    freopen("/dev/null", "w", stdout);
-    execl(bblib.c_str(), bblib.c_str(), "serve", "--db", db.c_str(), "--port", "0",
-          "--port-file", port_file.c_str(), "--no-log", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  for (int i = 0; i < 2000 && !std::filesystem::exists(port_file); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  if (std::filesystem::exists(port_file)) p.port = std::stoi(ReadFile(port_file));
-  return p;
-}
-
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+// `bblib serve --no-log` on `db`, an OS-chosen port; waits (bounded: 10 s) for its port file.
+testing::ServeProcess StartServer(const TempDir& dir, const std::string& db) {
+  testing::ServeOptions options;
+  options.db = db;
+  options.no_log = true;
+  options.port_file = dir.File("port");
+  options.wait_s = 10;
+  return testing::ServeProcess(options);
 }
 
 std::string IntegrityCheck(const std::string& db) {
@@ -73,10 +52,9 @@ std::string IntegrityCheck(const std::string& db) {
 }
 
 // SIGTERM: the server exits 0 within 2 s (the bound).
-void ExpectStopsCleanlyWithinTwoSeconds(const Process& server) {
+void ExpectStopsCleanlyWithinTwoSeconds(testing::ServeProcess& server) {
   auto start = std::chrono::steady_clock::now();
-  kill(server.pid, SIGTERM);
-  EXPECT_EQ(Wait(server.pid), 0);
+  EXPECT_EQ(server.Stop(), 0);
   double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(seconds, 2.0);
@@ -110,14 +88,13 @@ TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
     ++retried;
   };
   for (int round = 0; round < 5; ++round) {
-    Process server = StartServer(dir, db);
-    ASSERT_GT(server.port, 0) << "server did not start";
-    httplib::Client client("127.0.0.1", server.port);
+    testing::ServeProcess server = StartServer(dir, db);
+    ASSERT_GT(server.port(), 0) << "server did not start";
+    httplib::Client client("127.0.0.1", server.port());
     client.set_read_timeout(5, 0);
     retry(client);
     if (round == 4) {  // the last start only retries, then stops cleanly
-      kill(server.pid, SIGTERM);
-      EXPECT_EQ(Wait(server.pid), 0);
+      EXPECT_EQ(server.Stop(), 0);
       break;
     }
     if (round == 0) {
@@ -137,7 +114,7 @@ TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
     std::atomic<bool> stop{false};
     std::set<std::string> acked_now;
     std::thread poster([&] {
-      httplib::Client c("127.0.0.1", server.port);
+      httplib::Client c("127.0.0.1", server.port());
       c.set_read_timeout(5, 0);
       std::mt19937 local(static_cast<unsigned>(round));
       for (int i = 0; i < 5000 && !stop; ++i) {
@@ -166,8 +143,7 @@ TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
       }
     });
     std::this_thread::sleep_for(std::chrono::milliseconds(150 + rng() % 500));
-    kill(server.pid, SIGKILL);
-    EXPECT_EQ(Wait(server.pid), -SIGKILL);
+    EXPECT_EQ(server.Kill(), -SIGKILL);
     stop = true;
     poster.join();
     acknowledged.insert(acked_now.begin(), acked_now.end());
@@ -194,10 +170,10 @@ TEST(DurabilityTest, KillNineLosesNothingAcknowledged) {
 TEST(DurabilityTest, SigtermStopsCleanlyWithinTwoSeconds) {
   TempDir dir;
   std::string db = dir.File("lib.db");
-  Process server = StartServer(dir, db);
-  ASSERT_GT(server.port, 0);
+  testing::ServeProcess server = StartServer(dir, db);
+  ASSERT_GT(server.port(), 0);
   // An idle keep-alive connection must not hold the shutdown.
-  httplib::Client client("127.0.0.1", server.port);
+  httplib::Client client("127.0.0.1", server.port());
   ASSERT_EQ(client.Get("/v1/health")->status, 200);
   ExpectStopsCleanlyWithinTwoSeconds(server);
   EXPECT_EQ(IntegrityCheck(db), "ok");
@@ -210,11 +186,11 @@ TEST(DurabilityTest, SigtermStopsCleanlyWithinTwoSeconds) {
 TEST(DurabilityTest, SigtermStopsWithinTwoSecondsWhileClientsHoldHalfSentRequests) {
   TempDir dir;
   std::string db = dir.File("lib.db");
-  Process server = StartServer(dir, db);
-  ASSERT_GT(server.port, 0);
-  httplib::Client client("127.0.0.1", server.port);
+  testing::ServeProcess server = StartServer(dir, db);
+  ASSERT_GT(server.port(), 0);
+  httplib::Client client("127.0.0.1", server.port());
   ASSERT_EQ(client.Get("/v1/health")->status, 200);
-  const std::string host = "Host: 127.0.0.1:" + std::to_string(server.port) + "\r\n";
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(server.port()) + "\r\n";
   const std::vector<std::string> partial = {
       "POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n" + host +
           "Content-Type: application/json\r\nContent-Length: 1000\r\n\r\n{\"name\": ",
@@ -222,7 +198,7 @@ TEST(DurabilityTest, SigtermStopsWithinTwoSecondsWhileClientsHoldHalfSentRequest
   };
   std::vector<std::unique_ptr<testing::RawConnection>> connections;
   for (const std::string& bytes : partial) {
-    connections.push_back(std::make_unique<testing::RawConnection>(server.port));
+    connections.push_back(std::make_unique<testing::RawConnection>(server.port()));
     ASSERT_TRUE(connections.back()->connected());
     ASSERT_TRUE(connections.back()->Send(bytes));
   }
@@ -249,9 +225,9 @@ TEST(DurabilityTest, ANonLoopbackBindWithoutATokenCreatesNoLibrary) {
 TEST(DurabilityTest, CliTalksToARunningServer) {
   TempDir dir;
   std::string db = dir.File("lib.db");
-  Process server = StartServer(dir, db);
-  ASSERT_GT(server.port, 0);
-  std::string url = " --server http://127.0.0.1:" + std::to_string(server.port);
+  testing::ServeProcess server = StartServer(dir, db);
+  ASSERT_GT(server.port(), 0);
+  std::string url = " --server http://127.0.0.1:" + std::to_string(server.port());
   std::string bblib = std::string(BBLIB_BIN_DIR) + "/bblib ";
   std::string examples = std::string(BBLIB_SOURCE_DIR) + "/data/examples/";
   auto run = [&](const std::string& args) {
@@ -283,8 +259,7 @@ TEST(DurabilityTest, CliTalksToARunningServer) {
   ASSERT_EQ(forget.first, 0) << forget.second;
   EXPECT_NE(forget.second.find("1 imported evaluations removed"), std::string::npos)
       << forget.second;
-  kill(server.pid, SIGTERM);
-  EXPECT_EQ(Wait(server.pid), 0);
+  EXPECT_EQ(server.Stop(), 0);
 }
 
 }  // namespace

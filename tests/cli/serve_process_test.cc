@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "tests/cli/cli_fixture.h"
+#include "tests/testing/serve_process.h"
 #include "tests/testing/temp_dir.h"
 
 namespace bblib {
@@ -33,43 +34,15 @@ using testing::CliRun;
 using testing::ReadFile;
 using testing::TempDir;
 
-// A `bblib serve` process on an OS-chosen port, its stderr (the request log) in `err_file`.
-struct Serving {
-  pid_t pid = -1;
-  int port = 0;
-  std::string err_file;
-};
-
-Serving StartServe(const TempDir& dir, const std::vector<std::string>& flags) {
-  Serving s;
-  const std::string port_file = dir.File("port"), db = dir.File("served.db");
-  s.err_file = dir.File("serve_stderr.txt");
-  std::filesystem::remove(port_file);
-  std::vector<std::string> args = {std::string(BBLIB_BIN_DIR) + "/bblib", "serve", "--db", db,
-                                    "--port", "0", "--port-file", port_file};
-  args.insert(args.end(), flags.begin(), flags.end());
-  s.pid = fork();
-  if (s.pid == 0) {
-    std::vector<char*> argv;
-    for (auto& arg : args) argv.push_back(arg.data());
-    argv.push_back(nullptr);
-    if (!freopen("/dev/null", "w", stdout) || !freopen(s.err_file.c_str(), "w", stderr)) _exit(126);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  for (int i = 0; i < 6000 && !std::filesystem::exists(port_file); ++i) {  // bounded: 30 s
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  if (std::filesystem::exists(port_file)) s.port = std::stoi(ReadFile(port_file));
-  return s;
-}
-
-// SIGTERM; the exit code.
-int StopServe(const Serving& s) {
-  kill(s.pid, SIGTERM);
-  int status = 0;
-  waitpid(s.pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+// `bblib serve --db served.db` with `flags` on an OS-chosen port, its stderr (the request log
+// unless `flags` say --no-log) in serve_stderr.txt; waits (bounded: 30 s) for its port file.
+testing::ServeProcess StartServe(const TempDir& dir, const std::vector<std::string>& flags) {
+  testing::ServeOptions options;
+  options.db = dir.File("served.db");
+  options.flags = flags;
+  options.port_file = dir.File("port");
+  options.stderr_file = dir.File("serve_stderr.txt");
+  return testing::ServeProcess(options);
 }
 
 // One request on a new connection (it says "Connection: close"); the answer as sent, read until
@@ -111,13 +84,11 @@ TEST(CliTest, ServeStopsOnASigtermRightAfterItBinds) {
   for (int round = 0; round < 20; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     std::filesystem::remove(port_file);
-    Serving server;
-    server.err_file = err_file;
     std::vector<std::string> args = {std::string(BBLIB_BIN_DIR) + "/bblib", "serve", "--db",
                                       dir.File("served.db"), "--port", "0", "--port-file",
                                       port_file, "--no-log"};
-    server.pid = fork();
-    if (server.pid == 0) {
+    const pid_t pid = fork();
+    if (pid == 0) {
       std::vector<char*> argv;
       for (auto& arg : args) argv.push_back(arg.data());
       argv.push_back(nullptr);
@@ -131,20 +102,20 @@ TEST(CliTest, ServeStopsOnASigtermRightAfterItBinds) {
       std::this_thread::sleep_for(std::chrono::microseconds(10));
     }
     ASSERT_TRUE(std::filesystem::exists(port_file)) << ReadFile(err_file);
-    kill(server.pid, SIGTERM);
+    kill(pid, SIGTERM);
     int status = 0;
     pid_t done = 0;
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-    while ((done = waitpid(server.pid, &status, WNOHANG)) == 0 &&
+    while ((done = waitpid(pid, &status, WNOHANG)) == 0 &&
            std::chrono::steady_clock::now() < until) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     if (done == 0) {  // still running: fail, and do not leave it behind
-      kill(server.pid, SIGKILL);
-      waitpid(server.pid, &status, 0);
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
       FAIL() << "the server did not stop within 2 s of SIGTERM";
     }
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << ReadFile(server.err_file);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << ReadFile(err_file);
   }
 }
 
@@ -166,10 +137,10 @@ TEST(CliTest, ServeRefusesABadMaxBody) {
   // The bounds themselves are taken: the server starts with either.
   for (const std::string value : {"1", "1073741824"}) {
     SCOPED_TRACE(value);
-    Serving server = StartServe(dir, {"--max-body", value, "--no-log"});
-    EXPECT_GT(server.port, 0) << ReadFile(server.err_file);
-    if (server.pid > 0) {
-      EXPECT_EQ(StopServe(server), 0);
+    testing::ServeProcess server = StartServe(dir, {"--max-body", value, "--no-log"});
+    EXPECT_GT(server.port(), 0) << ReadFile(server.options().stderr_file);
+    if (server.pid() > 0) {
+      EXPECT_EQ(server.Stop(), 0);
     }
   }
 }
@@ -179,21 +150,21 @@ TEST(CliTest, ServeRefusesABadMaxBody) {
 // keeps its own larger cap.
 TEST(CliTest, ServeCapsBodiesAtMaxBodyBeforeTheyAreRead) {
   TempDir dir;
-  Serving server = StartServe(dir, {"--max-body", "1000", "--no-log"});
-  ASSERT_GT(server.port, 0) << ReadFile(server.err_file);
-  std::string over = Http(server.port, "POST /v1/casebases/hexapod/behaviors", JsonHeaders(1001));
+  testing::ServeProcess server = StartServe(dir, {"--max-body", "1000", "--no-log"});
+  ASSERT_GT(server.port(), 0) << ReadFile(server.options().stderr_file);
+  std::string over = Http(server.port(), "POST /v1/casebases/hexapod/behaviors", JsonHeaders(1001));
   EXPECT_EQ(over.rfind("HTTP/1.1 413", 0), 0u) << over;
   EXPECT_NE(over.find("too_large"), std::string::npos) << over;
   EXPECT_NE(over.find("1000"), std::string::npos) << over;  // the message names the cap
   const std::string at_cap = "{\"name\": 5}" + std::string(1000 - 11, ' ');
-  std::string read = Http(server.port, "POST /v1/casebases/hexapod/behaviors",
+  std::string read = Http(server.port(), "POST /v1/casebases/hexapod/behaviors",
                           JsonHeaders(at_cap.size()), at_cap);
   EXPECT_EQ(read.rfind("HTTP/1.1 400", 0), 0u) << read;
   const std::string document = "{" + std::string(1500, ' ') + "}";
-  std::string import = Http(server.port, "POST /v1/casebases/hexapod/import",
+  std::string import = Http(server.port(), "POST /v1/casebases/hexapod/import",
                             JsonHeaders(document.size()), document);
   EXPECT_EQ(import.find("HTTP/1.1 413"), std::string::npos) << import;
-  EXPECT_EQ(StopServe(server), 0);
+  EXPECT_EQ(server.Stop(), 0);
 }
 
 // --sync reaches the library: /metrics reports the synchronous mode the write connection was
@@ -206,14 +177,14 @@ TEST(CliTest, ServeReportsItsSyncModeInMetrics) {
            {{"--no-log", "--sync", "full"}, "full"}}) {
     SCOPED_TRACE(mode);
     TempDir dir;
-    Serving server = StartServe(dir, flags);
-    ASSERT_GT(server.port, 0) << ReadFile(server.err_file);
-    std::string metrics = Http(server.port, "GET /metrics");
+    testing::ServeProcess server = StartServe(dir, flags);
+    ASSERT_GT(server.port(), 0) << ReadFile(server.options().stderr_file);
+    std::string metrics = Http(server.port(), "GET /metrics");
     EXPECT_NE(metrics.find("\nbblib_library_synchronous{mode=\"" + mode + "\"} 1\n"),
               std::string::npos)
         << metrics;
-    EXPECT_EQ(StopServe(server), 0);
-    EXPECT_EQ(ReadFile(server.err_file).find("ts="), std::string::npos);  // --no-log
+    EXPECT_EQ(server.Stop(), 0);
+    EXPECT_EQ(ReadFile(server.options().stderr_file).find("ts="), std::string::npos);  // --no-log
   }
   TempDir dir;
   CliRun bad = Bblib(dir, "serve --db " + dir.File("lib.db") + " --port 0 --sync off");
@@ -227,8 +198,8 @@ TEST(CliTest, ServeReportsItsSyncModeInMetrics) {
 TEST(CliTest, ServeLogsOneLinePerRequest) {
   TempDir dir;
   const std::time_t begin = std::time(nullptr);
-  Serving server = StartServe(dir, {});
-  ASSERT_GT(server.port, 0) << ReadFile(server.err_file);
+  testing::ServeProcess server = StartServe(dir, {});
+  ASSERT_GT(server.port(), 0) << ReadFile(server.options().stderr_file);
   const std::string behavior =
       R"({"name": "pattern", "type": "parameter", "parameters": {"walking_speed": )"
       R"({"SpeedX": 50, "LengthFactor": 0.5}, "posture": {"BodyHeight": 0.25}}})";
@@ -239,26 +210,26 @@ TEST(CliTest, ServeLogsOneLinePerRequest) {
     std::string answer;
   };
   std::vector<Sent> sent = {
-      {"GET", "/v1/health", 200, 0, Http(server.port, "GET /v1/health")},
+      {"GET", "/v1/health", 200, 0, Http(server.port(), "GET /v1/health")},
       {"POST", "/v1/casebases/{cb}/behaviors", 201, behavior.size(),
-       Http(server.port, "POST /v1/casebases/hexapod/behaviors", JsonHeaders(behavior.size()),
+       Http(server.port(), "POST /v1/casebases/hexapod/behaviors", JsonHeaders(behavior.size()),
             behavior)},
       {"GET", "/v1/casebases/{cb}/behaviors/{name}", 200, 0,
-       Http(server.port, "GET /v1/casebases/hexapod/behaviors/pattern")},
-      {"GET", "unmatched", 404, 0, Http(server.port, "GET /v1/nowhere")},
+       Http(server.port(), "GET /v1/casebases/hexapod/behaviors/pattern")},
+      {"GET", "unmatched", 404, 0, Http(server.port(), "GET /v1/nowhere")},
       // Refused before its body is read (bytes_in 0); the answer is sent by a content provider.
-      {"POST", "unmatched", 404, 0, Http(server.port, "POST /v1/nowhere", JsonHeaders(2), "{}")},
+      {"POST", "unmatched", 404, 0, Http(server.port(), "POST /v1/nowhere", JsonHeaders(2), "{}")},
       {"DELETE", "/v1/casebases/{cb}/experiences", 400, 0,
-       Http(server.port, "DELETE /v1/casebases/hexapod/experiences")},
+       Http(server.port(), "DELETE /v1/casebases/hexapod/experiences")},
   };
-  EXPECT_EQ(StopServe(server), 0);
+  EXPECT_EQ(server.Stop(), 0);
   const std::time_t end = std::time(nullptr);
   std::vector<std::string> lines;
-  std::istringstream err(ReadFile(server.err_file));
+  std::istringstream err(ReadFile(server.options().stderr_file));
   for (std::string line; std::getline(err, line);) {
     if (line.rfind("ts=", 0) == 0) lines.push_back(line);
   }
-  ASSERT_EQ(lines.size(), sent.size()) << ReadFile(server.err_file);
+  ASSERT_EQ(lines.size(), sent.size()) << ReadFile(server.options().stderr_file);
   const std::regex format(
       R"re(ts=(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ) method=(\S+) route="([^"]*)" status=(\d+) )re"
       R"re(bytes_in=(\d+) bytes_out=(\d+) ms=(\d+\.\d{3}))re");

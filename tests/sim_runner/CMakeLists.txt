@@ -20,7 +20,8 @@ bblib_add_test(NAME sim_physics_test SOURCES physics_test.cc failure_test.cc LIB
 if(TARGET bblib_client)
   bblib_add_test(NAME sim_server_test
                  SOURCES http_sink_test.cc restart_test.cc auto_test.cc optimize_test.cc
-                 LIBS bblib_sim bblib_client nlohmann_json::nlohmann_json LABELS slow)
+                 LIBS bblib_sim bblib_client bblib_testing_serve nlohmann_json::nlohmann_json
+                 LABELS slow)
 endif()
 
 # The study's quick mode (scripts/study --quick): every stage end to end against real servers.

@@ -21,7 +21,7 @@ namespace bblib::sim {
 namespace {
 
 using test_server::BinaryPath;
-using test_server::ServerProcess;
+using testing::ServeProcess;
 
 // Records `seconds` of one shipped configuration on flat ground through the HTTP sink.
 long Seed(const std::string& url, const std::string& config, double seconds) {
@@ -83,7 +83,7 @@ TEST(AutoTest, TraversesAShortCourseWithTheServersChoicesAndRecordsEveryCycle) {
   if (!test_server::ServerBuilt() || !std::filesystem::exists(BinaryPath("bblib-sim")))
     GTEST_SKIP() << "bblib (the server) or bblib-sim is not built in this build directory";
   bblib::testing::TempDir dir;
-  ServerProcess server(dir.File("lib.db"));
+  ServeProcess server(test_server::ServerOptions(dir.File("lib.db")));
   ASSERT_TRUE(server.running() && server.port() > 0) << "the server did not start";
   EXPECT_GT(Seed(server.url(), "handcrafted", 12), 0);
   EXPECT_GT(Seed(server.url(), "fast_low", 12), 0);
@@ -134,7 +134,7 @@ TEST(AutoTest, AWeightsFileNamingAnUnknownFeatureIsRefusedBeforeTheRun) {
   if (!test_server::ServerBuilt() || !std::filesystem::exists(BinaryPath("bblib-sim")))
     GTEST_SKIP() << "bblib or bblib-sim is not built in this build directory";
   bblib::testing::TempDir dir;
-  ServerProcess server(dir.File("lib.db"));
+  ServeProcess server(test_server::ServerOptions(dir.File("lib.db")));
   ASSERT_TRUE(server.running());
   const std::string weights = dir.File("weights.yml");
   bblib::testing::WriteFile(weights, "task: {velocity_x: 1.0, nope: 0.5}\n");

@@ -14,13 +14,13 @@
 namespace bblib::sim {
 namespace {
 
-using test_server::ServerProcess;
+using testing::ServeProcess;
 
 TEST(HttpSinkTest, OperatorRunIsRecordedByARealServerAndARerunIsAllDuplicates) {
   if (!test_server::ServerBuilt())
     GTEST_SKIP() << "bblib (the server) is not built in this build directory";
   testing::TempDir dir;
-  ServerProcess server(dir.File("lib.db"));
+  ServeProcess server(test_server::ServerOptions(dir.File("lib.db")));
   ASSERT_GT(server.port(), 0) << "the server did not start";
   OdeThreadScope ode;
   Result<Course> course = LoadCourse(*ResolveDataFile("transfer", "courses"));

@@ -19,7 +19,7 @@ namespace bblib::sim {
 namespace {
 
 using test_server::BinaryPath;
-using test_server::ServerProcess;
+using testing::ServeProcess;
 
 std::string Capture(const std::string& command, int* code) {
   std::FILE* p = popen(command.c_str(), "r");
@@ -36,7 +36,7 @@ TEST(OptimizeTest, TheStoredOptimumIsWhatAQueryForEfficientWalkingAt50MmPerSecon
   if (!test_server::ServerBuilt() || !std::filesystem::exists(BinaryPath("bblib-sim")))
     GTEST_SKIP() << "bblib (the server) or bblib-sim is not built in this build directory";
   bblib::testing::TempDir dir;
-  ServerProcess server(dir.File("lib.db"));
+  ServeProcess server(test_server::ServerOptions(dir.File("lib.db")));
   ASSERT_TRUE(server.running());
   {  // The handcrafted pattern's evaluation on flat ground, as a library would hold it.
     OdeThreadScope ode;

@@ -19,13 +19,13 @@
 namespace bblib::sim {
 namespace {
 
-using test_server::ServerProcess;
+using testing::ServeProcess;
 
 // Passes every experience to the HTTP sink; after the `kill_after`-th it kills the server and
 // restarts it from another thread after `down`.
 class CrashingServerSink : public ExperienceSink {
  public:
-  CrashingServerSink(HttpSink* sink, ServerProcess* server, int kill_after,
+  CrashingServerSink(HttpSink* sink, ServeProcess* server, int kill_after,
                      std::chrono::milliseconds down)
       : sink_(sink), server_(server), kill_after_(kill_after), down_(down) {}
   ~CrashingServerSink() override {
@@ -51,7 +51,7 @@ class CrashingServerSink : public ExperienceSink {
 
  private:
   HttpSink* sink_;
-  ServerProcess* server_;
+  ServeProcess* server_;
   int kill_after_;
   std::chrono::milliseconds down_;
   int written_ = 0;
@@ -62,7 +62,7 @@ class CrashingServerSink : public ExperienceSink {
 TEST(RestartTest, AKilledAndRestartedServerEndsWithExactlyOneExperiencePerCycle) {
   if (!test_server::ServerBuilt()) GTEST_SKIP() << "bblib (the server) is not built here";
   bblib::testing::TempDir dir;
-  ServerProcess server(dir.File("lib.db"));
+  ServeProcess server(test_server::ServerOptions(dir.File("lib.db")));
   ASSERT_TRUE(server.running() && server.port() > 0);
   const std::string url = server.url();
   Result<std::unique_ptr<HttpSink>> http = HttpSink::Open(url, "");

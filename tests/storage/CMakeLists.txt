@@ -40,7 +40,7 @@ if(BBLIB_POSTGRES AND TARGET bblib AND TARGET bblib_http)
     add_executable(storage_${pg_http_test} store_fixtures.cc pg_serve_process.cc
                    ${pg_http_test}.cc)
     target_link_libraries(storage_${pg_http_test} PRIVATE bblib_storage bblib_protocol
-                          bblib_testing PkgConfig::HTTPLIB_PG_FAULT_TEST
+                          bblib_testing bblib_testing_serve PkgConfig::HTTPLIB_PG_FAULT_TEST
                           nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main
                           bblib_warnings)
     target_compile_definitions(storage_${pg_http_test} PRIVATE
@@ -64,7 +64,7 @@ if(BBLIB_POSTGRES AND TARGET bblib AND TARGET bblib_protocol)
   pkg_check_modules(HTTPLIB_PG_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
   bblib_add_test(NAME storage_pg_multi_server_test SOURCES store_fixtures.cc
                  pg_multi_server_test.cc
-                 LIBS bblib_storage bblib_protocol PkgConfig::HTTPLIB_PG_TEST
+                 LIBS bblib_storage bblib_protocol bblib_testing_serve PkgConfig::HTTPLIB_PG_TEST
                  nlohmann_json::nlohmann_json LABELS slow)
   add_dependencies(storage_pg_multi_server_test bblib)
 endif()

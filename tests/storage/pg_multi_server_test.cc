@@ -7,17 +7,13 @@
 // why, without a PostgreSQL server (PostgresTestUrl()).
 #include <gtest/gtest.h>
 #include <httplib.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <pqxx/pqxx>
@@ -26,8 +22,7 @@
 
 #include "protocol/json_codec.h"
 #include "tests/storage/store_fixtures.h"
-
-extern char** environ;
+#include "tests/testing/serve_process.h"
 
 namespace bblib::testing {
 namespace {
@@ -40,57 +35,19 @@ using json = nlohmann::json;
 constexpr int kPollMs = 250;
 constexpr int kQueueAndRebuildMs = 750;
 
-// `bblib serve --db URL` of this build as a child process; SIGTERM when destroyed.
-class Server {
- public:
-  Server(const std::string& url, const std::string& port_file, int follow_ms,
-         bool read_only = false) {
-    std::filesystem::remove(port_file);
-    std::string binary = std::string(BBLIB_BIN_DIR) + "/bblib";
-    std::vector<std::string> args = {binary,
-                                     "serve",
-                                     "--db",
-                                     url,
-                                     "--port",
-                                     "0",
-                                     "--port-file",
-                                     port_file,
-                                     "--no-log",
-                                     "--follow-ms",
-                                     std::to_string(follow_ms)};
-    if (read_only) args.push_back("--read-only");
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, binary.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
-      pid_ = -1;
-      return;
-    }
-    for (int i = 0; i < 600 && port_ == 0; ++i) {  // 30 s at most
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return;
-      }
-      std::ifstream in(port_file);
-      in >> port_;
-    }
-  }
-  ~Server() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGTERM);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-  }
-  Server(const Server&) = delete;
-  Server& operator=(const Server&) = delete;
-  int port() const { return port_; }
-
- private:
-  pid_t pid_ = -1;
-  int port_ = 0;
-};
+// `bblib serve --db URL --no-log --follow-ms N [--read-only]` of this build as a child process
+// (stdout and stderr this process's own, 30 s to start); SIGTERM when destroyed.
+std::unique_ptr<ServeProcess> StartServer(const std::string& url, const std::string& port_file,
+                                          int follow_ms, bool read_only = false) {
+  ServeOptions options;
+  options.db = url;
+  options.no_log = true;
+  options.flags = {"--follow-ms", std::to_string(follow_ms)};
+  if (read_only) options.flags.push_back("--read-only");
+  options.port_file = port_file;
+  options.stdout_file = "";
+  return std::make_unique<ServeProcess>(options);
+}
 
 // Experiences on few contexts (two bins of slope_x and slope_y, the first of the others), so
 // that the posts of every client keep updating the same 16 evaluations.
@@ -172,14 +129,13 @@ TEST_F(PgMultiServerTest, OverlappingPostsToThreeServersMatchASingleThreadedRefe
   Schema schema = ReferenceHexapodSchema();
   std::string url = place_.Location("lib");
   { Populate(*MustOpen(url)); }
-  std::vector<std::unique_ptr<Server>> servers;
+  std::vector<std::unique_ptr<ServeProcess>> servers;
   for (int s = 0; s < kServers; ++s) {
-    servers.push_back(
-        std::make_unique<Server>(url, place_.File("port" + std::to_string(s)), kPollMs));
+    servers.push_back(StartServer(url, place_.File("port" + std::to_string(s)), kPollMs));
     ASSERT_GT(servers.back()->port(), 0) << "server " << s << " did not start";
   }
   // A read-only server takes no writes but follows the others all the same.
-  servers.push_back(std::make_unique<Server>(url, place_.File("port_ro"), kPollMs, true));
+  servers.push_back(StartServer(url, place_.File("port_ro"), kPollMs, true));
   ASSERT_GT(servers.back()->port(), 0) << "the read-only server did not start";
   auto experiences = CrowdedExperiences(kExperiences);
 
