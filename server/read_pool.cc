@@ -7,6 +7,7 @@ Result<std::unique_ptr<ReadPool>> ReadPool::Open(const std::string& location, st
   OpenOptions options;
   options.read_only = true;
   options.create = false;
+  options.display_name = OpenOptions::kServerDisplayName;  // answers name no path or URL
   for (std::size_t i = 0; i < size; ++i) {
     auto store = OpenStore(location, options);
     if (!store.ok()) return store.status();

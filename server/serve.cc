@@ -48,9 +48,11 @@ int RunServe(const ServeOptions& options) {
     out.close();
     std::rename((options.port_file + ".tmp").c_str(), options.port_file.c_str());
   }
+  // --db as given, but a PostgreSQL URL without its password.
   std::printf("bblib serving %s (library %s) on http://%s:%d/ (%s)\n",
-              options.service.db.c_str(), (*service)->uuid().c_str(), options.http.host.c_str(),
-              *port, options.service.read_only ? "read-only" : "read-write");
+              RedactedLocation(options.service.db).c_str(), (*service)->uuid().c_str(),
+              options.http.host.c_str(), *port,
+              options.service.read_only ? "read-only" : "read-write");
   std::fflush(stdout);
 
   std::thread watcher([&] {

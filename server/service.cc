@@ -25,6 +25,9 @@ Result<std::unique_ptr<Service>> Service::Open(const ServiceOptions& options, Me
   open.sync = options.sync;
   open.hold_writer_lock = true;
   open.background_checkpoint = true;  // commits never wait for a large checkpoint
+  // Failures after the open may reach a client: they name no path or URL (OpenStore's own
+  // failures still do, for the startup message).
+  open.display_name = OpenOptions::kServerDisplayName;
   BBLIB_ASSIGN_OR_RETURN(std::unique_ptr<Store> store, OpenStore(options.db, open));
   if (is_url && !options.read_only) {
     auto known = store->ListCaseBases();  // a database without case bases is a new library

@@ -14,6 +14,7 @@ Result<std::unique_ptr<StoreFollower>> StoreFollower::Open(const std::string& lo
   OpenOptions options;
   options.read_only = true;
   options.create = false;
+  options.display_name = OpenOptions::kServerDisplayName;  // answers name no path or URL
   BBLIB_ASSIGN_OR_RETURN(std::unique_ptr<Store> store, OpenStore(location, options));
   return std::unique_ptr<StoreFollower>(new StoreFollower(std::move(store), interval, synced));
 }

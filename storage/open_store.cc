@@ -6,6 +6,7 @@
 #include "storage/store.h"
 #ifdef BBLIB_HAVE_POSTGRES
 #include "storage/postgres/pg_store.h"
+#include "storage/postgres/pg_values.h"
 #endif
 
 namespace bblib {
@@ -24,6 +25,17 @@ Result<std::unique_ptr<Store>> OpenStore(const std::string& location,
 #endif
   }
   return SqliteStore::Open(location, options);
+}
+
+std::string RedactedLocation(const std::string& location) {
+  const bool postgres =
+      location.rfind("postgresql://", 0) == 0 || location.rfind("postgres://", 0) == 0;
+  if (!postgres) return location;
+#ifdef BBLIB_HAVE_POSTGRES
+  return pg::RedactLocation(location);
+#else
+  return location.substr(0, location.find("://") + 3) + "...";
+#endif
 }
 
 }  // namespace bblib

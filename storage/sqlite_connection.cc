@@ -19,13 +19,15 @@ Status SqliteStatus(int rc, const std::string& message, const std::string& displ
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
       return Status(StatusCode::kUnavailable,
-                    display + " is busy (another writer holds it): " + message);
+                    display + " is busy (another writer holds it; try again): " +
+                        sqlite3_errstr(rc));
     case SQLITE_CANTOPEN:
-      return NotFound("cannot open " + display + " (" + message + ")");
+      return NotFound("cannot open " + display + " (" + sqlite3_errstr(rc) + ")");
     case SQLITE_READONLY:
-      return FailedPrecondition(display + " is read-only (" + message + ")");
+      return FailedPrecondition(display + " is read-only (" + sqlite3_errstr(rc) + ")");
     case SQLITE_FULL:
-      return Status(StatusCode::kUnavailable, display + ": disk full (" + message + ")");
+      return Status(StatusCode::kUnavailable,
+                    display + ": disk full (" + sqlite3_errstr(rc) + ")");
     case SQLITE_CONSTRAINT:
       return Internal(display + ": constraint failed (" + message + ")");
     default:

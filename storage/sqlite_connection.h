@@ -84,6 +84,8 @@ class Connection {
 
   sqlite3* get() const { return db_.get(); }
   const std::string& display() const { return display_; }
+  // Names the library `display` in the messages from now on (OpenOptions::display_name).
+  void set_display(std::string display) { display_ = std::move(display); }
 
   // A cached prepared statement for `sql` (prepared on first use). The cache is keyed by the
   // text's address (SQL is written as literals) and checks the text on every hit, so a reused
@@ -123,7 +125,9 @@ class Connection {
   std::unordered_map<const char*, Cached> cache_;
 };
 
-// Converts an SQLite result code with its message into a Status naming `display`.
+// Converts an SQLite result code with its message into a Status naming `display`. The codes
+// a client can see (busy or locked, cannot open, read-only, full: not HTTP 500) carry SQLite's
+// fixed text for the code (sqlite3_errstr: no path, table or SQL) instead of `message`.
 Status SqliteStatus(int rc, const std::string& message, const std::string& display);
 
 }  // namespace bblib

@@ -187,6 +187,8 @@ Status SqliteStore::Initialize(const std::string& path, const OpenOptions& optio
   BBLIB_ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return DataLoss(path + " has no library UUID");
   uuid_ = stmt.Text(0);
+  // Open: from now on the messages may reach a client (OpenOptions::display_name).
+  if (!options.display_name.empty()) connection_->set_display(options.display_name);
   return Status::Ok();
 }
 
@@ -248,14 +250,15 @@ Result<const ConfigRef*> SqliteStore::Configuration(const CaseBaseInfo& casebase
 }
 
 Status SqliteStore::RequireWritable() const {
-  if (read_only_) return FailedPrecondition(path_ + " is open read-only");
+  if (read_only_) return FailedPrecondition(connection_->display() + " is open read-only");
   return Status::Ok();
 }
 
 Status SqliteStore::Checkpoint() {
   if (read_only_) return Status::Ok();  // a reader has nothing to move
   if (connection_->InTransaction()) {
-    return FailedPrecondition("cannot checkpoint " + path_ + " inside a write batch");
+    return FailedPrecondition("cannot checkpoint " + connection_->display() +
+                              " inside a write batch");
   }
   // RESTART, not TRUNCATE: the next commit writes over the file (WalSizeLimit above). Answers
   // (busy, wal frames, checkpointed frames); busy = 1 means readers kept part of it.
@@ -272,7 +275,7 @@ Result<std::string> SqliteStore::SynchronousMode() {
 
 Status SqliteStore::Backup(const std::string& out_path) {
   if (connection_->InTransaction()) {
-    return FailedPrecondition("cannot back up " + path_ + " inside a write batch");
+    return FailedPrecondition("cannot back up " + connection_->display() + " inside a write batch");
   }
   if (out_path == path_) return InvalidArgument("the backup would overwrite " + path_);
   std::string temp = out_path + ".tmp";
@@ -288,7 +291,7 @@ Status SqliteStore::Backup(const std::string& out_path) {
     int finish = sqlite3_backup_finish(raw);
     if (rc != SQLITE_DONE) {
       std::remove(temp.c_str());
-      return SqliteStatus(rc, sqlite3_errstr(rc), path_).Prefixed("backup");
+      return SqliteStatus(rc, sqlite3_errstr(rc), connection_->display()).Prefixed("backup");
     }
     if (finish != SQLITE_OK) {
       std::remove(temp.c_str());

@@ -51,6 +51,15 @@ struct OpenOptions {
   // experience, each a leaf of an index or of the evaluations touched (docs/storage_format.md).
   int page_size = kNewLibraryPageSize;
   static constexpr int kNewLibraryPageSize = 2048;
+  // What the store's messages call the library once it is open. Empty (the CLI): its file
+  // path, or its PostgreSQL URL without the password, with the engine's own error text. Set
+  // (the server: "the library"), failures after the open name only this and carry fixed texts
+  // instead of the engine's (no path, host, SQL or exception text), since they may reach an
+  // HTTP client; a failing open still names the location with the engine's text (it reaches
+  // the one who opens: the server's stderr at startup). Internal failures (HTTP 500, never
+  // shown to a client) keep the engine's text. docs/answer_text.md.
+  std::string display_name;
+  static constexpr const char* kServerDisplayName = "the library";  // what bblib serve sets
 };
 
 // What to do with a known name whose content differs.
@@ -202,5 +211,9 @@ class Store {
 // (`quick_check` for read-only opens), runs migrations for writable opens and refuses a database
 // newer than this code or one that is not a bblib library, naming the file.
 Result<std::unique_ptr<Store>> OpenStore(const std::string& location, const OpenOptions& options);
+
+// `location` as logs may show it: a PostgreSQL URL without its password (only its scheme when
+// built without PostgreSQL), a file path as it is.
+std::string RedactedLocation(const std::string& location);
 
 }  // namespace bblib

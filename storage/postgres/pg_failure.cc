@@ -30,44 +30,69 @@ bool IsConnectionState(const std::string& state) {
 }  // namespace
 
 // The one place where libpqxx exceptions become Status values.
-Failure Classify(std::exception_ptr error, const std::string& display) {
+Failure Classify(std::exception_ptr error, const std::string& display, bool engine_text) {
+  // The engine's text on one line, or `fixed` when it must not reach a client.
+  auto text = [engine_text](const char* what, const std::string& fixed) {
+    return engine_text ? OneLine(what) : fixed;
+  };
   try {
     std::rethrow_exception(error);
   } catch (const pqxx::broken_connection& e) {
-    return {Status(StatusCode::kUnavailable, display + " is unreachable: " + OneLine(e.what())),
+    return {Status(StatusCode::kUnavailable,
+                   display + " is unreachable: " +
+                       text(e.what(), "the connection to its database failed; try again")),
             true, true};
   } catch (const pqxx::in_doubt_error& e) {
     return {Status(StatusCode::kUnavailable,
                    display +
                        ": the connection broke during a commit, whose outcome is "
-                       "unknown; sending the same experiences again is safe (" +
-                       OneLine(e.what()) + ")"),
+                       "unknown; sending the same experiences again is safe" +
+                       (engine_text ? " (" + OneLine(e.what()) + ")" : std::string())),
             false, true};
   } catch (const pqxx::serialization_failure& e) {
-    return {
-        Status(StatusCode::kUnavailable, display + ": serialization failure: " + OneLine(e.what())),
-        true, false};
+    return {Status(StatusCode::kUnavailable,
+                   display + ": serialization failure: " +
+                       text(e.what(), "a concurrent write conflicted; try again")),
+            true, false};
   } catch (const pqxx::deadlock_detected& e) {
-    return {Status(StatusCode::kUnavailable, display + ": deadlock: " + OneLine(e.what())), true,
-            false};
+    return {Status(StatusCode::kUnavailable,
+                   display + ": deadlock: " +
+                       text(e.what(), "a concurrent write conflicted; try again")),
+            true, false};
   } catch (const pqxx::statement_completion_unknown& e) {
-    return {Status(StatusCode::kUnavailable, display + ": " + OneLine(e.what())), false, true};
+    return {Status(StatusCode::kUnavailable,
+                   display + ": " +
+                       text(e.what(), "the connection broke during a statement, whose outcome "
+                                      "is unknown; try again")),
+            false, true};
   } catch (const pqxx::sql_error& e) {
     const std::string& state = e.sqlstate();
     if (state == "40001" || state == "40P01") {
-      return {Status(StatusCode::kUnavailable, display + ": " + OneLine(e.what())), true, false};
+      return {Status(StatusCode::kUnavailable,
+                     display + ": " +
+                         text(e.what(), "a concurrent write conflicted (SQLSTATE " + state +
+                                            "); try again")),
+              true, false};
     }
     if (IsConnectionState(state)) {
-      return {Status(StatusCode::kUnavailable, display + " is unreachable: " + OneLine(e.what())),
+      return {Status(StatusCode::kUnavailable,
+                     display + " is unreachable: " +
+                         text(e.what(), "its database server is not accepting connections "
+                                        "(SQLSTATE " + state + "); try again")),
               true, true};
     }
     if (state == "55P03" || state == "57014") {  // lock_timeout, statement_timeout
-      return {Status(StatusCode::kUnavailable, display + " is busy: " + OneLine(e.what())), false,
-              false};
+      return {Status(StatusCode::kUnavailable,
+                     display + " is busy: " +
+                         text(e.what(), std::string(state == "55P03" ? "a lock" : "a statement") +
+                                            " timed out; try again")),
+              false, false};
     }
     return {Internal(display + ": " + OneLine(e.what())).With("sqlstate", state), false, false};
   } catch (const pqxx::failure& e) {
-    return {Status(StatusCode::kUnavailable, display + ": " + OneLine(e.what())), false, true};
+    return {Status(StatusCode::kUnavailable,
+                   display + ": " + text(e.what(), "the database connection failed; try again")),
+            false, true};
   } catch (const std::exception& e) {
     return {Internal(display + ": " + OneLine(e.what())), false, false};
   }

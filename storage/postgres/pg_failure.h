@@ -18,8 +18,11 @@ struct Failure {
 };
 
 // Classifies `error`; messages name `display` (the location without its password) and are one
-// line (libpq's multi-line texts are joined).
-Failure Classify(std::exception_ptr error, const std::string& display);
+// line (libpq's multi-line texts are joined). Without `engine_text` (a server's store:
+// OpenOptions::display_name) the failures a client can see (every kUnavailable) carry a fixed
+// text instead of libpq's or the server's, which may name hosts, sockets, relations or SQL;
+// kInternal (HTTP 500, logged, never shown) keeps it.
+Failure Classify(std::exception_ptr error, const std::string& display, bool engine_text = true);
 
 // Defaults for what the URL does not set (libpq parameters): connect_timeout (seconds, given),
 // and TCP keepalives (idle 30 s, then 3 probes 10 s apart) with tcp_user_timeout 60 s, so that

@@ -55,11 +55,12 @@ Result<std::unique_ptr<Store>> PgStore::Open(const std::string& url, const OpenO
 }
 
 Status PgStore::Initialize(const std::string& url, const OpenOptions& options) {
-  display_ = pg::RedactLocation(url);
+  location_ = pg::RedactLocation(url);
+  display_ = location_;
   read_only_ = options.read_only;
   lock_timeout_ms_ = options.busy_timeout_ms;
   conninfo_ = pg::WithConnectionDefaults(url, std::max(2, options.busy_timeout_ms / 1000));
-  return Transact(Mode::kSetup, [&](pg::Tx& tx) -> Status {
+  Status opened = Transact(Mode::kSetup, [&](pg::Tx& tx) -> Status {
     BBLIB_ASSIGN_OR_RETURN(int version, pg::ReadSchemaVersion(tx, display_));
     int latest = pg::LatestSchemaVersion();
     if (version == 0 && (read_only_ || !options.create)) {
@@ -89,6 +90,12 @@ Status PgStore::Initialize(const std::string& url, const OpenOptions& options) {
     synced_ = pg::Int(tx.exec1("SELECT changes FROM writer WHERE id = 1")[0]);
     return Status::Ok();
   });
+  // Open: from now on the messages may reach a client (OpenOptions::display_name).
+  if (opened.ok() && !options.display_name.empty()) {
+    display_ = options.display_name;
+    engine_text_ = false;
+  }
+  return opened;
 }
 
 void PgStore::Connect() {
@@ -163,7 +170,7 @@ Status PgStore::Transact(Mode mode, const std::function<Status(pg::Tx&)>& body) 
   } catch (...) {
     batch_ = outer;
     if (entered) LeaveScope(false);
-    pg::Failure failure = pg::Classify(std::current_exception(), display_);
+    pg::Failure failure = pg::Classify(std::current_exception(), display_, engine_text_);
     DropCaches();
     if (failure.retry || failure.reconnect) {
       batch_failure_ = failure.status;
@@ -207,7 +214,7 @@ Status PgStore::RunTopLevel(Mode mode, const std::function<Status(pg::Tx&)>& bod
       if (writer_taken_ && writer_changes_ - 1 == synced_) synced_ = writer_changes_;
       return Status::Ok();
     } catch (...) {
-      failure = pg::Classify(std::current_exception(), display_);
+      failure = pg::Classify(std::current_exception(), display_, engine_text_);
     }
     DropCaches();
     if (failure.reconnect) connection_.reset();

@@ -16,10 +16,12 @@
 // is reopened once per call.
 //
 // Failures: an unreachable server or a broken connection is kUnavailable naming the location
-// (password removed); a commit whose outcome is unknown is kUnavailable saying so (retrying is
-// safe: experiences are idempotent by id). Other database errors are kInternal. Caches (case
-// base schemas checked by revision, configuration names and contexts, which are never deleted)
-// are dropped on every rollback. Thread-compatible: one thread at a time, as store.h says.
+// (password removed), or once open OpenOptions::display_name with a fixed text instead of
+// libpq's (a server's store: no host, socket or SQL reaches a client); a commit whose outcome
+// is unknown is kUnavailable saying so (retrying is safe: experiences are idempotent by id).
+// Other database errors are kInternal. Caches (case base schemas checked by revision,
+// configuration names and contexts, which are never deleted) are dropped on every rollback.
+// Thread-compatible: one thread at a time, as store.h says.
 #pragma once
 
 #include <cstdint>
@@ -48,7 +50,7 @@ class PgStore final : public Store {
 
   const std::string& uuid() const override { return uuid_; }
   int schema_version() const override { return schema_version_; }
-  const std::string& location() const override { return display_; }
+  const std::string& location() const override { return location_; }
 
   Result<std::vector<Schema>> ListCaseBases() override;
   Result<Schema> GetCaseBase(const std::string& casebase) override;
@@ -127,7 +129,11 @@ class PgStore final : public Store {
   std::vector<EvaluationRecord> ReadEvaluations(pg::Tx& tx, const CaseBaseInfo& casebase);
 
   std::string conninfo_;  // the URL with a connect timeout
-  std::string display_;   // the URL without its password
+  std::string location_;  // the URL without its password
+  // What messages call the library: location_, or OpenOptions::display_name once open (then
+  // without the engine's text: engine_text_ false).
+  std::string display_;
+  bool engine_text_ = true;
   std::string uuid_;
   int schema_version_ = 0;
   bool read_only_ = false;

@@ -10,7 +10,7 @@ if(TARGET bblib_http)
   pkg_check_modules(HTTPLIB_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
   bblib_add_test(NAME server_test
     SOURCES http_test.cc http_guard_test.cc http_router_test.cc openapi_test.cc concurrency_test.cc keep_alive_test.cc
-    slow_client_test.cc health_test.cc metrics_test.cc pool_pressure_test.cc
+    slow_client_test.cc health_test.cc metrics_test.cc pool_pressure_test.cc answer_text_test.cc
     server_fixture.cc
     LIBS bblib_http bblib_service bblib_testing_store PkgConfig::HTTPLIB_TEST PkgConfig::YAMLCPP
     nlohmann_json::nlohmann_json)

@@ -231,5 +231,39 @@ TEST_F(PgTest, ConcurrentWritersOnOneLibraryCountEveryExperienceOnce) {
   EXPECT_EQ(forget->evaluations_removed, static_cast<std::int64_t>(reference.size()));
 }
 
+// A busy library (another transaction holds the writer row past the lock timeout): the CLI's
+// store names the database and says what PostgreSQL said; a server's store
+// (OpenOptions::display_name) says "the library" with a fixed text, so no host, relation or SQL
+// reaches a client (docs/answer_text.md). Both still tell their location to logs.
+TEST_F(PgTest, ABusyLibraryNamesTheDatabaseOnlyInTheCliStore) {
+  { Populate(*MustOpen(place_.Location("lib"))); }
+  OpenOptions cli;
+  cli.busy_timeout_ms = 200;
+  OpenOptions served = cli;
+  served.display_name = OpenOptions::kServerDisplayName;
+  auto cli_store = MustOpen(place_.Location("lib"), cli);
+  auto served_store = MustOpen(place_.Location("lib"), served);
+  ASSERT_NE(cli_store, nullptr);
+  ASSERT_NE(served_store, nullptr);
+  pqxx::connection holder(place_.Location("lib"));
+  pqxx::work hold(holder);
+  hold.exec("UPDATE writer SET changes = changes WHERE id = 1");
+  auto experiences = RandomExperiences(3, 1, "e", "op1");
+  auto cli_busy = cli_store->RecordExperiences("hexapod", experiences);
+  auto served_busy = served_store->RecordExperiences("hexapod", experiences);
+  hold.abort();
+  ASSERT_FALSE(cli_busy.ok());
+  EXPECT_EQ(cli_busy.status().code(), StatusCode::kUnavailable) << cli_busy.status().ToString();
+  EXPECT_EQ(cli_busy.status().message().rfind(cli_store->location() + " is busy: ", 0), 0u)
+      << cli_busy.status().message();
+  EXPECT_NE(cli_busy.status().message().find("lock timeout"), std::string::npos)
+      << cli_busy.status().message();
+  ASSERT_FALSE(served_busy.ok());
+  EXPECT_EQ(served_busy.status().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(served_busy.status().message(), "the library is busy: a lock timed out; try again");
+  EXPECT_EQ(served_store->location(), cli_store->location());
+  EXPECT_EQ(served_store->Count("hexapod")->experiences, 0);
+}
+
 }  // namespace
 }  // namespace bblib::testing
