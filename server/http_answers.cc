@@ -121,23 +121,6 @@ const httplib::Headers& SecurityHeaderMap(bool document) {
   return document ? *documents : *answers;
 }
 
-void CloseAfterAnswer(httplib::Response& res) {
-  auto answer = std::make_shared<std::string>(std::move(res.body));
-  res.body.clear();
-  std::string type = res.get_header_value("Content-Type");
-  res.headers.erase("Content-Type");  // set again by set_content_provider
-  res.set_header("Connection", "close");
-  res.set_content_provider(
-      answer->size(), type, [answer](std::size_t offset, std::size_t size, httplib::DataSink& sink) {
-        // Within the answer whatever cpp-httplib asks (Admit drops Range headers, which it
-        // would otherwise apply to the declared length, not to the answer).
-        if (offset < answer->size()) {
-          sink.write(answer->data() + offset, std::min(size, answer->size() - offset));
-        }
-        return false;  // all written: the failure makes cpp-httplib close the connection
-      });
-}
-
 void PoolPressure::Started() {
   // waiting_ first: between the two steps closing_ may exceed waiting_, which refuses a close
   // (the other order would allow one too many).

@@ -34,11 +34,6 @@ void SendStatus(httplib::Response& res, const Status& status);
 // five inserts (cpp-httplib's `ci` compares through tolower, a character at a time).
 const httplib::Headers& SecurityHeaderMap(bool document);
 
-// Sends `res`'s body through a content provider that writes all of it and then reports
-// failure, which makes cpp-httplib 0.11.4 close the connection after the answer (it decides
-// keep-alive from the request before routing; see PreRoute).
-void CloseAfterAnswer(httplib::Response& res);
-
 // The connections that wait for a worker, and the closes owed to them (NamedThreadPool counts,
 // the post-routing handler decides). cpp-httplib serves one connection per worker, so as many
 // keep-alive clients as workers (robots that post every second) would hold the whole pool, and

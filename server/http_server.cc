@@ -35,7 +35,11 @@ constexpr int kListenBacklog = 1024;
 void HttpServer::Impl::Configure() {
   server.set_tcp_nodelay(true);
   server.set_socket_options([this](socket_t sock) {
-    httplib::default_socket_options(sock);  // what cpp-httplib does without a hook
+    // SO_REUSEADDR (a restart binds while old connections are in TIME_WAIT), and not
+    // SO_REUSEPORT, which cpp-httplib's default_socket_options also sets: with it a second
+    // server binds the same port and the kernel spreads the connections over both libraries.
+    int yes = 1;
+    (void)::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
     listen_socket = sock;
   });
   server.set_keep_alive_max_count(static_cast<std::size_t>(options.keep_alive_max));
@@ -60,21 +64,25 @@ void HttpServer::Impl::Configure() {
         SendError(res, 500, "internal", "internal error", {});
       });
   server.set_error_handler([this](const httplib::Request& req, httplib::Response& res) {
-    // cpp-httplib's own failures (400 for a malformed request, 413 over the global cap ...),
-    // which PreRoute never saw: the security headers too. PreRoute's answers that close the
-    // connection have their body in a content provider.
+    // cpp-httplib's own failures (400 for a malformed request or a body cut off, 413 over the
+    // global cap, 414, 416 for a bad Range ...), which PreRoute never saw or whose body
+    // cpp-httplib left unread: the security headers too, and the connection ends after the
+    // answer (what is left of the request on it must not be parsed as the next request).
     if (res.headers.find("X-Content-Type-Options") == res.headers.end()) {
       for (const auto& [name, value] : ApiSecurityHeaders()) res.headers.emplace(name, value);
     }
-    // cpp-httplib's 414 (a request line over 8192 bytes) reads the headers but leaves a body
-    // unread on the connection, and keeps the connection: closed after the answer, as PreRoute's
-    // refusals are (the body would otherwise be parsed as the next request).
-    if (res.status == 414 && res.body.empty() && !res.content_provider_) {
-      SendError(res, 414, "bad_request", "the request line is over 8192 bytes", {});
-      MustCloseAfterAnswer(res);
+    if (!res.body.empty()) return;  // an answer of ours (SendError): the body was read
+    CloseConnectionAfterAnswer();
+    if (stopping.load(std::memory_order_acquire) && res.status == 400) {
+      // Stop shut the connection's reads down while its request was still arriving.
+      res.set_header("Retry-After", "1");
+      SendError(res, 503, "unavailable", "the server is shutting down: send the request again",
+                {});
       return;
     }
-    if (res.body.empty() && !res.content_provider_) {
+    if (res.status == 414) {
+      SendError(res, 414, "bad_request", "the request line is over 8192 bytes", {});
+    } else {
       SendError(res, res.status, res.status == 413 ? "too_large" : "bad_request",
                 res.status == 413 ? "the body is too large" : "malformed request", {});
     }
@@ -82,20 +90,20 @@ void HttpServer::Impl::Configure() {
   });
   // cpp-httplib adds "Keep-Alive: timeout, max" to every answer that does not close its
   // connection, and "Connection: close" to those that do (the client asked, keep_alive_max);
-  // PreRoute's answers that close the connection say "Connection: close" alone.
+  // the answers whose connection ConnectionServer ends say "Connection: close" alone.
   // While connections wait for a worker, one answer per waiting connection ends its connection
   // (PoolPressure); an answer that closes anyway counts as one.
-  server.set_post_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    if (pressure.waiting() > 0 && !stopping.load(std::memory_order_acquire)) {
-      if (res.get_header_value("Connection") == "close") {
+  server.set_post_routing_handler([this](const httplib::Request&, httplib::Response& res) {
+    if (pressure.waiting() > 0) {
+      if (ConnectionClosesAfterAnswer() || res.get_header_value("Connection") == "close") {
         (void)pressure.TakeClose();  // its worker moves on anyway
-      } else if (!res.content_provider_ && !res.body.empty() && req.method != "HEAD" &&
-                 pressure.TakeClose()) {
-        (void)TryCloseAfterAnswer(res);
+      } else if (pressure.TakeClose()) {
+        CloseConnectionAfterAnswer();
       }
     }
-    if (res.content_provider_ && res.get_header_value("Connection") == "close") {
+    if (ConnectionClosesAfterAnswer()) {
       res.headers.erase("Keep-Alive");
+      res.set_header("Connection", "close");
     }
   });
   server.set_logger(
@@ -161,14 +169,10 @@ void HttpServer::Stop() {
     }
   }
   const bool running = impl_->server.is_running();
-  // Answers whose body is in a content provider are written first: cpp-httplib writes no
-  // provider's body after the listening socket is closed, so they would end after their
-  // headers. Bounded (a client that does not read its answer must not hold the stop).
-  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
-  while (impl_->closing_answers.load(std::memory_order_seq_cst) > 0 &&
-         std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
+  // Answers still being sent get 1 s more at most: a client that does not read its answer
+  // loses it instead of holding the stop (each wait for room to send would otherwise take up
+  // to the write timeout, as often as the answer needs).
+  impl_->server.LimitWrites(std::chrono::steady_clock::now() + std::chrono::seconds(1));
   if (running) impl_->server.stop();  // closes the listening socket: nothing new is accepted
   impl_->watch.Stop();
   // No handler starts from now on, and every accepted connection whose worker is not in a

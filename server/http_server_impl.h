@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "server/connection_watch.h"
+#include "server/http_connection.h"
 #include "server/http_answers.h"
 #include "server/http_guard.h"
 #include "server/http_router.h"
@@ -40,12 +41,8 @@ struct HttpServer::Impl {
   std::atomic<bool> stopping{false};  // Stop() was called
   std::atomic<bool> serve_called{false};    // Serve() began (see there)
   std::atomic<bool> serve_returned{false};  // and returned
-  // Answers whose body is in a content provider (CloseAfterAnswer) and not yet written:
-  // cpp-httplib writes no provider's body once the listening socket is closed, so Stop waits
-  // for them before it closes it (TryCloseAfterAnswer, Stop; seq_cst with `stopping`).
-  std::atomic<int> closing_answers{0};
   ConnectionWatch watch;
-  httplib::Server server;
+  ConnectionServer server;  // cpp-httplib's parser and handlers, bblib's connection loop
   int port = 0;
   socket_t listen_socket = INVALID_SOCKET;  // recorded by the socket-options hook, before bind
 
@@ -58,12 +55,12 @@ struct HttpServer::Impl {
         auth{options.token, options.read_token},
         pressure(std::chrono::milliseconds(std::max(0, options.pool_close_stale_ms))),
         watch(std::chrono::seconds(std::max(0, options.request_timeout_s)),
-              std::chrono::seconds(std::max(0, options.keep_alive_timeout_s))) {}
+              std::chrono::seconds(std::max(0, options.keep_alive_timeout_s))),
+        server(ConnectionLimits{static_cast<std::size_t>(std::max(1, options.keep_alive_max)),
+                                options.keep_alive_timeout_s, options.read_timeout_s,
+                                options.write_timeout_s}) {}
 
   httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
-  bool TryCloseAfterAnswer(httplib::Response& res);
-  void MustCloseAfterAnswer(httplib::Response& res);
-  void ReleaseClose();
   httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
   void Handle(const httplib::Request& req, httplib::Response& res);
   void Log(const httplib::Request& req, const httplib::Response& res);

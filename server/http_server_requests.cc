@@ -28,10 +28,6 @@ struct RequestState {
   // Set by Admit, cleared by Log: cpp-httplib's own answers (400 for a request it cannot parse,
   // 414) never reach Admit, and must not be logged with the thread's previous request's route.
   bool admitted = false;
-  // This answer's body is in CloseAfterAnswer's content provider, counted in closing_answers
-  // (released by Log: cpp-httplib 0.11.4 logs every answer it wrote or tried to; were one ever
-  // not logged, its count would only make Stop wait its 500 ms).
-  bool closing = false;
 };
 thread_local RequestState tls_request;
 
@@ -59,60 +55,35 @@ const std::string& HeaderValue(const httplib::Request& req, const std::string& k
 
 }  // namespace
 
-// A request answered here leaves its body unread on the connection, so the answer must end
-// the connection: kept alive, cpp-httplib would parse the body as the next request when it
-// arrives (a 400, or a request the body spells, past the Host and token checks that refused
-// this one). cpp-httplib 0.11.4 decides to keep a connection before routing, from the request's
-// headers only, and closes it when writing an answer fails. So the answer is sent by a content
-// provider that writes all of it and then reports failure: the client gets the whole answer,
-// with "Connection: close", and the server closes the socket after it. Requests without a body
-// keep their connection.
+// A request answered here, or one whose body cpp-httplib would not read, leaves its body on
+// the connection, so its answer ends the connection (CloseConnectionAfterAnswer, ConnectionServer):
+// kept alive, the body would be parsed as the next request when it arrives (a 400, or a request
+// the body spells, past the Host and token checks that refused this one: request smuggling).
+// cpp-httplib 0.11.4 reads the body of a POST and of a DELETE with a Content-Length; a GET, HEAD
+// or OPTIONS that declares a body is refused. Requests without a body keep their connection.
 httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Request& req,
                                                             httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
   HR outcome = Admit(req, res);
-  if (outcome != HR::Handled || res.body.empty()) return outcome;
   const std::string& length = HeaderValue(req, Names().content_length);
   // A POST without a length may still be sending a body (cpp-httplib would read it until the
   // connection closes), so it is treated as one that has a body.
   const bool no_body = HeaderValue(req, Names().transfer_encoding).empty() &&
                        (length == "0" || (length.empty() && req.method != "POST"));
   if (no_body) return outcome;  // nothing is left unread
-  // The unread body must never be parsed as the next request: closed even while stopping.
-  MustCloseAfterAnswer(res);
-  return outcome;
-}
-
-// An optional close (PoolPressure): CloseAfterAnswer unless Stop began; counted until Log (Stop
-// waits for the count). The increment comes before the look at `stopping` and Stop stores
-// `stopping` before it looks at the count (both seq_cst): either Stop sees this answer and
-// waits for it, or this answer sees Stop and keeps its plain body (the connection's reads are
-// shut down after it, or its keep-alive loop ends with the listening socket).
-bool HttpServer::Impl::TryCloseAfterAnswer(httplib::Response& res) {
-  closing_answers.fetch_add(1, std::memory_order_seq_cst);
-  if (stopping.load(std::memory_order_seq_cst)) {
-    closing_answers.fetch_sub(1, std::memory_order_seq_cst);
-    return false;
+  if (outcome == HR::Handled) {
+    CloseConnectionAfterAnswer();  // also while stopping: never a request smuggled in a body
+    return outcome;
   }
-  tls_request.closing = true;
-  CloseAfterAnswer(res);
-  return true;
-}
-
-// A close the connection needs (a body left unread: PreRoute's refusals, cpp-httplib's 414):
-// always, also while stopping; counted like the optional ones so Stop waits for its body. One
-// made after Stop's wait may lose its body to the closed listening socket (cpp-httplib writes
-// no provider body then), but its connection still closes: never a request smuggled in a body.
-void HttpServer::Impl::MustCloseAfterAnswer(httplib::Response& res) {
-  closing_answers.fetch_add(1, std::memory_order_seq_cst);
-  tls_request.closing = true;
-  CloseAfterAnswer(res);
-}
-
-void HttpServer::Impl::ReleaseClose() {
-  if (!tls_request.closing) return;
-  tls_request.closing = false;
-  closing_answers.fetch_sub(1, std::memory_order_seq_cst);
+  if (req.method != "POST" && req.method != "DELETE") {
+    SendError(res, 400, "bad_body",
+              req.method + " requests carry no body here (a Content-Length or Transfer-Encoding "
+                           "was sent)",
+              {{"field", "Content-Length"}});
+    CloseConnectionAfterAnswer();
+    return HR::Handled;
+  }
+  return outcome;
 }
 
 // The checks before the body is read; Handled with the answer in `res` when one fails.
@@ -239,7 +210,6 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
 }
 
 void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response& res) {
-  ReleaseClose();  // the answer is written (cpp-httplib logs after the body)
   watch.Answered(req.remote_addr, req.remote_port);  // the next request's clock starts
   // cpp-httplib's own answers were never admitted: no route, and no start time (0 s).
   const bool admitted = tls_request.admitted;

@@ -14,9 +14,9 @@ if(TARGET bblib_http)
     server_fixture.cc
     LIBS bblib_http bblib_service bblib_testing_store PkgConfig::HTTPLIB_TEST PkgConfig::YAMLCPP
     nlohmann_json::nlohmann_json)
-  # HttpServer::Stop under a saturated pool (about 4 s).
+  # HttpServer::Stop under a saturated pool (about 4 s), and the connection loop (about 5 s).
   bblib_add_test(NAME server_stop_test
-    SOURCES stop_test.cc server_fixture.cc
+    SOURCES stop_test.cc connection_test.cc server_fixture.cc
     LIBS bblib_http bblib_service bblib_testing_store PkgConfig::HTTPLIB_TEST
     nlohmann_json::nlohmann_json)
   bblib_add_test(NAME maturity_http_test

@@ -1,6 +1,6 @@
 // HttpServer::Stop while a small pool is saturated: keep-alive clients hold every worker (one
-// holds it with a half-sent body), more connections wait for one, so answers go out through
-// CloseAfterAnswer (server/http_answers.h) when Stop comes (docs/server.md, "Slow clients,
+// holds it with a half-sent body), more connections wait for one, so answers end their
+// connections (ConnectionServer, server/http_connection.h) when Stop comes (docs/server.md, "Slow clients,
 // saturated pools, shutdown"). Checked: the stop takes under 2 s, no client hangs, every answer
 // is complete and valid (none cut short), every committed write is answered and every
 // acknowledged one is in the library after reopening.
@@ -290,14 +290,17 @@ TEST(StopTest, StopUnderASaturatedPoolAnswersEveryRequestItHandledAndKeepsEveryW
   }
 }
 
-// A request refused before its body is read (here: a wrong Host) must close its connection even
-// while Stop waits for closing answers: else its unread body is parsed as the next request and
-// run past the Host and token checks (request smuggling). The review of session 11 found that
-// skipping every close once Stop began did exactly that during the wait (the body's POST was
-// answered 201 and stored). Set-up: 2 workers; one blocked writing a 4.9 MB answer that closes
-// its connection (a newcomer waits for a worker) to a client that reads nothing, so Stop waits
-// for it; the other worker serves a keep-alive client that sends the refused request then.
-TEST(StopTest, ARefusalDuringStopsWaitClosesItsConnectionSoItsBodyIsNeverRun) {
+// A request refused before its body is read (here: a wrong Host) must end its connection also
+// while the server stops: else its unread body is parsed as the next request and run past the
+// Host and token checks (request smuggling). The review of session 11 found that skipping
+// every close once Stop began did exactly that (the body's POST was answered 201 and stored)
+// while Stop waited for a closing answer. Since session 12 Stop waits for no answer, and a
+// refusal that comes during it either gets its 403 with "Connection: close" or finds its
+// connection's reads shut down (no answer): either way the body is never run. Set-up: 2
+// workers; one blocked writing a 4.9 MB answer to a client that reads nothing (which must not
+// hold the stop either); the other serves a keep-alive client that sends the refused request
+// right after Stop began.
+TEST(StopTest, ARefusalDuringTheStopEndsItsConnectionSoItsBodyIsNeverRun) {
   HttpOptions options;
   options.threads = 2;
   options.keep_alive_timeout_s = 10;
@@ -327,8 +330,9 @@ TEST(StopTest, ARefusalDuringStopsWaitClosesItsConnectionSoItsBodyIsNeverRun) {
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_TRUE(slow_reader->Send(get_big.substr(get_big.size() - 1)));  // never read
   ASSERT_TRUE(slow_reader->ReadableWithin(std::chrono::seconds(10)));    // its answer started
+  const auto stop_began = Clock::now();
   std::thread stopper([&] { server.Shutdown(); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // Stop waits for the big answer
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
   const std::string inner_body =
       R"({"name": "smuggled", "type": "parameter", "parameters": {"a": {"b": 1}}})";
   const std::string inner = "POST /v1/casebases/hexapod/behaviors HTTP/1.1\r\n" + host +
@@ -338,15 +342,19 @@ TEST(StopTest, ARefusalDuringStopsWaitClosesItsConnectionSoItsBodyIsNeverRun) {
                               "Host: evil.example\r\nContent-Type: application/json\r\n"
                               "Content-Length: " + std::to_string(inner.size()) + "\r\n\r\n"));
   const std::string refusal = keep_alive.ReadAnswer(&closed, std::chrono::seconds(2));
-  EXPECT_EQ(refusal.rfind("HTTP/1.1 403", 0), 0u) << refusal;
-  EXPECT_NE(refusal.find("Connection: close"), std::string::npos) << refusal;
+  if (!refusal.empty()) {  // else the connection's reads were shut down first
+    EXPECT_EQ(refusal.rfind("HTTP/1.1 403", 0), 0u) << refusal;
+    EXPECT_NE(refusal.find("Connection: close"), std::string::npos) << refusal;
+  }
   (void)keep_alive.Send(inner);  // the declared body: it must not be run
   std::string after;
   for (int i = 0; i < 2 && !closed; ++i) after += keep_alive.ReadAnswer(&closed, std::chrono::seconds(2));
   EXPECT_EQ(after.find("HTTP/1.1"), std::string::npos) << "the refused request's body was run:\n"
                                                       << after;
-  slow_reader.reset();  // the blocked worker's write ends
-  stopper.join();
+  stopper.join();  // the client that reads nothing does not hold it
+  EXPECT_LT(std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - stop_began).count(),
+            2000);
+  slow_reader.reset();
   auto store = testing::OpenReadOnly(server.db());
   ASSERT_TRUE(store.ok()) << store.status().ToString();
   auto content = (*store)->Read("hexapod");
