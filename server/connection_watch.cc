@@ -1,6 +1,7 @@
 #include "server/connection_watch.h"
 
 #include <dirent.h>
+#include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
 #include <pthread.h>
@@ -35,40 +36,49 @@ std::string Peer(std::string_view addr, int port) {
 // Calls `fn(fd, peer)` for each socket of this process whose local port is `port` and that has a
 // peer ("addr:port" as cpp-httplib's remote_addr and remote_port spell it: getnameinfo's numeric
 // host). The listening socket has no peer; a client socket of this process has its own port.
+// `fd` is a duplicate made before the socket is looked at, and closed after `fn`: a number
+// closed and reused meanwhile by another thread (a connection ending, a new one accepted, a
+// database socket) is never looked at as one socket and acted on as another.
 template <typename Fn>
 void ForEachAccepted(int port, Fn&& fn) {
-  DIR* fds = ::opendir("/proc/self/fd");
-  if (fds == nullptr) return;
-  const int own = ::dirfd(fds);
-  while (dirent* entry = ::readdir(fds)) {
-    char* end = nullptr;
-    const long number = std::strtol(entry->d_name, &end, 10);
-    if (end == entry->d_name || *end != '\0' || number == own) continue;
-    const int fd = static_cast<int>(number);
+  std::vector<int> numbers;  // read first: the duplicates below must not join the listing
+  if (DIR* fds = ::opendir("/proc/self/fd")) {
+    const int own = ::dirfd(fds);
+    while (dirent* entry = ::readdir(fds)) {
+      char* end = nullptr;
+      const long number = std::strtol(entry->d_name, &end, 10);
+      if (end == entry->d_name || *end != '\0' || number == own) continue;
+      numbers.push_back(static_cast<int>(number));
+    }
+    ::closedir(fds);
+  }
+  for (const int number : numbers) {
+    const int fd = ::fcntl(number, F_DUPFD_CLOEXEC, 0);
+    if (fd < 0) continue;  // closed meanwhile
     struct stat info {};
-    if (::fstat(fd, &info) != 0 || !S_ISSOCK(info.st_mode)) continue;
     sockaddr_storage local{};
     socklen_t length = sizeof(local);
-    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &length) != 0) continue;
     int local_port = -1;
-    if (local.ss_family == AF_INET) {
-      local_port = ntohs(reinterpret_cast<const sockaddr_in*>(&local)->sin_port);
-    } else if (local.ss_family == AF_INET6) {
-      local_port = ntohs(reinterpret_cast<const sockaddr_in6*>(&local)->sin6_port);
+    if (::fstat(fd, &info) == 0 && S_ISSOCK(info.st_mode) &&
+        ::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &length) == 0) {
+      if (local.ss_family == AF_INET) {
+        local_port = ntohs(reinterpret_cast<const sockaddr_in*>(&local)->sin_port);
+      } else if (local.ss_family == AF_INET6) {
+        local_port = ntohs(reinterpret_cast<const sockaddr_in6*>(&local)->sin6_port);
+      }
     }
-    if (local_port != port) continue;
     sockaddr_storage peer{};
     length = sizeof(peer);
-    if (::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &length) != 0) continue;
     char host[NI_MAXHOST];
     char service[NI_MAXSERV];
-    if (::getnameinfo(reinterpret_cast<sockaddr*>(&peer), length, host, sizeof(host), service,
-                      sizeof(service), NI_NUMERICHOST | NI_NUMERICSERV) != 0) {
-      continue;
+    if (local_port == port &&
+        ::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &length) == 0 &&
+        ::getnameinfo(reinterpret_cast<sockaddr*>(&peer), length, host, sizeof(host), service,
+                      sizeof(service), NI_NUMERICHOST | NI_NUMERICSERV) == 0) {
+      fn(fd, Peer(host, std::atoi(service)));
     }
-    fn(fd, Peer(host, std::atoi(service)));
+    ::close(fd);
   }
-  ::closedir(fds);
 }
 
 struct ThreadSlot {
