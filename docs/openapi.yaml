@@ -28,10 +28,13 @@ info:
        application/x-yaml, text/yaml and text/x-yaml); a malformed Content-Length is a 400; a
        Content-Length over the route's cap (`--max-body`, 8 MiB by default; import 256 MiB or
        `--max-body` when larger; GET routes have the same cap) is a 413. Such an answer closes
-       the connection (the body is never read).
-    Before these, cpp-httplib answers a request line over 8192 bytes with 414, which closes the
-    connection (its headers are not parsed, so a body would be left unread), and a request it
-    cannot parse with 400. With --cors-origin, OPTIONS on any path is a 204 preflight answer
+       the connection (the body is never read). A GET, HEAD or OPTIONS that declares a body (a
+       Content-Length other than 0, or a Transfer-Encoding) is a 400 bad_body and closes the
+       connection too: such bodies are never read, and must not be taken for the next request.
+    Before these, cpp-httplib answers a request line over 8192 bytes with 414, a request it
+    cannot parse (a header line over its limit, for one) with 400, and a Range header it cannot
+    parse with 416; each of these closes the connection (a body would be left unread). Requests
+    may be pipelined: each is answered in turn. With --cors-origin, OPTIONS on any path is a 204 preflight answer
     (Access-Control-Allow-Origin, -Methods, -Headers) after the Host check; without it OPTIONS
     is a 405 like any other method a path does not serve. HEAD is answered as GET.
     Then the route's own checks: 400 for malformed JSON, wrong types and non-finite numbers;
@@ -59,14 +62,14 @@ components:
       schema: {type: string}
   headers:
     Connection:
-      description: "close when the request's body was refused unread (always on a 414)"
+      description: "close when the request's body was refused unread, and on every answer cpp-httplib makes itself (400, 413, 414, 416)"
       schema: {type: string}
   responses:
     BadRequest:
       description: >-
         code invalid_argument: malformed JSON, a wrong type, a non-finite number, a bad query
-        parameter (details.field names it); bad_body: a malformed Content-Length; bad_request:
-        a request cpp-httplib cannot parse
+        parameter (details.field names it); bad_body: a malformed Content-Length, or a GET,
+        HEAD or OPTIONS that declares a body; bad_request: a request cpp-httplib cannot parse
       content:
         application/json:
           schema: {$ref: "#/components/schemas/Error"}
@@ -126,6 +129,15 @@ components:
       description: >-
         code bad_request: the request line is over 8192 bytes (a long query string); answered
         by cpp-httplib before any other check; closes the connection
+      headers:
+        Connection: {$ref: "#/components/headers/Connection"}
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+    RangeNotSatisfiable:
+      description: >-
+        code bad_request: a Range header cpp-httplib cannot parse (the API serves no byte
+        ranges: a Range header it can parse is ignored); the connection closes
       headers:
         Connection: {$ref: "#/components/headers/Connection"}
       content:
@@ -483,6 +495,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /metrics:
@@ -504,6 +517,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
   /v1/casebases:
     get:
       summary: the case bases with their counts
@@ -521,6 +535,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
     post:
@@ -545,6 +560,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -567,6 +583,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /v1/casebases/{cb}/features:
@@ -593,6 +610,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -615,6 +633,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
     post:
@@ -645,6 +664,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -667,6 +687,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /v1/casebases/{cb}/configurations:
@@ -688,6 +709,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
     post:
@@ -718,6 +740,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -740,6 +763,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /v1/casebases/{cb}/experiences:
@@ -775,6 +799,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -797,6 +822,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /v1/casebases/{cb}/query:
@@ -824,6 +850,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
   /v1/casebases/{cb}/evaluations:
@@ -850,6 +877,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /v1/casebases/{cb}/stats:
@@ -882,6 +910,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
   /v1/casebases/{cb}/plots/{name}:
@@ -914,6 +943,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -934,6 +964,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
   /dashboard.js:
     get:
       summary: the dashboard's script
@@ -951,6 +982,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
   /dashboard.css:
     get:
       summary: the dashboard's style sheet
@@ -968,6 +1000,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
   /v1/casebases/{cb}/import:
     parameters: [{$ref: "#/components/parameters/casebase"}]
     post:
@@ -1006,6 +1039,7 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "422": {$ref: "#/components/responses/Unprocessable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}
@@ -1032,5 +1066,6 @@ paths:
         "413": {$ref: "#/components/responses/TooLarge"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "416": {$ref: "#/components/responses/RangeNotSatisfiable"}
         "500": {$ref: "#/components/responses/Internal"}
         "503": {$ref: "#/components/responses/Unavailable"}

@@ -82,6 +82,10 @@ void HttpServer::Impl::Configure() {
     }
     if (res.status == 414) {
       SendError(res, 414, "bad_request", "the request line is over 8192 bytes", {});
+    } else if (res.status == 416) {
+      SendError(res, 416, "bad_request",
+                "the Range header cannot be parsed (the API serves no byte ranges)",
+                {{"field", "Range"}});
     } else {
       SendError(res, res.status, res.status == 413 ? "too_large" : "bad_request",
                 res.status == 413 ? "the body is too large" : "malformed request", {});

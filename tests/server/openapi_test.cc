@@ -429,6 +429,8 @@ void OpenApiTest::ProbeEveryOperation(TestServer& server) {
         {414});
     Check(server, {method, url, "0\r\n\r\n", {"Transfer-Encoding: chunked"}}, {411});
     Check(server, {method, url, "{}", {"Content-Encoding: gzip"}}, {415});
+    Check(server, {method, url, body, {"Range: x"}}, {416});  // cpp-httplib's, before routing
+    if (!post && method != "DELETE") Check(server, {method, url, "{}", {}}, {400});  // a body
     Reply host = Check(
         server, {method, url, body, {"Host: rebind.example:" + std::to_string(server.port())}},
         {403});
