@@ -21,6 +21,7 @@ using Clock = std::chrono::steady_clock;
 constexpr std::int64_t kNoDeadline = std::numeric_limits<std::int64_t>::max();
 
 thread_local bool tls_close_after_answer = false;
+thread_local bool tls_reading_headers = false;  // the current request's headers are not read yet
 
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
@@ -79,10 +80,21 @@ class Connection final : public httplib::Stream {
       in_begin_ = 0;
       in_end_ = static_cast<std::size_t>(n);
     }
-    const std::size_t n = std::min(size, in_end_ - in_begin_);
+    std::size_t n = std::min(size, in_end_ - in_begin_);
+    if (tls_reading_headers) {
+      if (header_bytes_ >= kHeaderCap) return -1;  // an endless header section
+      n = std::min(n, kHeaderCap - header_bytes_);
+      header_bytes_ += n;
+    }
     std::memcpy(ptr, in_.data() + in_begin_, n);
     in_begin_ += n;
     return static_cast<ssize_t>(n);
+  }
+
+  // A new request begins: its request line and headers are counted against kHeaderCap.
+  void StartRequest() {
+    header_bytes_ = 0;
+    tls_reading_headers = true;
   }
 
   ssize_t write(const char* ptr, std::size_t size) override {
@@ -199,6 +211,7 @@ class Connection final : public httplib::Stream {
   int remote_port_ = 0, local_port_ = 0;
   std::array<char, 4096> in_{};
   std::size_t in_begin_ = 0, in_end_ = 0;
+  std::size_t header_bytes_ = 0;  // of the current request, while its headers are read
   mutable std::string out_;  // gathered writes (Flush is called from const reads)
   mutable bool failed_ = false;
 };
@@ -207,6 +220,7 @@ class Connection final : public httplib::Stream {
 
 void CloseConnectionAfterAnswer() { tls_close_after_answer = true; }
 bool ConnectionClosesAfterAnswer() { return tls_close_after_answer; }
+void RequestHeadersRead() { tls_reading_headers = false; }
 
 ConnectionServer::ConnectionServer(ConnectionLimits limits)
     : limits_(limits), write_deadline_ns_(kNoDeadline) {}
@@ -227,12 +241,14 @@ bool ConnectionServer::process_and_close_socket(socket_t sock) {
   for (std::size_t left = std::max<std::size_t>(1, limits_.keep_alive_max); left > 0; --left) {
     if (stopped() || !connection.WaitForRequest(limits_.keep_alive_timeout_s, stopped)) break;
     tls_close_after_answer = false;
+    connection.StartRequest();
     bool client_closes = false;
     ok = process_request(connection, left == 1, client_closes, nullptr);
     const bool sent = connection.Flush();
     if (!ok || !sent || client_closes || tls_close_after_answer) break;
   }
   tls_close_after_answer = false;
+  tls_reading_headers = false;
   ::shutdown(sock, SHUT_RDWR);
   ::close(sock);
   return ok;

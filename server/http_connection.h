@@ -37,6 +37,13 @@ namespace bblib {
 void CloseConnectionAfterAnswer();
 // Whether the current answer ends its connection (for its headers).
 bool ConnectionClosesAfterAnswer();
+// The worker's current request has its request line and headers read (PreRoute): from now on
+// its reads are its body's, which the route's cap bounds. Before it, a request line and header
+// section over kHeaderCap bytes fail the read (cpp-httplib's 400, and the connection ends):
+// cpp-httplib bounds a header line but not how many there are, nor a request line's length
+// before it has read all of it.
+void RequestHeadersRead();
+inline constexpr std::size_t kHeaderCap = 64 * 1024;
 
 struct ConnectionLimits {
   std::size_t keep_alive_max = 100;  // requests per connection

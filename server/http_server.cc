@@ -62,6 +62,9 @@ void HttpServer::Impl::Configure() {
   server.set_exception_handler(
       [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         SendError(res, 500, "internal", "internal error", {});
+        // It may have come before the body was read (PreRoute): never keep a connection
+        // whose request may be left on it.
+        CloseConnectionAfterAnswer();
       });
   server.set_error_handler([this](const httplib::Request& req, httplib::Response& res) {
     // cpp-httplib's own failures (400 for a malformed request or a body cut off, 413 over the

@@ -64,6 +64,7 @@ const std::string& HeaderValue(const httplib::Request& req, const std::string& k
 httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Request& req,
                                                             httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
+  RequestHeadersRead();  // what is read from now on is the body (the route's cap bounds it)
   HR outcome = Admit(req, res);
   const std::string& length = HeaderValue(req, Names().content_length);
   // A POST without a length may still be sending a body (cpp-httplib would read it until the

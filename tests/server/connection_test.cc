@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "server/http_connection.h"
 #include "server/http_server.h"
 #include "tests/server/server_fixture.h"
 
@@ -116,6 +117,34 @@ TEST(ConnectionTest, PipelinedRequestsAreEachAnswered) {
   }
   EXPECT_EQ(count, 3u) << answers;
   EXPECT_FALSE(closed);
+}
+
+// cpp-httplib bounds a header line (8 KB) but not how many there are: a client sending header
+// lines without end, faster than the worker reads them, was never cut (a review measured 400 MB
+// read in 4.9 s, the server growing by 600 MB). The request line and headers are now capped at
+// kHeaderCap: past it the request is a 400 and its connection ends.
+TEST(ConnectionTest, AnEndlessHeaderSectionIsRefusedAfterTheCap) {
+  TestServer server;
+  RawConnection connection(server.port());
+  ASSERT_TRUE(connection.Send("GET /v1/health HTTP/1.1\r\n" + GoodHost(server)));
+  const std::string line = "X-Pad: " + std::string(4000, 'a') + "\r\n";
+  std::size_t sent = 0;
+  while (sent < 4 * kHeaderCap && connection.Send(line)) sent += line.size();  // bounded
+  bool closed = false;
+  // At once: well within the 5 s read timeout that would end a stalled header section too.
+  std::string answer = connection.ReadAnswer(&closed, std::chrono::seconds(2));
+  EXPECT_EQ(answer.rfind("HTTP/1.1 400", 0), 0u) << answer.substr(0, 200);
+  for (int i = 0; i < 3 && !closed; ++i) {
+    answer += connection.ReadAnswer(&closed, std::chrono::milliseconds(500));
+  }
+  EXPECT_TRUE(closed);
+  // Headers just under the cap are served.
+  RawConnection fits(server.port());
+  std::string request = "GET /v1/health HTTP/1.1\r\n" + GoodHost(server);
+  while (request.size() + line.size() + 2 < kHeaderCap) request += line;
+  ASSERT_TRUE(fits.Send(request + "\r\n"));
+  const std::string served = fits.ReadAnswer(&closed, std::chrono::seconds(5));
+  EXPECT_EQ(served.rfind("HTTP/1.1 200", 0), 0u) << served.substr(0, 200);
 }
 
 // A client that reads nothing of a 4.9 MB answer: each wait for room to send takes up to the
