@@ -31,8 +31,8 @@
 // receiving side of every accepted connection whose worker is not in a handler is shut down, so
 // workers waiting for bytes (an idle keep-alive connection, a request cut off after its headers)
 // end at once, while a request being handled keeps its connection and gets its whole answer.
-// (cpp-httplib 0.11.4 writes nothing to a socket whose receiving side is shut down: its
-// is_writable() peeks the end of the stream. So a connection is either shut down or answered.)
+// (cpp-httplib's own stream wrote nothing to a socket whose receiving side was shut down; the
+// server's stream, server/http_connection.h, still sends its answer, and the rule stays.)
 // A handler's check and Stop's look at that worker's phase take the worker's slot lock, so a
 // request is either handled and answered, or refused before anything of it was done.
 //

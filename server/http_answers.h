@@ -1,6 +1,5 @@
 // The answers of the HTTP adapter (server/http_server.cc): the one error body and its sending,
-// the security header maps, the content provider that closes a connection after its answer,
-// and the worker pool that names its threads and counts the connections waiting for one.
+// the security header maps, and the worker pool that names its threads and counts the connections waiting for one.
 // Internal to bblib_http (includes httplib.h: keep it out of files that use Eigen).
 #pragma once
 
