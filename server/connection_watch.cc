@@ -94,9 +94,10 @@ void ConnectionWatch::CloseForStop(int port) {
   // worker that took its slot lock before us is in kHandling when we look (and keeps its
   // connection); one after us sees the flag and refuses (Handling).
   CloseHandlers();
-  // Every slot stays locked while the connections are shut down, so no worker starts writing
-  // an answer (Handling, also a refusal) between our look at its phase and the shutdown: an
-  // answer is either written whole or not at all (never cut after its headers).
+  // Every slot stays locked while the connections are shut down, so no worker moves between
+  // our look at its phase and the shutdown: a connection seen handling keeps its reads, and a
+  // worker that refuses after the look has its refusal sent all the same (the server's stream
+  // sends to a socket whose reads are shut down, server/http_connection.h).
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<std::unique_lock<std::mutex>> held;
   std::set<std::string> handling;  // peers whose answer is still to be written

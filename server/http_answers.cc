@@ -77,14 +77,6 @@ std::string ErrorBody(const std::string& code, const std::string& message,
   return out;
 }
 
-// The answer's body size: the body, or the Content-Length of one sent by a content provider
-// (PreRoute's answers that close the connection).
-std::size_t BytesOut(const httplib::Response& res) {
-  if (!res.body.empty() || !res.has_header("Content-Length")) return res.body.size();
-  return static_cast<std::size_t>(std::strtoull(res.get_header_value("Content-Length").c_str(),
-                                                nullptr, 10));
-}
-
 void SendJson(httplib::Response& res, int status, const std::string& body) {
   res.status = status;
   res.set_content(body, "application/json");

@@ -1,5 +1,6 @@
 // The answers of the HTTP adapter (server/http_server.cc): the one error body and its sending,
-// the security header maps, and the worker pool that names its threads and counts the connections waiting for one.
+// the security header maps, and the worker pool that names its threads and counts the
+// connections waiting for one.
 // Internal to bblib_http (includes httplib.h: keep it out of files that use Eigen).
 #pragma once
 
@@ -20,8 +21,6 @@
 
 namespace bblib {
 
-// The answer's body size: the body, or the Content-Length of one sent by a content provider.
-std::size_t BytesOut(const httplib::Response& res);
 void SendJson(httplib::Response& res, int status, const std::string& body);
 void SendError(httplib::Response& res, int http_status, const std::string& code,
                const std::string& message, const std::map<std::string, std::string>& details);

@@ -232,7 +232,8 @@ void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response&
   std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", &utc);
   std::fprintf(stderr, "ts=%s method=%s route=%s status=%d bytes_in=%zu bytes_out=%zu ms=%.3f\n",
                when, req.method.empty() ? "-" : req.method.c_str(), JsonQuote(route).c_str(),
-               res.status, req.body.size(), BytesOut(res), seconds * 1e3);
+               res.status, req.body.size(), req.method == "HEAD" ? std::size_t{0} : res.body.size(),
+               seconds * 1e3);
 }
 
 }  // namespace bblib
