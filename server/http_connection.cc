@@ -21,7 +21,10 @@ using Clock = std::chrono::steady_clock;
 constexpr std::int64_t kNoDeadline = std::numeric_limits<std::int64_t>::max();
 
 thread_local bool tls_close_after_answer = false;
+thread_local std::shared_ptr<DeferredAnswer> tls_deferred;  // the current answer's, if deferred
 thread_local bool tls_reading_headers = false;  // the current request's headers are not read yet
+
+std::atomic<long long> g_sent_by_maker{0}, g_sent_by_worker{0}, g_left_to_worker{0};
 
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
@@ -64,6 +67,10 @@ class Connection final : public httplib::Stream {
     if (::getsockname(sock, reinterpret_cast<sockaddr*>(&addr), &length) == 0) {
       AddressText(addr, length, local_ip_, local_port_);
     }
+    // The keep-alive wait reads in slices of this (WaitForRequest); the other reads do not
+    // wait in recv (MSG_DONTWAIT, then poll).
+    timeval slice{0, kSliceMs * 1000};
+    (void)::setsockopt(sock, SOL_SOCKET, SO_RCVTIMEO, &slice, sizeof(slice));
   }
 
   bool is_readable() const override {
@@ -116,6 +123,11 @@ class Connection final : public httplib::Stream {
   }
   socket_t socket() const override { return sock_; }
 
+  // Drops what write() gathered (the placeholder written for a deferred answer).
+  void DropGathered() { out_.clear(); }
+  // Sends `bytes` now (after anything gathered); false when the connection cannot take them.
+  bool Send(const std::string& bytes) const { return Flush() && SendAll(bytes.data(), bytes.size()); }
+
   // Sends what write() gathered; false when the connection cannot take it in time.
   bool Flush() const {
     if (out_.empty()) return true;
@@ -125,22 +137,39 @@ class Connection final : public httplib::Stream {
   }
 
   // The keep-alive wait: true when the next request's bytes are there, false after
-  // `timeout_s`, or when the peer closed, or once `stopped()` (checked every 100 ms).
-  template <typename Stopped>
-  bool WaitForRequest(int timeout_s, Stopped&& stopped) const {
+  // `timeout_s`, or when the peer closed, or once `stopped()` or `slice()` (both checked every
+  // 100 ms; `slice` false ends the wait).
+  // The wait is the read of the request's first bytes: a recv that blocks for at most a slice
+  // (SO_RCVTIMEO), one system call per request instead of a poll and then a recv.
+  template <typename Stopped, typename Slice>
+  bool WaitForRequest(int timeout_s, Stopped&& stopped, Slice&& slice) {
     if (in_begin_ < in_end_) return true;  // a pipelined request, read with the last one
+    if (!Flush()) return false;
     const std::int64_t end = NowNs() + timeout_s * 1'000'000'000LL;
     while (!stopped()) {
       const std::int64_t left_ms = (end - NowNs()) / 1'000'000;
       if (left_ms < 0) return false;
-      if (Wait(POLLIN, std::min<std::int64_t>(left_ms, 100))) return true;
-      if (failed_) return false;
+      // The last part of a slice: poll for it (a recv would wait a whole slice).
+      if (left_ms < kSliceMs && !Wait(POLLIN, left_ms)) return false;
+      const ssize_t n = ::recv(sock_, in_.data(), in_.size(), 0);
+      if (n > 0) {
+        in_begin_ = 0;
+        in_end_ = static_cast<std::size_t>(n);
+        return true;
+      }
+      if (n == 0) return false;  // the peer closed (or the watch shut the socket down)
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+        failed_ = true;
+        return false;
+      }
+      if (!slice()) return false;
     }
     return false;
   }
 
  private:
   static constexpr std::size_t kGather = 64 * 1024;
+  static constexpr int kSliceMs = 100;  // the keep-alive wait checks for a stop this often
 
   // Waits for room to send: up to the write timeout, and never past the stop's deadline
   // (LimitWrites), which may come while it waits (checked every 100 ms).
@@ -218,6 +247,79 @@ class Connection final : public httplib::Stream {
 
 }  // namespace
 
+void DeferredAnswer::Complete(Render render) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!armed_) {  // the worker is still in the request: it sends the answer (Arm)
+    render_ = std::move(render);
+    return;
+  }
+  const int sock = sock_;
+  const bool close = close_;
+  lock.unlock();
+  const std::string bytes = render(close);
+  std::size_t sent = 0;
+  bool failed = false;
+  while (sent < bytes.size()) {
+    const ssize_t n =
+        ::send(sock, bytes.data() + sent, bytes.size() - sent, MSG_DONTWAIT | MSG_NOSIGNAL);
+    if (n > 0) {
+      sent += static_cast<std::size_t>(n);
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      // A full socket (the client reads slowly): the worker sends the rest under its timeouts.
+      failed = !(n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK));
+      break;
+    }
+  }
+  (failed || sent == bytes.size() ? g_sent_by_maker : g_left_to_worker)
+      .fetch_add(1, std::memory_order_relaxed);
+  lock.lock();
+  if (!failed && sent < bytes.size()) remainder_.assign(bytes, sent);
+  failed_ = failed;
+  done_ = true;
+  const bool wake = waiting_;
+  lock.unlock();
+  if (wake) finished_.notify_one();
+}
+
+std::optional<std::string> DeferredAnswer::Arm(int sock, bool close) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (render_) {
+    Render render = std::move(render_);
+    render_ = nullptr;
+    done_ = true;
+    lock.unlock();
+    g_sent_by_worker.fetch_add(1, std::memory_order_relaxed);
+    return render(close);
+  }
+  sock_ = sock;
+  close_ = close;
+  armed_ = true;
+  return std::nullopt;
+}
+
+bool DeferredAnswer::Done() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return done_;
+}
+
+std::optional<std::string> DeferredAnswer::Finish() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  waiting_ = true;
+  finished_.wait(lock, [this] { return done_; });
+  waiting_ = false;
+  if (failed_) return std::nullopt;
+  return std::move(remainder_);
+}
+
+DeferredAnswerCounters DeferredAnswerStats() {
+  return {g_sent_by_maker.load(), g_sent_by_worker.load(), g_left_to_worker.load()};
+}
+
+void DeferCurrentAnswer(std::shared_ptr<DeferredAnswer> answer) { tls_deferred = std::move(answer); }
+bool CurrentAnswerDeferred() { return tls_deferred != nullptr; }
+
 void CloseConnectionAfterAnswer() { tls_close_after_answer = true; }
 bool ConnectionClosesAfterAnswer() { return tls_close_after_answer; }
 void RequestHeadersRead() { tls_reading_headers = false; }
@@ -233,22 +335,62 @@ void ConnectionServer::LimitWrites(std::chrono::steady_clock::time_point deadlin
 
 // What cpp-httplib's own loop does (process_server_socket: at most keep_alive_max requests,
 // each after a keep-alive wait, until the listening socket is closed), with the connection's
-// one stream, the answers flushed whole, and the close a handler asked for.
+// one stream, the answers flushed whole, the close a handler asked for, and deferred answers
+// (DeferredAnswer): the worker waits for the next request while the answer is made, and
+// finishes the answer (waits for it, sends what its maker left) before it reads on or closes.
 bool ConnectionServer::process_and_close_socket(socket_t sock) {
   Connection connection(sock, limits_, &write_deadline_ns_);
   const auto stopped = [this] { return svr_sock_ == INVALID_SOCKET; };
+  std::shared_ptr<DeferredAnswer> pending;  // a deferred answer not known to be sent
+  const auto sent_deferred = [&] {
+    if (!on_deferred_sent) return;
+    std::string ip;
+    int port = 0;
+    connection.get_remote_ip_and_port(ip, port);
+    on_deferred_sent(ip, port);
+  };
+  // False when the pending answer could not be delivered (the connection then ends).
+  const auto finish = [&] {
+    if (!pending) return true;
+    std::optional<std::string> rest = pending->Finish();
+    pending.reset();
+    const bool sent = rest.has_value() && (rest->empty() || connection.Send(*rest));
+    sent_deferred();
+    return sent;
+  };
+  // Between the keep-alive wait's slices: a pending answer whose maker left bytes unsent (a
+  // full socket) gets them sent now, not only when the next request comes.
+  const auto slice = [&] { return !pending || !pending->Done() || finish(); };
   bool ok = false;
   for (std::size_t left = std::max<std::size_t>(1, limits_.keep_alive_max); left > 0; --left) {
-    if (stopped() || !connection.WaitForRequest(limits_.keep_alive_timeout_s, stopped)) break;
+    const bool next = !stopped() && connection.WaitForRequest(limits_.keep_alive_timeout_s,
+                                                              stopped, slice);
+    if (!finish() || !next) break;
     tls_close_after_answer = false;
+    tls_deferred.reset();
     connection.StartRequest();
     bool client_closes = false;
     ok = process_request(connection, left == 1, client_closes, nullptr);
+    if (tls_deferred) {
+      pending = std::move(tls_deferred);
+      connection.DropGathered();  // cpp-httplib's placeholder answer
+      const bool close = left == 1 || tls_close_after_answer || pending->request_says_close;
+      if (std::optional<std::string> bytes = pending->Arm(sock, close)) {  // complete already
+        const bool sent = connection.Send(*bytes);
+        pending.reset();
+        sent_deferred();
+        if (!sent) break;
+      }
+      if (!ok || client_closes || close) break;  // finish() below: the close waits for it
+      continue;
+    }
     const bool sent = connection.Flush();
     if (!ok || !sent || client_closes || tls_close_after_answer) break;
   }
+  (void)finish();
   tls_close_after_answer = false;
   tls_reading_headers = false;
+  tls_deferred.reset();
   ::shutdown(sock, SHUT_RDWR);
   ::close(sock);
   return ok;

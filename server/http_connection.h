@@ -27,10 +27,80 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
 
 namespace bblib {
+
+// An answer made after its handler returned, on another thread: the ingest route's, from the
+// writer's answer thread once the commit is done (docs/server.md, "Answers from the answer
+// thread"). The handler defers the current answer (DeferCurrentAnswer); what cpp-httplib then
+// writes for it is dropped, and the answer's bytes come from the renderer given to Complete.
+// The worker's loop arms it with the connection after the request (Arm); whichever of the two
+// comes second renders the answer and sends it:
+// - the maker's thread sends without waiting (MSG_DONTWAIT); what does not fit into the socket
+//   is left to the worker, which sends it with its write timeouts (and the stop's deadline);
+// - the worker sends it as any answer.
+// The worker neither handles a next request nor closes the connection before the answer is
+// sent (Finish), so answers keep their order and the socket outlives every send. Meanwhile the
+// worker waits for the client's next request, its one sleep per request: the request thread
+// no longer sleeps until the commit and is woken for it.
+//
+// Thread-safe: Complete from any thread, once; Arm, Finish and Done from the worker.
+class DeferredAnswer {
+ public:
+  using Render = std::function<std::string(bool close)>;  // the answer's bytes, whole
+
+  // The answer is ready: `render(close)` makes its bytes, `close` saying whether the
+  // connection ends after it (its Connection or Keep-Alive header).
+  void Complete(Render render);
+
+  // The request's own "Connection: close" (the handler sets it: the answer's header says so).
+  bool request_says_close = false;
+
+  // The worker, after the request: the connection's socket and whether the answer's header
+  // closes the connection. The bytes to send now when the answer is complete already, else
+  // nothing (the maker's thread will send it).
+  std::optional<std::string> Arm(int sock, bool close);
+  // Whether the maker's thread is done with the answer (Finish will not wait).
+  bool Done();
+  // The worker: waits until the maker's thread is done with the answer; what it left to send
+  // (empty when all of it was sent), or nothing when its send failed.
+  std::optional<std::string> Finish();
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable finished_;
+  Render render_;  // set by Complete before Arm
+  int sock_ = -1;
+  bool close_ = false;
+  bool armed_ = false;
+  bool done_ = false;     // the maker's thread is done (sent, left remainder_, or failed)
+  bool failed_ = false;   // its send failed
+  bool waiting_ = false;  // the worker waits in Finish
+  std::string remainder_;
+};
+
+// Process-wide counts of deferred answers (tests, benchmarks): sent by their maker's thread,
+// sent by the worker (complete before the worker armed them), and those whose maker's thread
+// met a full socket and left the rest to the worker.
+struct DeferredAnswerCounters {
+  long long sent_by_maker = 0;
+  long long sent_by_worker = 0;
+  long long left_to_worker = 0;
+};
+DeferredAnswerCounters DeferredAnswerStats();
+
+// From a handler: the current answer is `answer`'s, made later (see DeferredAnswer).
+void DeferCurrentAnswer(std::shared_ptr<DeferredAnswer> answer);
+// Whether the worker's current answer is deferred (the logger skips it: it is logged when made).
+bool CurrentAnswerDeferred();
 
 // The worker's current connection ends after the answer being made (called from a handler,
 // the pre- or post-routing handler or the error handler, on the worker thread).
@@ -59,6 +129,10 @@ class ConnectionServer : public httplib::Server {
   // From now on no write waits past `deadline` (Stop: a client that does not read its answer
   // loses it instead of holding the stop).
   void LimitWrites(std::chrono::steady_clock::time_point deadline);
+
+  // Runs on the worker when a deferred answer of its connection was sent (before the worker
+  // reads on): the peer's address and port. Set before the server starts.
+  std::function<void(const std::string& ip, int port)> on_deferred_sent;
 
  private:
   bool process_and_close_socket(socket_t sock) override;

@@ -169,7 +169,8 @@ RouteReply Configurations(Service& service, const RouteMatch& m, const std::stri
 }
 
 RouteReply Experiences(Service& service, const RouteMatch& m, const std::string& method,
-                       const std::string& body, const ParamGetter& param) {
+                       const std::string& body, const ParamGetter& param,
+                       const ReplyLater* later) {
   const std::string& casebase = m.params[0];
   auto schema = service.SchemaOf(casebase);
   if (!schema.ok()) return Error(schema.status());
@@ -196,9 +197,24 @@ RouteReply Experiences(Service& service, const RouteMatch& m, const std::string&
     }
     writes.push_back(std::move(write));
   }
-  auto report = service.RecordExperiences(casebase, std::move(writes));
-  if (!report.ok()) return Error(InBatch(report.status(), batch->batch));
-  return Json(EncodeRecordReport(*report, **schema), report->stored > 0 ? 201 : 200);
+  // The answer to a recorded batch, or its refusal.
+  auto reply = [is_batch = batch->batch](const Result<RecordReport>& report,
+                                         const Schema& of) {
+    if (!report.ok()) return Error(InBatch(report.status(), is_batch));
+    return Json(EncodeRecordReport(*report, of), report->stored > 0 ? 201 : 200);
+  };
+  if (later == nullptr) {
+    return reply(service.RecordExperiences(casebase, std::move(writes)), **schema);
+  }
+  Status queued = service.RecordExperiencesAsync(
+      casebase, std::move(writes),
+      [reply, later = *later, of = *schema](Result<RecordReport> report) {
+        later(reply(report, *of));
+      });
+  if (!queued.ok()) return Error(InBatch(std::move(queued), batch->batch));
+  RouteReply deferred;
+  deferred.deferred = true;
+  return deferred;
 }
 
 RouteReply Evaluations(Service& service, const std::string& casebase, const ParamGetter& param) {
@@ -273,7 +289,8 @@ RouteReply QueryRoute(Service& service, const std::string& casebase, const std::
 
 RouteReply HandleRoute(Service& service, Metrics& metrics, const RouteMatch& m,
                        const std::string& method, const std::string& body,
-                       const ParamGetter& param, const std::string& content_type) {
+                       const ParamGetter& param, const std::string& content_type,
+                       const ReplyLater* later) {
   (void)content_type;
   switch (m.route) {
     case RouteId::kHealth: return HealthRoute(service);
@@ -293,7 +310,7 @@ RouteReply HandleRoute(Service& service, Metrics& metrics, const RouteMatch& m,
     case RouteId::kBehavior: return Behaviors(service, m, method, body);
     case RouteId::kConfigurations:
     case RouteId::kConfiguration: return Configurations(service, m, method, body);
-    case RouteId::kExperiences: return Experiences(service, m, method, body, param);
+    case RouteId::kExperiences: return Experiences(service, m, method, body, param, later);
     case RouteId::kQuery: return QueryRoute(service, m.params[0], body);
     case RouteId::kEvaluations: return Evaluations(service, m.params[0], param);
     case RouteId::kStats: return StatsRoute(service, m.params[0], param);

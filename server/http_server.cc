@@ -115,6 +115,11 @@ void HttpServer::Impl::Configure() {
   });
   server.set_logger(
       [this](const httplib::Request& req, const httplib::Response& res) { Log(req, res); });
+  // A deferred answer is sent: its connection's next request gets its clock (as Log does for
+  // the answers written by cpp-httplib).
+  server.on_deferred_sent = [this](const std::string& ip, int peer_port) {
+    watch.Answered(ip, peer_port);
+  };
 }
 
 HttpServer::HttpServer(Service* service, Metrics* metrics, HttpOptions options)

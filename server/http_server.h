@@ -49,6 +49,11 @@ struct HttpOptions {
   int pool_close_stale_ms = 250;
   bool log_requests = true;
   bool read_only = false;  // writes get 403 (the service refuses them too)
+  // POST .../experiences is answered from the writer's answer thread once its commit is done,
+  // while its worker goes back to the connection (DeferredAnswer, docs/server.md "Answers
+  // from the answer thread"). false: the worker waits for the commit and cpp-httplib writes
+  // the answer, as every other route (the tests compare the two byte for byte).
+  bool answer_ingest_after_commit = true;
 };
 
 // Maps a Status code to its HTTP status (the one table).

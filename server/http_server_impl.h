@@ -21,6 +21,7 @@
 #include "server/http_answers.h"
 #include "server/http_guard.h"
 #include "server/http_router.h"
+#include "server/http_routes.h"
 #include "server/http_server.h"
 #include "server/metrics.h"
 
@@ -64,6 +65,14 @@ struct HttpServer::Impl {
   httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
   void Handle(const httplib::Request& req, httplib::Response& res);
   void Log(const httplib::Request& req, const httplib::Response& res);
+  // The metrics and the log line of one answer (`route`: the matched pattern or "unmatched").
+  void LogAnswer(const std::string& route, const std::string& method, int status,
+                 std::size_t bytes_in, std::size_t bytes_out, double seconds);
+  // A deferred answer's bytes (DeferredAnswer), as cpp-httplib writes a route's answer: the
+  // status line, the API's security headers (and CORS), Connection or Keep-Alive by `close`,
+  // Content-Length and Content-Type, and the body. Also its metrics and log line.
+  std::string RenderDeferred(const RouteReply& reply, bool close, const std::string& route,
+                             std::chrono::steady_clock::time_point start, std::size_t bytes_in);
   void Configure();
 };
 

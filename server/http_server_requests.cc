@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -40,6 +41,7 @@ struct HeaderNames {
   std::string content_encoding = "Content-Encoding";
   std::string content_length = "Content-Length";
   std::string content_type = "Content-Type";
+  std::string connection = "Connection";
   std::string none;  // the value of an absent header
 };
 const HeaderNames& Names() {
@@ -191,6 +193,21 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
     SendError(res, 404, "not_found", "no such route", {});
     return;
   }
+  // An ingest request is answered from the writer's answer thread after its commit, and this
+  // worker goes back to its connection meanwhile (DeferredAnswer).
+  std::shared_ptr<DeferredAnswer> answer;
+  ReplyLater later;
+  if (options.answer_ingest_after_commit && match.route == RouteId::kExperiences &&
+      req.method == "POST") {
+    answer = std::make_shared<DeferredAnswer>();
+    answer->request_says_close = HeaderValue(req, Names().connection) == "close";
+    later = [this, answer, route = match.pattern, start = tls_request.start,
+             bytes_in = req.body.size()](RouteReply reply) {
+      answer->Complete([this, reply = std::move(reply), route, start, bytes_in](bool close) {
+        return RenderDeferred(reply, close, route, start, bytes_in);
+      });
+    };
+  }
   RouteReply reply = HandleRoute(*service, *metrics, match, req.method, req.body,
                                  [&](const std::string& key) {
                                    return req.has_param(key.c_str())
@@ -198,7 +215,14 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
                                                     req.get_param_value(key.c_str()))
                                               : std::nullopt;
                                  },
-                                 HeaderValue(req, Names().content_type));
+                                 HeaderValue(req, Names().content_type),
+                                 answer ? &later : nullptr);
+  if (reply.deferred) {
+    DeferCurrentAnswer(std::move(answer));
+    res.status = 200;  // a placeholder, never sent: as little as possible for cpp-httplib to write
+    res.headers.clear();
+    return;
+  }
   if (!reply.status.ok()) {
     SendStatus(res, reply.status);
     return;
@@ -211,6 +235,10 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
 }
 
 void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response& res) {
+  if (CurrentAnswerDeferred()) {  // logged when it is made (RenderDeferred)
+    tls_request.admitted = false;
+    return;
+  }
   watch.Answered(req.remote_addr, req.remote_port);  // the next request's clock starts
   // cpp-httplib's own answers were never admitted: no route, and no start time (0 s).
   const bool admitted = tls_request.admitted;
@@ -223,7 +251,13 @@ void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response&
   static const std::string* const kUnmatched = new std::string("unmatched");
   const std::string& route =
       admitted && match.kind == RouteMatch::Kind::kFound ? match.pattern : *kUnmatched;
-  if (metrics != nullptr) metrics->ObserveRequest(route, req.method, res.status, seconds);
+  LogAnswer(route, req.method, res.status, req.body.size(),
+            req.method == "HEAD" ? std::size_t{0} : res.body.size(), seconds);
+}
+
+void HttpServer::Impl::LogAnswer(const std::string& route, const std::string& method, int status,
+                                 std::size_t bytes_in, std::size_t bytes_out, double seconds) {
+  if (metrics != nullptr) metrics->ObserveRequest(route, method, status, seconds);
   if (!options.log_requests) return;
   std::time_t now = std::time(nullptr);
   std::tm utc{};
@@ -231,9 +265,75 @@ void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response&
   char when[32];
   std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", &utc);
   std::fprintf(stderr, "ts=%s method=%s route=%s status=%d bytes_in=%zu bytes_out=%zu ms=%.3f\n",
-               when, req.method.empty() ? "-" : req.method.c_str(), JsonQuote(route).c_str(),
-               res.status, req.body.size(), req.method == "HEAD" ? std::size_t{0} : res.body.size(),
-               seconds * 1e3);
+               when, method.empty() ? "-" : method.c_str(), JsonQuote(route).c_str(), status,
+               bytes_in, bytes_out, seconds * 1e3);
+}
+
+namespace {
+
+// cpp-httplib 0.11.4's reason phrases (detail::status_message) of the statuses a route answers.
+const char* ReasonPhrase(int status) {
+  switch (status) {
+    case 200: return "OK";
+    case 201: return "Created";
+    case 400: return "Bad Request";
+    case 401: return "Unauthorized";
+    case 403: return "Forbidden";
+    case 404: return "Not Found";
+    case 409: return "Conflict";
+    case 413: return "Payload Too Large";
+    case 415: return "Unsupported Media Type";
+    case 422: return "Unprocessable Entity";
+    case 500: return "Internal Server Error";
+    case 503: return "Service Unavailable";
+    default: return "Internal Server Error";
+  }
+}
+
+}  // namespace
+
+std::string HttpServer::Impl::RenderDeferred(const RouteReply& reply, bool close,
+                                             const std::string& route,
+                                             std::chrono::steady_clock::time_point start,
+                                             std::size_t bytes_in) {
+  httplib::Response res;
+  res.headers = SecurityHeaderMap(false);  // what Admit gives an API route
+  if (!options.cors_origin.empty()) {
+    res.set_header("Access-Control-Allow-Origin", options.cors_origin);
+    res.set_header("Vary", "Origin");
+  }
+  if (!reply.status.ok()) {
+    SendStatus(res, reply.status);
+  } else {
+    res.status = reply.http_status;
+    res.body = reply.body;
+    res.set_header("Content-Type", reply.content_type);
+  }
+  if (close) {
+    res.set_header("Connection", "close");
+  } else {
+    res.set_header("Keep-Alive", "timeout=" + std::to_string(options.keep_alive_timeout_s) +
+                                     ", max=" + std::to_string(std::max(1, options.keep_alive_max)));
+  }
+  res.set_header("Content-Length", std::to_string(res.body.size()));
+  std::string out;
+  out.reserve(res.body.size() + 320);
+  out += "HTTP/1.1 ";
+  out += std::to_string(res.status);
+  out += ' ';
+  out += ReasonPhrase(res.status);
+  out += "\r\n";
+  for (const auto& [name, value] : res.headers) {
+    out += name;
+    out += ": ";
+    out += value;
+    out += "\r\n";
+  }
+  out += "\r\n";
+  out += res.body;
+  LogAnswer(route, "POST", res.status, bytes_in, res.body.size(),
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  return out;
 }
 
 }  // namespace bblib

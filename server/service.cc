@@ -101,22 +101,25 @@ std::vector<std::shared_ptr<const Schema>> Service::Schemas() const {
   return schemas_;
 }
 
+Status Service::RunWrite(const std::function<Status(Store&, SnapshotDeltas*)>& op,
+                         Store& store) {
+  SnapshotDeltas deltas;
+  Status status = op(store, &deltas);
+  if (status.ok()) {
+    for (auto& [casebase, delta] : deltas) {
+      SnapshotDelta& into = (*batch_deltas_)[casebase];
+      for (auto& e : delta.evaluations) into.evaluations.push_back(std::move(e));
+      for (auto& c : delta.configurations) into.configurations.push_back(std::move(c));
+      for (auto& b : delta.behaviors) into.behaviors.push_back(std::move(b));
+      into.rebuild = into.rebuild || delta.rebuild;
+    }
+  }
+  return status;
+}
+
 Status Service::Write(const std::function<Status(Store&, SnapshotDeltas*)>& op) {
   BBLIB_RETURN_IF_ERROR(CheckWritable());
-  return writer_->Submit([this, &op](Store& store) -> Status {
-    SnapshotDeltas deltas;
-    Status status = op(store, &deltas);
-    if (status.ok()) {
-      for (auto& [casebase, delta] : deltas) {
-        SnapshotDelta& into = (*batch_deltas_)[casebase];
-        for (auto& e : delta.evaluations) into.evaluations.push_back(std::move(e));
-        for (auto& c : delta.configurations) into.configurations.push_back(std::move(c));
-        for (auto& b : delta.behaviors) into.behaviors.push_back(std::move(b));
-        into.rebuild = into.rebuild || delta.rebuild;
-      }
-    }
-    return status;
-  });
+  return writer_->Submit([this, &op](Store& store) { return RunWrite(op, store); });
 }
 
 Status Service::CatchUp(std::int64_t changes) {
@@ -322,34 +325,71 @@ Result<std::vector<ConfigurationSpec>> Service::ListConfigurations(const std::st
   return lease->ListConfigurations(casebase);
 }
 
+namespace {
+
+// The writer's part of RecordExperiences: the inline configurations, then the batch.
+Status RecordOp(Store& store, SnapshotDeltas* deltas, const std::string& casebase,
+                std::vector<ExperienceWrite>& writes, RecordReport& report) {
+  SnapshotDelta& delta = (*deltas)[casebase];
+  std::vector<Experience> experiences;
+  experiences.reserve(writes.size());
+  for (std::size_t i = 0; i < writes.size(); ++i) {
+    auto& write = writes[i];
+    if (write.has_inline) {
+      for (const auto& behavior : write.definitions) {
+        auto put = store.PutBehavior(casebase, behavior, NamePolicy::kConflict);
+        if (!put.ok()) return put.status().With("index", std::to_string(i));
+        delta.behaviors.push_back(behavior);
+      }
+      auto put = store.PutConfiguration(casebase, write.configuration, NamePolicy::kConflict);
+      if (!put.ok()) return put.status().With("index", std::to_string(i));
+      BBLIB_ASSIGN_OR_RETURN(ConfigurationSpec stored,
+                             store.GetConfiguration(casebase, put->name));
+      delta.configurations.push_back(std::move(stored));
+    }
+    experiences.push_back(std::move(write.experience));
+  }
+  BBLIB_ASSIGN_OR_RETURN(report, store.RecordExperiences(casebase, experiences));
+  delta.evaluations = report.evaluations;
+  return Status::Ok();
+}
+
+}  // namespace
+
 Result<RecordReport> Service::RecordExperiences(const std::string& casebase,
                                                 std::vector<ExperienceWrite> writes) {
   RecordReport report;
-  BBLIB_RETURN_IF_ERROR(Write([&](Store& store, SnapshotDeltas* deltas) -> Status {
-    SnapshotDelta& delta = (*deltas)[casebase];
-    std::vector<Experience> experiences;
-    experiences.reserve(writes.size());
-    for (std::size_t i = 0; i < writes.size(); ++i) {
-      auto& write = writes[i];
-      if (write.has_inline) {
-        for (const auto& behavior : write.definitions) {
-          auto put = store.PutBehavior(casebase, behavior, NamePolicy::kConflict);
-          if (!put.ok()) return put.status().With("index", std::to_string(i));
-          delta.behaviors.push_back(behavior);
-        }
-        auto put = store.PutConfiguration(casebase, write.configuration, NamePolicy::kConflict);
-        if (!put.ok()) return put.status().With("index", std::to_string(i));
-        BBLIB_ASSIGN_OR_RETURN(ConfigurationSpec stored,
-                               store.GetConfiguration(casebase, put->name));
-        delta.configurations.push_back(std::move(stored));
-      }
-      experiences.push_back(std::move(write.experience));
-    }
-    BBLIB_ASSIGN_OR_RETURN(report, store.RecordExperiences(casebase, experiences));
-    delta.evaluations = report.evaluations;
-    return Status::Ok();
+  BBLIB_RETURN_IF_ERROR(Write([&](Store& store, SnapshotDeltas* deltas) {
+    return RecordOp(store, deltas, casebase, writes, report);
   }));
   return report;
+}
+
+Status Service::RecordExperiencesAsync(const std::string& casebase,
+                                       std::vector<ExperienceWrite> writes, RecordDone done) {
+  BBLIB_RETURN_IF_ERROR(CheckWritable());
+  // What the writer's op fills and the callback reads (after the batch, on the answer thread).
+  struct Pending {
+    std::string casebase;
+    std::vector<ExperienceWrite> writes;
+    RecordReport report;
+  };
+  auto pending = std::make_shared<Pending>(Pending{casebase, std::move(writes), {}});
+  return writer_->SubmitAsync(
+      [this, pending](Store& store) {
+        return RunWrite(
+            [&](Store& s, SnapshotDeltas* deltas) {
+              return RecordOp(s, deltas, pending->casebase, pending->writes, pending->report);
+            },
+            store);
+      },
+      [pending, done = std::move(done)](Status status) {
+        if (!status.ok()) {
+          done(std::move(status));
+        } else {
+          done(std::move(pending->report));
+        }
+      });
 }
 
 Result<std::vector<EvaluationRecord>> Service::ListEvaluations(const std::string& casebase,

@@ -97,6 +97,12 @@ class Service {
   // All or nothing: inline configurations (and their definitions) are stored with the batch.
   Result<RecordReport> RecordExperiences(const std::string& casebase,
                                          std::vector<ExperienceWrite> writes);
+  // The same without waiting for the commit: `done` gets the report (or the failure) on the
+  // writer's answer thread once the batch holding it is committed and visible to queries
+  // (WriteQueue::SubmitAsync). Ok when queued; otherwise the refusal, and `done` never runs.
+  using RecordDone = std::function<void(Result<RecordReport>)>;
+  Status RecordExperiencesAsync(const std::string& casebase, std::vector<ExperienceWrite> writes,
+                                RecordDone done);
   Result<std::vector<EvaluationRecord>> ListEvaluations(const std::string& casebase,
                                                         const EvaluationFilter& filter);
   Result<ForgetReport> Forget(const std::string& casebase, const std::string& source);
@@ -122,6 +128,8 @@ class Service {
   // Runs `op` on the writer; `delta` collects what to apply to the snapshots after the commit
   // (kept only when the op succeeds).
   Status Write(const std::function<Status(Store&, SnapshotDeltas*)>& op);
+  // Runs `op` (and keeps its deltas) on the writer thread, inside a batch.
+  Status RunWrite(const std::function<Status(Store&, SnapshotDeltas*)>& op, Store& store);
   void OnCommit(Store& store, bool committed, std::size_t batch_size,
                 std::chrono::nanoseconds commit_time);
   // Writer thread, after a batch was answered: frees what OnCommit replaced.

@@ -41,9 +41,9 @@ void WriteQueue::Completion::Wait() const {
   }
 }
 
-void GatherPolicy::Committed(std::size_t size, Duration batch_time, Duration ops_time,
+void GatherPolicy::Committed(std::size_t returning, Duration batch_time, Duration ops_time,
                              std::size_t queued) {
-  expected_ = size + queued;  // the writers answered now are expected back, with the queued ones
+  expected_ = returning + queued;  // the writers woken now are expected back, and the queued
   Duration sample = std::max<Duration>(Duration{0}, batch_time - ops_time);
   // An exponential average with weight 1/4: a few batches follow a change of the disk's fsync.
   fixed_ = measured_ ? fixed_ + (sample - fixed_) / 4 : sample;
@@ -63,34 +63,67 @@ WriteQueue::WriteQueue(std::unique_ptr<Store> store, WriteQueueOptions options,
       on_idle_(std::move(on_idle)),
       on_answered_(std::move(on_answered)) {
   thread_ = std::thread([this] { Run(); });
+  answer_thread_ = std::thread([this] { RunAnswers(); });
   has_cpu_clock_ = pthread_getcpuclockid(thread_.native_handle(), &cpu_clock_) == 0;
 }
 
 WriteQueue::~WriteQueue() { Stop(); }
 
-Status WriteQueue::Submit(Operation op) {
+Status WriteQueue::Queue(Operation op, Done done, std::shared_ptr<Completion>* completion,
+                         std::size_t* index) {
   const std::size_t cap = std::max<std::size_t>(1, options_.max_batch);
-  std::shared_ptr<Completion> completion;
-  std::size_t index = 0;
   bool wake = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopping_) return Status(StatusCode::kUnavailable, "the server is shutting down");
     if (queue_.empty() || queue_.back().closed || queue_.back().ops.size() >= cap) {
-      queue_.push_back(Segment{{}, std::make_shared<Completion>(), false});
-      // Room for a typical batch, so the vector does not grow under the mutex op by op.
+      queue_.push_back(Segment{{}, {}, 0, std::make_shared<Completion>(), false});
+      // Room for a typical batch, so the vectors do not grow under the mutex op by op.
       queue_.back().ops.reserve(std::min<std::size_t>(cap, 64));
+      queue_.back().dones.reserve(std::min<std::size_t>(cap, 64));
     }
     Segment& segment = queue_.back();
-    index = segment.ops.size();
+    *index = segment.ops.size();
+    if (!done) ++segment.waiters;
     segment.ops.push_back(std::move(op));
-    completion = segment.completion;
+    segment.dones.push_back(std::move(done));
+    *completion = segment.completion;
     ++queued_;
     wake = queued_ >= wake_at_;
   }
   if (wake) wake_.notify_one();
+  return Status::Ok();
+}
+
+Status WriteQueue::Submit(Operation op) {
+  std::shared_ptr<Completion> completion;
+  std::size_t index = 0;
+  BBLIB_RETURN_IF_ERROR(Queue(std::move(op), nullptr, &completion, &index));
   completion->Wait();
   return completion->results[index];
+}
+
+Status WriteQueue::SubmitAsync(Operation op, Done done) {
+  if (!done) return Internal("SubmitAsync needs a callback");
+  std::shared_ptr<Completion> completion;
+  std::size_t index = 0;
+  return Queue(std::move(op), std::move(done), &completion, &index);
+}
+
+void WriteQueue::RunAnswers() {
+  (void)pthread_setname_np(pthread_self(), "bblib-answer");
+  std::unique_lock<std::mutex> lock(answers_mutex_);
+  while (true) {
+    answers_wake_.wait(lock, [this] { return answers_stopping_ || !answers_.empty(); });
+    if (answers_.empty()) break;  // stopping, and every batch answered
+    Answers batch = std::move(answers_.front());
+    answers_.pop_front();
+    lock.unlock();
+    for (std::size_t i = 0; i < batch.dones.size(); ++i) {
+      if (batch.dones[i]) batch.dones[i](batch.completion->results[i]);
+    }
+    lock.lock();
+  }
 }
 
 void WriteQueue::Stop() {
@@ -101,6 +134,12 @@ void WriteQueue::Stop() {
   }
   wake_.notify_one();
   if (thread_.joinable()) thread_.join();
+  {  // the writer answered its last batch: the answer thread runs what is left, then ends
+    std::lock_guard<std::mutex> lock(answers_mutex_);
+    answers_stopping_ = true;
+  }
+  answers_wake_.notify_one();
+  if (answer_thread_.joinable()) answer_thread_.join();
 }
 
 std::uint64_t WriteQueue::batches() const {
@@ -224,6 +263,8 @@ void WriteQueue::Run() {
     // function that stays the same) until WriteBatchFrom returns: an engine may run it at
     // once (SQLite) or only after the last one is taken (the default, PostgreSQL).
     std::deque<Operation> taken_ops;
+    std::vector<Done> taken_dones;  // SubmitAsync's callbacks, by position in the batch
+    std::size_t waiters = 0;        // Submit's ops in the batch (read when it is closed)
     // Once `target` operations are there (or at the deadline, or on Stop) the batch is what is
     // queued at that moment: the segment is closed, so later Submits start the next one.
     std::size_t limit = kNoWake;
@@ -234,6 +275,7 @@ void WriteQueue::Run() {
     // Done with the segment (every operation of it taken): off the queue.
     auto close = [&] {
       if (limit == kNoWake) freeze();
+      waiters = segment->waiters;
       queue_.pop_front();
       closed = true;
     };
@@ -245,6 +287,7 @@ void WriteQueue::Run() {
           freeze();
         }
         if (taken < std::min({segment->ops.size(), limit, cap})) {
+          taken_dones.push_back(std::move(segment->dones[taken]));
           taken_ops.emplace_back(
               [&ops_time, op = std::move(segment->ops[taken++])](Store& store) {
                 auto op_start = Clock::now();
@@ -275,7 +318,9 @@ void WriteQueue::Run() {
       // The batch failed before it took everything: the rest fails with it.
       std::lock_guard<std::unique_lock<std::mutex>> hold(lock);
       queued_ -= segment->ops.size() - taken;
-      taken = segment->ops.size();
+      for (; taken < segment->ops.size(); ++taken) {
+        taken_dones.push_back(std::move(segment->dones[taken]));
+      }
       close();
     }
     const std::size_t size = taken;
@@ -288,7 +333,10 @@ void WriteQueue::Run() {
       ++batches_;
       operations_ += size;
     }
-    policy.Committed(size, batch_time, ops_time, queued_);
+    // Only Submit's writers come back right after their wake-up: SubmitAsync's are answered
+    // one by one from the answer thread and return later (measured: waiting for them made
+    // batches larger and ingest over HTTP 2-10 % slower, docs/performance.md "Session 13").
+    policy.Committed(waiters, batch_time, ops_time, queued_);
     fixed_cost_ = std::chrono::duration_cast<std::chrono::nanoseconds>(policy.fixed_cost());
     lock.unlock();
     if (committed && results->size() == size) {
@@ -298,7 +346,18 @@ void WriteQueue::Run() {
                                  : results.status();
       completion->results.assign(size, failure);
     }
-    completion->Publish();  // one wake-up for the whole batch
+    if (waiters > 0) {
+      completion->Publish();  // one wake-up for the whole batch
+    } else {
+      completion->done.store(1, std::memory_order_release);  // nobody waits on it
+    }
+    if (waiters < size) {  // SubmitAsync's callbacks: to the answer thread
+      {
+        std::lock_guard<std::mutex> hold(answers_mutex_);
+        answers_.push_back(Answers{std::move(taken_dones), completion});
+      }
+      answers_wake_.notify_one();
+    }
     if (answered_pending) on_answered_();  // the batch before this one's, still pending
     answered_pending = static_cast<bool>(on_answered_);
     idle_done = false;

@@ -14,8 +14,15 @@
 // not one per operation); `on_answered` then runs (work that need not delay the answers). When
 // idle, the queue calls `on_idle` once per idle period (WAL checkpoints).
 //
-// Thread-safe: Submit may be called from any thread. Stop() drains what is queued, commits it,
-// and joins the thread; Submit after Stop fails with kUnavailable.
+// SubmitAsync queues an operation without waiting: its `done` runs with the operation's Status
+// on the queue's answer thread ("bblib-answer"), after the batch's commit and `on_commit`, in
+// the order of the batch. The HTTP server answers ingest requests from there (the request
+// thread goes back to its connection instead of sleeping until the commit: one sleep and one
+// wakeup per request fewer, docs/server.md "Answers from the answer thread").
+//
+// Thread-safe: Submit and SubmitAsync may be called from any thread. Stop() drains what is
+// queued, commits it, runs every `done`, and joins both threads; Submit and SubmitAsync after
+// Stop fail with kUnavailable.
 #pragma once
 
 #include <time.h>
@@ -48,8 +55,9 @@ struct WriteQueueOptions {
 
 // How long the writer waits for the writers it answered last before it commits what is queued.
 //
-// After a batch of b operations, with q more queued when it was answered, b + q operations are
-// expected next. The writer waits until they are queued, but at most the commit's fixed cost F:
+// After a batch of b operations waited for by their submitters (Submit; SubmitAsync's writers
+// are answered later, one by one, and are not counted), with q more queued when it was
+// answered, b + q operations are expected next. The writer waits until they are queued, but at most the commit's fixed cost F:
 // what a batch costs beyond its operations (BEGIN, COMMIT with its fsync, the wake-ups), an
 // exponential average (weight 1/4) of each batch's WriteBatch time minus its operations' time,
 // and at most `cap`. Why F: with N writers that each wait for their commit and come back R after
@@ -68,9 +76,11 @@ class GatherPolicy {
   using Duration = std::chrono::steady_clock::duration;
   explicit GatherPolicy(std::chrono::microseconds cap) : cap_(cap) {}
 
-  // A batch of `size` operations was committed (or failed) in `batch_time`, of which its
-  // operations took `ops_time`; `queued` more were waiting when it was answered.
-  void Committed(std::size_t size, Duration batch_time, Duration ops_time, std::size_t queued);
+  // A batch was committed (or failed) in `batch_time`, of which its operations took
+  // `ops_time`; `returning` of its writers are expected back soon (Submit's, woken now), and
+  // `queued` more were waiting when it was answered.
+  void Committed(std::size_t returning, Duration batch_time, Duration ops_time,
+                 std::size_t queued);
   // A quiet period: nobody is known to be coming back.
   void Idle() { expected_ = 0; }
 
@@ -89,6 +99,8 @@ class GatherPolicy {
 class WriteQueue {
  public:
   using Operation = std::function<Status(Store&)>;
+  // Runs on the answer thread with the operation's Status (or the commit's failure).
+  using Done = std::function<void(Status)>;
   // Runs on the writer thread after each batch, before its submitters are answered, with the
   // write store (reads there see the commit): `committed` is false when the commit failed
   // (then every op of the batch fails and nothing is durable). `commit_time` is the batch's
@@ -113,6 +125,9 @@ class WriteQueue {
   // Queues `op` and waits until its batch is committed; returns the op's Status, or the
   // commit's failure. The op runs on the writer thread and may fill outputs it captured.
   Status Submit(Operation op);
+  // Queues `op` and returns at once: Ok when it is queued (`done` will run, exactly once), else
+  // the refusal (kUnavailable while stopping; `done` never runs).
+  Status SubmitAsync(Operation op, Done done);
 
   // Stops accepting, commits everything queued, joins the writer thread. Idempotent.
   void Stop();
@@ -147,11 +162,21 @@ class WriteQueue {
   // the queue takes new operations), with the completion their submitters wait on.
   struct Segment {
     std::vector<Operation> ops;
+    std::vector<Done> dones;  // per op: SubmitAsync's, empty for Submit's
+    std::size_t waiters = 0;  // Submit's ops (they wait on the completion)
     std::shared_ptr<Completion> completion;
     bool closed = false;  // its batch is complete: Submit starts a new segment
   };
+  // A committed batch's SubmitAsync callbacks, for the answer thread.
+  struct Answers {
+    std::vector<Done> dones;  // empty entries: Submit's ops
+    std::shared_ptr<Completion> completion;
+  };
 
+  Status Queue(Operation op, Done done, std::shared_ptr<Completion>* completion,
+               std::size_t* index);
   void Run();
+  void RunAnswers();  // the answer thread
 
   std::unique_ptr<Store> store_;
   const WriteQueueOptions options_;
@@ -177,6 +202,12 @@ class WriteQueue {
   std::atomic<bool> ended_{false};
   std::atomic<std::int64_t> final_cpu_ns_{0};
   std::thread thread_;
+  // The answer thread's queue (SubmitAsync's callbacks of committed batches).
+  std::mutex answers_mutex_;
+  std::condition_variable answers_wake_;
+  std::deque<Answers> answers_;
+  bool answers_stopping_ = false;
+  std::thread answer_thread_;
 };
 
 }  // namespace bblib

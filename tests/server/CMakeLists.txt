@@ -1,7 +1,8 @@
 if(TARGET bblib_service)
   # The writer thread alone (no HTTP) on a real library file.
   bblib_add_test(NAME write_queue_test
-    SOURCES write_queue_test.cc write_queue_collect_test.cc write_queue_hook_test.cc
+    SOURCES write_queue_test.cc write_queue_async_test.cc write_queue_collect_test.cc
+    write_queue_hook_test.cc
     forwarding_store.cc
     ${PROJECT_SOURCE_DIR}/tests/storage/store_fixtures.cc
     LIBS bblib_service)
@@ -11,6 +12,7 @@ if(TARGET bblib_http)
   bblib_add_test(NAME server_test
     SOURCES http_test.cc http_guard_test.cc http_router_test.cc openapi_test.cc concurrency_test.cc keep_alive_test.cc
     slow_client_test.cc health_test.cc metrics_test.cc pool_pressure_test.cc answer_text_test.cc
+    deferred_answer_test.cc
     server_fixture.cc
     LIBS bblib_http bblib_service bblib_testing_store PkgConfig::HTTPLIB_TEST PkgConfig::YAMLCPP
     nlohmann_json::nlohmann_json)
