@@ -256,7 +256,13 @@ void DeferredAnswer::Complete(Render render) {
   const int sock = sock_;
   const bool close = close_;
   lock.unlock();
-  const std::string bytes = render(close);
+  std::string bytes;
+  try {
+    bytes = render(close);
+  } catch (...) {  // out of memory: the connection ends without the answer
+    Abandon();
+    return;
+  }
   std::size_t sent = 0;
   bool failed = false;
   while (sent < bytes.size()) {
@@ -283,6 +289,16 @@ void DeferredAnswer::Complete(Render render) {
   if (wake) finished_.notify_one();
 }
 
+void DeferredAnswer::Abandon() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (done_ || render_) return;  // complete: sent, or the worker will send it
+  done_ = true;
+  failed_ = true;
+  const bool wake = waiting_;
+  lock.unlock();
+  if (wake) finished_.notify_one();
+}
+
 std::optional<std::string> DeferredAnswer::Arm(int sock, bool close) {
   std::unique_lock<std::mutex> lock(mutex_);
   if (render_) {
@@ -290,8 +306,15 @@ std::optional<std::string> DeferredAnswer::Arm(int sock, bool close) {
     render_ = nullptr;
     done_ = true;
     lock.unlock();
-    g_sent_by_worker.fetch_add(1, std::memory_order_relaxed);
-    return render(close);
+    try {
+      std::string bytes = render(close);
+      g_sent_by_worker.fetch_add(1, std::memory_order_relaxed);
+      return bytes;
+    } catch (...) {  // out of memory: Finish fails, the connection ends without the answer
+      lock.lock();
+      failed_ = true;
+      return std::nullopt;
+    }
   }
   sock_ = sock;
   close_ = close;

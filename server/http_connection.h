@@ -64,9 +64,13 @@ class DeferredAnswer {
   // The request's own "Connection: close" (the handler sets it: the answer's header says so).
   bool request_says_close = false;
 
+  // The maker gives up (its owner is gone without Complete, or rendering failed): the worker
+  // ends the connection without this answer. Nothing once the answer is complete.
+  void Abandon();
+
   // The worker, after the request: the connection's socket and whether the answer's header
   // closes the connection. The bytes to send now when the answer is complete already, else
-  // nothing (the maker's thread will send it).
+  // nothing (the maker's thread will send it, or it was abandoned: Finish says so).
   std::optional<std::string> Arm(int sock, bool close);
   // Whether the maker's thread is done with the answer (Finish will not wait).
   bool Done();

@@ -201,11 +201,22 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
       req.method == "POST") {
     answer = std::make_shared<DeferredAnswer>();
     answer->request_says_close = HeaderValue(req, Names().connection) == "close";
-    later = [this, answer, route = match.pattern, start = tls_request.start,
+    // Whatever happens to the callback (it never runs, or it throws before Complete), the
+    // worker is not left waiting: the last copy of `later` abandons an answer not completed.
+    struct Guard {
+      explicit Guard(std::shared_ptr<DeferredAnswer> a) : answer(std::move(a)) {}
+      Guard(const Guard&) = delete;
+      Guard& operator=(const Guard&) = delete;
+      ~Guard() { answer->Abandon(); }
+      std::shared_ptr<DeferredAnswer> answer;
+    };
+    auto guard = std::make_shared<Guard>(answer);
+    later = [this, guard, route = match.pattern, start = tls_request.start,
              bytes_in = req.body.size()](RouteReply reply) {
-      answer->Complete([this, reply = std::move(reply), route, start, bytes_in](bool close) {
-        return RenderDeferred(reply, close, route, start, bytes_in);
-      });
+      guard->answer->Complete(
+          [this, reply = std::move(reply), route, start, bytes_in](bool close) {
+            return RenderDeferred(reply, close, route, start, bytes_in);
+          });
     };
   }
   RouteReply reply = HandleRoute(*service, *metrics, match, req.method, req.body,

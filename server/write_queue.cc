@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <climits>
+#include <cstdio>
+#include <exception>
 #include <deque>
 #include <limits>
 #include <utility>
@@ -120,7 +122,14 @@ void WriteQueue::RunAnswers() {
     answers_.pop_front();
     lock.unlock();
     for (std::size_t i = 0; i < batch.dones.size(); ++i) {
-      if (batch.dones[i]) batch.dones[i](batch.completion->results[i]);
+      if (!batch.dones[i]) continue;
+      try {
+        batch.dones[i](batch.completion->results[i]);
+      } catch (const std::exception& e) {  // the callback's owner cleans up (its destructors)
+        std::fprintf(stderr, "bblib: an answer callback failed: %s\n", e.what());
+      } catch (...) {
+        std::fprintf(stderr, "bblib: an answer callback failed\n");
+      }
     }
     lock.lock();
   }

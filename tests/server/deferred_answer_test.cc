@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <new>
 #include <string>
 #include <thread>
 #include <vector>
@@ -359,6 +360,31 @@ TEST_F(DeferredAnswerTest, APeerThatIsGoneFailsTheAnswer) {
   EXPECT_FALSE(answer.Arm(fds_[0], false).has_value());
   answer.Complete([](bool) { return std::string("lost"); });
   EXPECT_FALSE(answer.Finish().has_value());
+}
+
+TEST_F(DeferredAnswerTest, AnAbandonedAnswerEndsTheConnectionAndACompleteOneStays) {
+  DeferredAnswer lost;
+  EXPECT_FALSE(lost.Arm(fds_[0], false).has_value());
+  std::thread maker([&] { lost.Abandon(); });  // its maker is gone without an answer
+  EXPECT_FALSE(lost.Finish().has_value());     // the worker is released, and fails the answer
+  maker.join();
+  DeferredAnswer kept;
+  kept.Complete([](bool) { return std::string("kept"); });
+  kept.Abandon();  // too late: the answer is complete
+  auto bytes = kept.Arm(fds_[0], false);
+  ASSERT_TRUE(bytes.has_value());
+  EXPECT_EQ(*bytes, "kept");
+}
+
+TEST_F(DeferredAnswerTest, ARendererThatThrowsFailsTheAnswerInsteadOfTheProcess) {
+  DeferredAnswer armed;
+  EXPECT_FALSE(armed.Arm(fds_[0], false).has_value());
+  armed.Complete([](bool) -> std::string { throw std::bad_alloc(); });
+  EXPECT_FALSE(armed.Finish().has_value());
+  DeferredAnswer early;
+  early.Complete([](bool) -> std::string { throw std::bad_alloc(); });
+  EXPECT_FALSE(early.Arm(fds_[0], false).has_value());
+  EXPECT_FALSE(early.Finish().has_value());
 }
 
 }  // namespace
