@@ -24,7 +24,7 @@ thread_local bool tls_close_after_answer = false;
 thread_local std::shared_ptr<DeferredAnswer> tls_deferred;  // the current answer's, if deferred
 thread_local bool tls_reading_headers = false;  // the current request's headers are not read yet
 
-std::atomic<long long> g_sent_by_maker{0}, g_sent_by_worker{0}, g_left_to_worker{0};
+std::atomic<long long> g_sent_by_maker{0}, g_sent_by_worker{0}, g_left_to_worker{0}, g_failed{0};
 
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
@@ -136,21 +136,30 @@ class Connection final : public httplib::Stream {
     return sent;
   }
 
+  // What the keep-alive wait's `slice()` says between its slices.
+  enum class Slice { kEnd, kGoOn, kAnswered };
+
   // The keep-alive wait: true when the next request's bytes are there, false after
-  // `timeout_s`, or when the peer closed, or once `stopped()` or `slice()` (both checked every
-  // 100 ms; `slice` false ends the wait).
+  // `timeout_s`, or when the peer closed, or once `stopped()` or `slice()` says kEnd (both
+  // checked every 100 ms). While `pending()` (an answer of the last request is not finished)
+  // the timeout does not run out, and it starts again when `slice()` says kAnswered: the
+  // client gets the whole keep-alive time after its answer, however long the commit took.
   // The wait is the read of the request's first bytes: a recv that blocks for at most a slice
   // (SO_RCVTIMEO), one system call per request instead of a poll and then a recv.
-  template <typename Stopped, typename Slice>
-  bool WaitForRequest(int timeout_s, Stopped&& stopped, Slice&& slice) {
+  template <typename Stopped, typename SliceFn, typename Pending>
+  bool WaitForRequest(int timeout_s, Stopped&& stopped, SliceFn&& slice, Pending&& pending) {
     if (in_begin_ < in_end_) return true;  // a pipelined request, read with the last one
     if (!Flush()) return false;
-    const std::int64_t end = NowNs() + timeout_s * 1'000'000'000LL;
+    const std::int64_t timeout_ns = timeout_s * 1'000'000'000LL;
+    std::int64_t end = NowNs() + timeout_ns;
     while (!stopped()) {
       const std::int64_t left_ms = (end - NowNs()) / 1'000'000;
-      if (left_ms < 0) return false;
-      // The last part of a slice: poll for it (a recv would wait a whole slice).
-      if (left_ms < kSliceMs && !Wait(POLLIN, left_ms)) return false;
+      // While an answer is not sent, its keep-alive time has not begun: whole slices.
+      if (!pending()) {
+        if (left_ms < 0) return false;
+        // The last part of the timeout: poll for it (a recv would wait a whole slice).
+        if (left_ms < kSliceMs && !Wait(POLLIN, left_ms)) return false;
+      }
       const ssize_t n = ::recv(sock_, in_.data(), in_.size(), 0);
       if (n > 0) {
         in_begin_ = 0;
@@ -162,7 +171,11 @@ class Connection final : public httplib::Stream {
         failed_ = true;
         return false;
       }
-      if (!slice()) return false;
+      switch (slice()) {
+        case Slice::kEnd: return false;
+        case Slice::kAnswered: end = NowNs() + timeout_ns; break;
+        case Slice::kGoOn: break;
+      }
     }
     return false;
   }
@@ -278,7 +291,7 @@ void DeferredAnswer::Complete(Render render) {
       break;
     }
   }
-  (failed || sent == bytes.size() ? g_sent_by_maker : g_left_to_worker)
+  (failed ? g_failed : sent == bytes.size() ? g_sent_by_maker : g_left_to_worker)
       .fetch_add(1, std::memory_order_relaxed);
   lock.lock();
   if (!failed && sent < bytes.size()) remainder_.assign(bytes, sent);
@@ -337,7 +350,8 @@ std::optional<std::string> DeferredAnswer::Finish() {
 }
 
 DeferredAnswerCounters DeferredAnswerStats() {
-  return {g_sent_by_maker.load(), g_sent_by_worker.load(), g_left_to_worker.load()};
+  return {g_sent_by_maker.load(), g_sent_by_worker.load(), g_left_to_worker.load(),
+          g_failed.load()};
 }
 
 void DeferCurrentAnswer(std::shared_ptr<DeferredAnswer> answer) { tls_deferred = std::move(answer); }
@@ -381,13 +395,19 @@ bool ConnectionServer::process_and_close_socket(socket_t sock) {
     sent_deferred();
     return sent;
   };
-  // Between the keep-alive wait's slices: a pending answer whose maker left bytes unsent (a
-  // full socket) gets them sent now, not only when the next request comes.
-  const auto slice = [&] { return !pending || !pending->Done() || finish(); };
+  // Between the keep-alive wait's slices: a pending answer that its maker is done with is
+  // finished now (what a full socket did not take is sent), not only when the next request
+  // comes; the keep-alive time starts then.
+  using Slice = Connection::Slice;
+  const auto slice = [&] {
+    if (!pending || !pending->Done()) return Slice::kGoOn;
+    return finish() ? Slice::kAnswered : Slice::kEnd;
+  };
+  const auto has_pending = [&] { return pending != nullptr; };
   bool ok = false;
   for (std::size_t left = std::max<std::size_t>(1, limits_.keep_alive_max); left > 0; --left) {
     const bool next = !stopped() && connection.WaitForRequest(limits_.keep_alive_timeout_s,
-                                                              stopped, slice);
+                                                              stopped, slice, has_pending);
     if (!finish() || !next) break;
     tls_close_after_answer = false;
     tls_deferred.reset();

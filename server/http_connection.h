@@ -92,12 +92,13 @@ class DeferredAnswer {
 };
 
 // Process-wide counts of deferred answers (tests, benchmarks): sent by their maker's thread,
-// sent by the worker (complete before the worker armed them), and those whose maker's thread
-// met a full socket and left the rest to the worker.
+// sent by the worker (complete before the worker armed them), those whose maker's thread met a
+// full socket and left the rest to the worker, and those whose maker's send failed.
 struct DeferredAnswerCounters {
   long long sent_by_maker = 0;
   long long sent_by_worker = 0;
   long long left_to_worker = 0;
+  long long failed = 0;
 };
 DeferredAnswerCounters DeferredAnswerStats();
 

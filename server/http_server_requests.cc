@@ -42,6 +42,7 @@ struct HeaderNames {
   std::string content_length = "Content-Length";
   std::string content_type = "Content-Type";
   std::string connection = "Connection";
+  std::string accept_encoding = "Accept-Encoding";
   std::string none;  // the value of an absent header
 };
 const HeaderNames& Names() {
@@ -197,8 +198,10 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
   // worker goes back to its connection meanwhile (DeferredAnswer).
   std::shared_ptr<DeferredAnswer> answer;
   ReplyLater later;
+  // Not for a client that accepts a compressed answer: cpp-httplib compresses the answers it
+  // writes (gzip, br), the answer thread writes them as they are.
   if (options.answer_ingest_after_commit && match.route == RouteId::kExperiences &&
-      req.method == "POST") {
+      req.method == "POST" && HeaderValue(req, Names().accept_encoding).empty()) {
     answer = std::make_shared<DeferredAnswer>();
     answer->request_says_close = HeaderValue(req, Names().connection) == "close";
     // Whatever happens to the callback (it never runs, or it throws before Complete), the

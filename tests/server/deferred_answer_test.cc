@@ -215,6 +215,52 @@ TEST(DeferredAnswerHttpTest, ConnectionRulesAndCorsHeadersAreThoseOfTheWaitingAn
   EXPECT_NE(last[1].find("Connection: close\r\n"), std::string::npos) << last[1];
 }
 
+// A client that accepts gzip gets what cpp-httplib writes (compressed): such requests are not
+// deferred (found by the review of session 13).
+TEST(DeferredAnswerHttpTest, AClientThatAcceptsGzipGetsTheCompressedAnswer) {
+  Pair pair;
+  auto answers = ExpectSameAnswers(
+      pair,
+      [&](int port) {
+        return PostExperience(port, ExperienceJson("g1", 40.0),
+                              "Accept-Encoding: gzip, deflate\r\n");
+      },
+      1, false);
+  ASSERT_EQ(answers.size(), 1u);
+  EXPECT_NE(answers[0].find("Content-Encoding: gzip\r\n"), std::string::npos) << answers[0];
+}
+
+// The keep-alive time an answer announces starts when the answer is sent, not when its request
+// was read: a commit that takes longer than it (here each batch gathers for 1.5 s) does not
+// close the connection under the client (found by the review of session 13).
+TEST(DeferredAnswerHttpTest, TheKeepAliveTimeStartsWhenTheAnswerIsSent) {
+  HttpOptions http;
+  http.keep_alive_timeout_s = 1;
+  ServiceOptions slow;
+  slow.queue.max_wait = std::chrono::milliseconds(1500);
+  TestServer server(http, slow);
+  auto client = server.Client();
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/behaviors", testing::kPatternJson,
+                        "application/json")->status, 201);
+  ASSERT_EQ(client.Post("/v1/casebases/hexapod/configurations", testing::kWalkJson,
+                        "application/json")->status, 201);
+  const int port = server.port();
+  const std::string health = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1:" +
+                             std::to_string(port) + "\r\n\r\n";
+  Socket socket(port);
+  ASSERT_TRUE(socket.Send(PostExperience(port, ExperienceJson("s1", 40.0))));
+  auto first = ReadAnswers(socket.fd(), 1, std::chrono::seconds(5));
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].rfind("HTTP/1.1 201", 0), 0u) << first[0];
+  EXPECT_NE(first[0].find("Keep-Alive: timeout=1"), std::string::npos) << first[0];
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // within the announced 1 s
+  ASSERT_TRUE(socket.Send(health));
+  bool closed = false;
+  auto next = ReadAnswers(socket.fd(), 1, std::chrono::seconds(3), &closed);
+  ASSERT_EQ(next.size(), 1u) << (closed ? "the connection was closed" : "no answer");
+  EXPECT_EQ(next[0].rfind("HTTP/1.1 200", 0), 0u) << next[0];
+}
+
 TEST(DeferredAnswerHttpTest, PipelinedRequestsAreAnsweredInTheirOrder) {
   TestServer server;
   auto client = server.Client();
