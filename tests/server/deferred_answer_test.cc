@@ -38,80 +38,6 @@ std::string PostExperience(int port, const std::string& body, const std::string&
   return Post(port, "/v1/casebases/hexapod/experiences", body, extra);
 }
 
-// Splits `bytes` into whole answers (headers and Content-Length bytes of body); the rest stays.
-std::vector<std::string> SplitAnswers(std::string& bytes) {
-  std::vector<std::string> answers;
-  while (true) {
-    const auto end = bytes.find("\r\n\r\n");
-    if (end == std::string::npos) break;
-    const auto at = bytes.find("Content-Length: ");
-    if (at == std::string::npos || at > end) break;
-    const std::size_t length = std::stoul(bytes.substr(at + 16));
-    const std::size_t total = end + 4 + length;
-    if (bytes.size() < total) break;
-    answers.push_back(bytes.substr(0, total));
-    bytes.erase(0, total);
-  }
-  return answers;
-}
-
-// Reads from `fd` until `n` whole answers came (or `wait` passed, or the peer closed).
-std::vector<std::string> ReadAnswers(int fd, std::size_t n, std::chrono::milliseconds wait,
-                                     bool* closed = nullptr) {
-  std::vector<std::string> answers;
-  std::string bytes;
-  const auto deadline = std::chrono::steady_clock::now() + wait;
-  if (closed != nullptr) *closed = false;
-  while (answers.size() < n) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) break;
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) break;
-    char buffer[65536];
-    const ssize_t got = ::recv(fd, buffer, sizeof(buffer), 0);
-    if (got <= 0) {
-      if (closed != nullptr) *closed = true;
-      break;
-    }
-    bytes.append(buffer, static_cast<std::size_t>(got));
-    for (auto& a : SplitAnswers(bytes)) answers.push_back(std::move(a));
-  }
-  return answers;
-}
-
-// A plain client socket (RawConnection's fd is private): connect, send, read answers.
-class Socket {
- public:
-  explicit Socket(int port, int receive_buffer = 0) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    if (receive_buffer > 0) {
-      (void)::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof(receive_buffer));
-    }
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<std::uint16_t>(port));
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
-  }
-  ~Socket() { ::close(fd_); }
-  bool connected() const { return connected_; }
-  bool Send(const std::string& bytes) {
-    std::size_t sent = 0;
-    while (sent < bytes.size()) {
-      const ssize_t n = ::send(fd_, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) return false;
-      sent += static_cast<std::size_t>(n);
-    }
-    return true;
-  }
-  int fd() const { return fd_; }
-
- private:
-  int fd_ = -1;
-  bool connected_ = false;
-};
-
 // Two servers on new libraries, one answering ingest from the answer thread, one the old way.
 struct Pair {
   explicit Pair(HttpOptions http = {}) : deferred(With(http, true)), waiting(With(http, false)) {
@@ -139,13 +65,13 @@ std::vector<std::string> ExpectSameAnswers(Pair& pair,
   bool closed[2] = {false, false};
   int i = 0;
   for (TestServer* s : {&pair.deferred, &pair.waiting}) {
-    Socket socket(s->port());
-    EXPECT_TRUE(socket.connected());
-    EXPECT_TRUE(socket.Send(requests(s->port())));
-    got[i] = ReadAnswers(socket.fd(), n, std::chrono::seconds(5));
+    RawConnection connection(s->port());
+    EXPECT_TRUE(connection.connected());
+    EXPECT_TRUE(connection.Send(requests(s->port())));
+    got[i] = connection.ReadAnswers(n, std::chrono::seconds(5));
     if (expect_close) {
       bool c = false;
-      (void)ReadAnswers(socket.fd(), 1, std::chrono::seconds(3), &c);
+      (void)connection.ReadAnswers(1, std::chrono::seconds(3), &c);
       closed[i] = c;
     }
     ++i;
@@ -247,16 +173,16 @@ TEST(DeferredAnswerHttpTest, TheKeepAliveTimeStartsWhenTheAnswerIsSent) {
   const int port = server.port();
   const std::string health = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1:" +
                              std::to_string(port) + "\r\n\r\n";
-  Socket socket(port);
-  ASSERT_TRUE(socket.Send(PostExperience(port, ExperienceJson("s1", 40.0))));
-  auto first = ReadAnswers(socket.fd(), 1, std::chrono::seconds(5));
+  RawConnection connection(port);
+  ASSERT_TRUE(connection.Send(PostExperience(port, ExperienceJson("s1", 40.0))));
+  auto first = connection.ReadAnswers(1, std::chrono::seconds(5));
   ASSERT_EQ(first.size(), 1u);
   EXPECT_EQ(first[0].rfind("HTTP/1.1 201", 0), 0u) << first[0];
   EXPECT_NE(first[0].find("Keep-Alive: timeout=1"), std::string::npos) << first[0];
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // within the announced 1 s
-  ASSERT_TRUE(socket.Send(health));
+  ASSERT_TRUE(connection.Send(health));
   bool closed = false;
-  auto next = ReadAnswers(socket.fd(), 1, std::chrono::seconds(3), &closed);
+  auto next = connection.ReadAnswers(1, std::chrono::seconds(3), &closed);
   ASSERT_EQ(next.size(), 1u) << (closed ? "the connection was closed" : "no answer");
   EXPECT_EQ(next[0].rfind("HTTP/1.1 200", 0), 0u) << next[0];
 }
@@ -268,15 +194,15 @@ TEST(DeferredAnswerHttpTest, PipelinedRequestsAreAnsweredInTheirOrder) {
                         "application/json")->status, 201);
   ASSERT_EQ(client.Post("/v1/casebases/hexapod/configurations", testing::kWalkJson,
                         "application/json")->status, 201);
-  Socket socket(server.port());
+  RawConnection connection(server.port());
   const int port = server.port();
   const std::string health = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1:" +
                              std::to_string(port) + "\r\n\r\n";
   // Two experiences of one evaluation (n 1, then 2), a read, then a duplicate of the first.
-  ASSERT_TRUE(socket.Send(PostExperience(port, ExperienceJson("p1", 40.0)) +
-                          PostExperience(port, ExperienceJson("p2", 44.0)) + health +
-                          PostExperience(port, ExperienceJson("p1", 40.0))));
-  auto answers = ReadAnswers(socket.fd(), 4, std::chrono::seconds(5));
+  ASSERT_TRUE(connection.Send(PostExperience(port, ExperienceJson("p1", 40.0)) +
+                              PostExperience(port, ExperienceJson("p2", 44.0)) + health +
+                              PostExperience(port, ExperienceJson("p1", 40.0))));
+  auto answers = connection.ReadAnswers(4, std::chrono::seconds(5));
   ASSERT_EQ(answers.size(), 4u);
   EXPECT_EQ(answers[0].rfind("HTTP/1.1 201", 0), 0u) << answers[0];
   EXPECT_NE(answers[0].find(R"("n":1)"), std::string::npos) << answers[0];
@@ -303,8 +229,8 @@ TEST(DeferredAnswerHttpTest, AClientThatReadsLateGetsEveryAnswerWholeAndInOrder)
   ASSERT_EQ(client.Post("/v1/casebases/hexapod/configurations", testing::kWalkJson,
                         "application/json")->status, 201);
   constexpr int kRequests = 320;  // each a batch over 17 evaluations: a 16 KB answer
-  Socket socket(server.port(), 4096);
-  ASSERT_TRUE(socket.connected());
+  RawConnection connection(server.port(), 4096);
+  ASSERT_TRUE(connection.connected());
   const auto before = DeferredAnswerStats().left_to_worker;
   std::thread sender([&] {
     std::string all;
@@ -317,10 +243,10 @@ TEST(DeferredAnswerHttpTest, AClientThatReadsLateGetsEveryAnswerWholeAndInOrder)
       }
       all += PostExperience(server.port(), batch + "]}");
     }
-    EXPECT_TRUE(socket.Send(all));
+    EXPECT_TRUE(connection.Send(all));
   });
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // reads nothing meanwhile
-  auto answers = ReadAnswers(socket.fd(), kRequests, std::chrono::seconds(60));
+  auto answers = connection.ReadAnswers(kRequests, std::chrono::seconds(60));
   sender.join();
   ASSERT_EQ(answers.size(), static_cast<std::size_t>(kRequests));
   for (int i = 0; i < kRequests; ++i) {

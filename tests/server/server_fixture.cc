@@ -151,6 +151,38 @@ std::string RawConnection::ReadAnswer(bool* closed, std::chrono::milliseconds wa
   return out;
 }
 
+std::vector<std::string> RawConnection::ReadAnswers(std::size_t n, std::chrono::milliseconds wait,
+                                                    bool* closed) {
+  std::vector<std::string> answers;
+  std::string bytes;
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  if (closed != nullptr) *closed = false;
+  while (answers.size() < n) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) break;
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) break;
+    char buffer[65536];
+    const ssize_t got = ::recv(fd_, buffer, sizeof(buffer), 0);
+    if (got <= 0) {
+      if (closed != nullptr) *closed = true;
+      break;
+    }
+    bytes.append(buffer, static_cast<std::size_t>(got));
+    // Every whole answer at the front (Complete: the headers and Content-Length bytes).
+    while (Complete(bytes)) {
+      const std::size_t end = bytes.find("\r\n\r\n");
+      const std::size_t field = bytes.find("Content-Length: ");
+      const std::size_t length =
+          field == std::string::npos || field > end ? 0 : std::stoul(bytes.substr(field + 16));
+      answers.push_back(bytes.substr(0, end + 4 + length));
+      bytes.erase(0, end + 4 + length);
+    }
+  }
+  return answers;
+}
+
 bool RawConnection::ClosedWithin(std::chrono::milliseconds wait) {
   pollfd p{fd_, POLLIN, 0};
   if (::poll(&p, 1, static_cast<int>(wait.count())) <= 0) return false;

@@ -9,6 +9,7 @@
 #include <string>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include "server/http_server.h"
 #include "server/metrics.h"
@@ -59,6 +60,10 @@ class RawConnection {
   // One answer: its headers and Content-Length bytes of body, or what came before the server
   // closed the connection (`closed`), or before `wait` passed.
   std::string ReadAnswer(bool* closed, std::chrono::milliseconds wait = std::chrono::seconds(5));
+  // `n` whole answers (headers and Content-Length bytes of body each) of pipelined requests, or
+  // those that came before the server closed the connection (`closed`) or `wait` passed.
+  std::vector<std::string> ReadAnswers(std::size_t n, std::chrono::milliseconds wait,
+                                       bool* closed = nullptr);
   // True when the server closed the connection within `wait` (or sent something: it must not).
   bool ClosedWithin(std::chrono::milliseconds wait);
   // True when something (bytes or the end) arrived within `wait`; nothing is read.
