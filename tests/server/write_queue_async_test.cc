@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "server/write_queue.h"
+#include "tests/server/write_queue_fixture.h"
 #include "tests/storage/store_fixtures.h"
 #include "tests/testing/temp_dir.h"
 
@@ -60,20 +61,11 @@ class WriteQueueAsyncTest : public ::testing::Test {
     return gate;
   }
 
-  static WriteQueue::Operation Record(Experience e) {
-    return [e = std::move(e)](Store& store) -> Status {
-      auto report = store.RecordExperiences("hexapod", {e});
-      if (!report.ok()) return report.status();
-      return report->stored == 1 ? Status::Ok() : Internal("not stored");
-    };
-  }
+  static WriteQueue::Operation Record(Experience e) { return testing::RecordOne(std::move(e)); }
 
   std::int64_t StoredExperiences() {
-    queue_.reset();
-    auto store = MustOpen(path_);
-    auto counts = store->Count("hexapod");
-    EXPECT_TRUE(counts.ok());
-    return counts.ok() ? counts->experiences : -1;
+    queue_.reset();  // closes the write connection
+    return testing::StoredExperiences(path_);
   }
 
   TempDir dir_;

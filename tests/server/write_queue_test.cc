@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/server/write_queue_fixture.h"
 #include "tests/storage/store_fixtures.h"
 #include "tests/testing/temp_dir.h"
 
@@ -73,14 +74,7 @@ class WriteQueueTest : public ::testing::Test {
     ASSERT_EQ(queue_->queued(), n);
   }
 
-  // Records experience `e` (one per call); its Status is the op's.
-  static WriteQueue::Operation Record(Experience e) {
-    return [e = std::move(e)](Store& store) -> Status {
-      auto report = store.RecordExperiences("hexapod", {e});
-      if (!report.ok()) return report.status();
-      return report->stored == 1 ? Status::Ok() : Internal("not stored");
-    };
-  }
+  static WriteQueue::Operation Record(Experience e) { return testing::RecordOne(std::move(e)); }
 
   // Records `e` on a new thread: `status` is its answer, `commits_seen` the commits made by
   // then (an operation is answered only after its batch's commit hook ran).
@@ -93,10 +87,7 @@ class WriteQueueTest : public ::testing::Test {
 
   std::int64_t StoredExperiences() {
     queue_.reset();  // closes the write connection
-    auto store = MustOpen(path_);
-    auto counts = store->Count("hexapod");
-    EXPECT_TRUE(counts.ok());
-    return counts.ok() ? counts->experiences : -1;
+    return testing::StoredExperiences(path_);
   }
 
   TempDir dir_;
