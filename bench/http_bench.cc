@@ -9,6 +9,7 @@
 //
 //   build-bench/bin/http_bench [--seconds 1.5] [--repeats 3] [--connections 32] [--dir DIR]
 //                              [--only ingest|group|echo|writer|query] [--client httplib|raw]
+//                              [--plain on|off]
 // Each row's process CPU per answered request (all threads: server, writer and load generator)
 // is printed above it, and the query N / echo ratio of requests/s and of that CPU at the end.
 // --only ingest runs (a), (b) and (c) with the experience body (no query library); --only group
@@ -17,7 +18,8 @@
 // and NORMAL (NORMAL has no fsync per commit: the writer thread's CPU bounds it); --only query
 // runs (d) with N connections and the echo of the query body alone, for a profiler. --client
 // raw loads the query rows (and the echo of the query body) with bench/http_load.h's plain-
-// socket client instead of cpp-httplib's (LoadSpec::Client).
+// socket client instead of cpp-httplib's (LoadSpec::Client). --plain off: the bblib servers read
+// every request with cpp-httplib (HttpOptions::read_plain_requests), for an A/B in one binary.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -46,6 +48,8 @@ struct Args {
   std::string only;  // "", "ingest", "group", "echo", "writer" or "query"
   // The load generator of the query rows (the echo of the query body and the queries).
   LoadSpec::Client client = LoadSpec::Client::kHttplib;
+  // HttpOptions::read_plain_requests of the bblib servers (an A/B of the loop's own reading).
+  bool plain = true;
 };
 
 Args ParseArgs(int argc, char** argv) {
@@ -61,12 +65,14 @@ Args ParseArgs(int argc, char** argv) {
     else if (flag == "--connections") args.connections = std::max(1, std::atoi(value.c_str()));
     else if (flag == "--dir") args.dir = value;
     else if (flag == "--only" && IsOnlyMode(value)) args.only = value;
+    else if (flag == "--plain" && (value == "on" || value == "off")) args.plain = value == "on";
     else if (flag == "--client" && (value == "httplib" || value == "raw")) {
       args.client = value == "raw" ? LoadSpec::Client::kRaw : LoadSpec::Client::kHttplib;
     }
     else {
       std::fprintf(stderr, "usage: http_bench [--seconds S] [--repeats N] [--connections C] "
-                           "[--dir DIR] [--only ingest|group|echo|writer|query] [--client httplib|raw]\n");
+                           "[--dir DIR] [--only ingest|group|echo|writer|query] [--client httplib|raw] "
+                           "[--plain on|off]\n");
       std::exit(2);
     }
   }
@@ -302,8 +308,8 @@ int Run(const Args& args) {
       fs::remove(dir + name + suffix);
     }
   }
-  BenchServer ingest(dir + "/ingest.db", SyncMode::kFull, /*max_batch=*/256, threads);
-  BenchServer naive(dir + "/naive.db", SyncMode::kFull, /*max_batch=*/1, threads);
+  BenchServer ingest(dir + "/ingest.db", SyncMode::kFull, /*max_batch=*/256, threads, args.plain);
+  BenchServer naive(dir + "/naive.db", SyncMode::kFull, /*max_batch=*/1, threads, args.plain);
   EchoServer echo(threads, HttpOptions{}.keep_alive_max, HttpOptions{}.keep_alive_timeout_s);
   if (!ingest.ok() || !naive.ok() || !AddWalkConfiguration(ingest) ||
       !AddWalkConfiguration(naive)) {
@@ -351,7 +357,7 @@ int Run(const Args& args) {
   no_prefer.replace(no_prefer.find("\"prefer_real\": true"), 19, "\"prefer_real\": false");
   auto no_prefer_of = [&no_prefer](int, std::uint64_t) { return no_prefer; };
   // The figures below: a server started on the existing library (snapshots built at Open).
-  BenchServer query(query_db, SyncMode::kNormal, 256, threads);
+  BenchServer query(query_db, SyncMode::kNormal, 256, threads, args.plain);
   if (!query.ok()) return 1;
   PrintQueryPhases(query.service(), query_body);
   if (std::getenv("BENCH_PHASES")) {  // only the phases, repeated, for a profiler

@@ -9,7 +9,7 @@
 namespace bblib::bench {
 
 BenchServer::BenchServer(const std::string& db, SyncMode sync, std::size_t max_batch,
-                         std::size_t threads) {
+                         std::size_t threads, bool read_plain_requests) {
   ServiceOptions service;
   service.db = db;
   service.sync = sync;
@@ -25,6 +25,7 @@ BenchServer::BenchServer(const std::string& db, SyncMode sync, std::size_t max_b
   http.port = 0;
   http.threads = threads;
   http.log_requests = false;
+  http.read_plain_requests = read_plain_requests;
   http_ = std::make_unique<HttpServer>(service_.get(), &metrics_, http);
   auto port = http_->Bind();
   if (!port.ok()) {

@@ -17,7 +17,9 @@ namespace bblib::bench {
 
 class BenchServer {
  public:
-  BenchServer(const std::string& db, SyncMode sync, std::size_t max_batch, std::size_t threads);
+  // `read_plain_requests`: HttpOptions::read_plain_requests.
+  BenchServer(const std::string& db, SyncMode sync, std::size_t max_batch, std::size_t threads,
+              bool read_plain_requests = true);
   ~BenchServer();
   bool ok() const { return port_ > 0; }
   int port() const { return port_; }

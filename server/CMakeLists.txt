@@ -43,6 +43,7 @@ add_library(bblib_http
   http_server.cc
   http_server_requests.cc
   http_connection.cc
+  plain_request.cc
   serve.cc
 )
 target_include_directories(bblib_http PUBLIC ${PROJECT_SOURCE_DIR}

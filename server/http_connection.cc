@@ -11,7 +11,10 @@
 #include <cerrno>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <string>
+
+#include "server/plain_request.h"
 
 namespace bblib {
 
@@ -24,6 +27,7 @@ thread_local bool tls_close_after_answer = false;
 thread_local std::shared_ptr<DeferredAnswer> tls_deferred;  // the current answer's, if deferred
 thread_local bool tls_reading_headers = false;  // the current request's headers are not read yet
 
+std::atomic<long long> g_plain_read{0};
 std::atomic<long long> g_sent_by_maker{0}, g_sent_by_worker{0}, g_left_to_worker{0}, g_failed{0};
 
 std::int64_t NowNs() {
@@ -122,6 +126,13 @@ class Connection final : public httplib::Stream {
     port = local_port_;
   }
   socket_t socket() const override { return sock_; }
+
+  // The plain request at the start of the buffer, if it is all there (ScanPlainRequest); its
+  // views point into the buffer until Consume.
+  std::optional<PlainRequestView> ScanPlain() const {
+    return ScanPlainRequest(std::string_view(in_.data() + in_begin_, in_end_ - in_begin_));
+  }
+  void Consume(std::size_t n) { in_begin_ += n; }
 
   // Drops what write() gathered (the placeholder written for a deferred answer).
   void DropGathered() { out_.clear(); }
@@ -354,6 +365,8 @@ DeferredAnswerCounters DeferredAnswerStats() {
           g_failed.load()};
 }
 
+long long PlainRequestsRead() { return g_plain_read.load(); }
+
 void DeferCurrentAnswer(std::shared_ptr<DeferredAnswer> answer) { tls_deferred = std::move(answer); }
 bool CurrentAnswerDeferred() { return tls_deferred != nullptr; }
 
@@ -413,7 +426,20 @@ bool ConnectionServer::process_and_close_socket(socket_t sock) {
     tls_deferred.reset();
     connection.StartRequest();
     bool client_closes = false;
-    ok = process_request(connection, left == 1, client_closes, nullptr);
+    std::optional<PlainRequestView> view;
+    if (plain.answer) view = connection.ScanPlain();
+    if (view && plain.takes(view->path)) {
+      httplib::Request req;
+      FillPlainRequest(*view, req);
+      connection.Consume(view->size);
+      connection.get_remote_ip_and_port(req.remote_addr, req.remote_port);
+      connection.get_local_ip_and_port(req.local_addr, req.local_port);
+      client_closes = view->close;
+      g_plain_read.fetch_add(1, std::memory_order_relaxed);
+      ok = plain.answer(req, connection, left == 1);
+    } else {
+      ok = process_request(connection, left == 1, client_closes, nullptr);
+    }
     if (tls_deferred) {
       pending = std::move(tls_deferred);
       connection.DropGathered();  // cpp-httplib's placeholder answer

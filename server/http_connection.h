@@ -35,6 +35,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace bblib {
 
@@ -101,6 +102,8 @@ struct DeferredAnswerCounters {
   long long failed = 0;
 };
 DeferredAnswerCounters DeferredAnswerStats();
+// Process-wide count of the requests ConnectionServer read itself (PlainRequests), for tests.
+long long PlainRequestsRead();
 
 // From a handler: the current answer is `answer`'s, made later (see DeferredAnswer).
 void DeferCurrentAnswer(std::shared_ptr<DeferredAnswer> answer);
@@ -138,6 +141,18 @@ class ConnectionServer : public httplib::Server {
   // Runs on the worker when a deferred answer of its connection was sent (before the worker
   // reads on): the peer's address and port. Set before the server starts.
   std::function<void(const std::string& ip, int port)> on_deferred_sent;
+
+  // Requests the loop reads itself (server/plain_request.h): a request that is whole in the
+  // connection's buffer, that ScanPlainRequest takes and whose path `takes`, is given to
+  // `answer` (which writes its answer to the stream, as process_request would; false when the
+  // write failed) instead of to cpp-httplib's process_request. Both set before the server
+  // starts, or neither (cpp-httplib reads every request).
+  struct PlainRequests {
+    std::function<bool(std::string_view path)> takes;
+    std::function<bool(httplib::Request& req, httplib::Stream& strm, bool close_connection)>
+        answer;
+  };
+  PlainRequests plain;
 
  private:
   bool process_and_close_socket(socket_t sock) override;

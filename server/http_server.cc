@@ -42,7 +42,9 @@ void HttpServer::Impl::Configure() {
     (void)::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
     listen_socket = sock;
   });
-  server.set_keep_alive_max_count(static_cast<std::size_t>(options.keep_alive_max));
+  // At least one request per connection, as ConnectionServer serves (and the Keep-Alive
+  // header of every answer says, ours and cpp-httplib's alike).
+  server.set_keep_alive_max_count(static_cast<std::size_t>(std::max(1, options.keep_alive_max)));
   server.set_keep_alive_timeout(options.keep_alive_timeout_s);
   server.set_read_timeout(options.read_timeout_s, 0);
   server.set_write_timeout(options.write_timeout_s, 0);
@@ -60,59 +62,13 @@ void HttpServer::Impl::Configure() {
   server.Post("/", handler);
   server.Delete("/", handler);
   server.set_exception_handler(
-      [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
-        SendError(res, 500, "internal", "internal error", {});
-        // It may have come before the body was read (PreRoute): never keep a connection
-        // whose request may be left on it.
-        CloseConnectionAfterAnswer();
+      [this](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+        OnException(res);
       });
-  server.set_error_handler([this](const httplib::Request& req, httplib::Response& res) {
-    // cpp-httplib's own failures (400 for a malformed request or a body cut off, 413 over the
-    // global cap, 414, 416 for a bad Range ...), which PreRoute never saw or whose body
-    // cpp-httplib left unread: the security headers too, and the connection ends after the
-    // answer (what is left of the request on it must not be parsed as the next request).
-    if (res.headers.find("X-Content-Type-Options") == res.headers.end()) {
-      for (const auto& [name, value] : ApiSecurityHeaders()) res.headers.emplace(name, value);
-    }
-    if (!res.body.empty()) return;  // an answer of ours (SendError): the body was read
-    CloseConnectionAfterAnswer();
-    if (stopping.load(std::memory_order_acquire) && res.status == 400) {
-      // Stop shut the connection's reads down while its request was still arriving.
-      res.set_header("Retry-After", "1");
-      SendError(res, 503, "unavailable", "the server is shutting down: send the request again",
-                {});
-      return;
-    }
-    if (res.status == 414) {
-      SendError(res, 414, "bad_request", "the request line is over 8192 bytes", {});
-    } else if (res.status == 416) {
-      SendError(res, 416, "bad_request",
-                "the Range header cannot be parsed (the API serves no byte ranges)",
-                {{"field", "Range"}});
-    } else {
-      SendError(res, res.status, res.status == 413 ? "too_large" : "bad_request",
-                res.status == 413 ? "the body is too large" : "malformed request", {});
-    }
-    (void)req;
-  });
-  // cpp-httplib adds "Keep-Alive: timeout, max" to every answer that does not close its
-  // connection, and "Connection: close" to those that do (the client asked, keep_alive_max);
-  // the answers whose connection ConnectionServer ends say "Connection: close" alone.
-  // While connections wait for a worker, one answer per waiting connection ends its connection
-  // (PoolPressure); an answer that closes anyway counts as one.
-  server.set_post_routing_handler([this](const httplib::Request&, httplib::Response& res) {
-    if (pressure.waiting() > 0) {
-      if (ConnectionClosesAfterAnswer() || res.get_header_value("Connection") == "close") {
-        (void)pressure.TakeClose();  // its worker moves on anyway
-      } else if (pressure.TakeClose()) {
-        CloseConnectionAfterAnswer();
-      }
-    }
-    if (ConnectionClosesAfterAnswer()) {
-      res.headers.erase("Keep-Alive");
-      res.set_header("Connection", "close");
-    }
-  });
+  server.set_error_handler(
+      [this](const httplib::Request& req, httplib::Response& res) { OnError(req, res); });
+  server.set_post_routing_handler(
+      [this](const httplib::Request& req, httplib::Response& res) { PostRoute(req, res); });
   server.set_logger(
       [this](const httplib::Request& req, const httplib::Response& res) { Log(req, res); });
   // A deferred answer is sent: its connection's next request gets its clock (as Log does for
@@ -120,6 +76,14 @@ void HttpServer::Impl::Configure() {
   server.on_deferred_sent = [this](const std::string& ip, int peer_port) {
     watch.Answered(ip, peer_port);
   };
+  // The hot routes' plain requests are read by the connection loop (server/plain_request.h).
+  if (options.read_plain_requests) {
+    server.plain.takes = [this](std::string_view path) { return TakesPlain(path); };
+    server.plain.answer = [this](httplib::Request& req, httplib::Stream& strm,
+                                 bool close_connection) {
+      return AnswerPlain(req, strm, close_connection);
+    };
+  }
 }
 
 HttpServer::HttpServer(Service* service, Metrics* metrics, HttpOptions options)

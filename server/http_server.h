@@ -54,6 +54,11 @@ struct HttpOptions {
   // from the answer thread"). false: the worker waits for the commit and cpp-httplib writes
   // the answer, as every other route (the tests compare the two byte for byte).
   bool answer_ingest_after_commit = true;
+  // The ingest and query routes' plain requests (small, whole in one read, the plainest
+  // headers) are read by bblib's connection loop instead of cpp-httplib's parser, and answered
+  // by the same handlers with the same bytes (server/plain_request.h, docs/server.md "Plain
+  // requests"). false: cpp-httplib reads every request (the tests compare the two).
+  bool read_plain_requests = true;
 };
 
 // Maps a Status code to its HTTP status (the one table).

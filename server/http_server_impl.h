@@ -14,6 +14,8 @@
 #include <atomic>
 #include <chrono>
 #include <cstddef>
+#include <string>
+#include <string_view>
 #include <utility>
 
 #include "server/connection_watch.h"
@@ -44,6 +46,10 @@ struct HttpServer::Impl {
   std::atomic<bool> serve_returned{false};  // and returned
   ConnectionWatch watch;
   ConnectionServer server;  // cpp-httplib's parser and handlers, bblib's connection loop
+  // The Keep-Alive header's value, as cpp-httplib writes it ("timeout=T, max=M").
+  std::string keep_alive_value =
+      "timeout=" + std::to_string(options.keep_alive_timeout_s) +
+      ", max=" + std::to_string(std::max(1, options.keep_alive_max));
   int port = 0;
   socket_t listen_socket = INVALID_SOCKET;  // recorded by the socket-options hook, before bind
 
@@ -64,6 +70,17 @@ struct HttpServer::Impl {
   httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
   httplib::Server::HandlerResponse Admit(const httplib::Request& req, httplib::Response& res);
   void Handle(const httplib::Request& req, httplib::Response& res);
+  // cpp-httplib's exception, error and post-routing handlers (AnswerPlain calls them too).
+  void OnException(httplib::Response& res);
+  void OnError(const httplib::Request& req, httplib::Response& res);
+  void PostRoute(const httplib::Request& req, httplib::Response& res);
+  // Plain requests read by the connection loop (server/plain_request.h): whether it takes
+  // a POST on `path` (the ingest and query routes only), and its answer, as cpp-httplib's
+  // process_request makes and writes it for such a request (the tests compare the bytes).
+  bool TakesPlain(std::string_view path);
+  bool AnswerPlain(httplib::Request& req, httplib::Stream& strm, bool close_connection);
+  // The status line and headers of `res`, as cpp-httplib writes them.
+  static std::string AnswerHead(const httplib::Response& res);
   void Log(const httplib::Request& req, const httplib::Response& res);
   // The metrics and the log line of one answer (`route`: the matched pattern or "unmatched").
   void LogAnswer(const std::string& route, const std::string& method, int status,

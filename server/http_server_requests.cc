@@ -16,6 +16,13 @@
 #include "server/http_server_impl.h"
 #include "server/service.h"
 
+// cpp-httplib 0.11.4's reason phrases (the status line it writes), exported by
+// libcpp-httplib.so but not declared in its header: the answers bblib writes itself
+// (AnswerPlain, RenderDeferred) use the same words.
+namespace httplib::detail {
+const char* status_message(int status);
+}  // namespace httplib::detail
+
 namespace bblib {
 
 namespace {
@@ -158,9 +165,14 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
     return HR::Handled;
   }
   const bool post = req.method == "POST";
-  auto failure = CheckBodyFraming(HeaderValue(req, Names().transfer_encoding),
-                                  HeaderValue(req, Names().content_encoding),
-                                  HeaderValue(req, Names().content_length), match.body_cap, post);
+  // Two lengths: which one frames the body is ambiguous (RFC 9112 6.3), so neither is used.
+  auto failure =
+      req.headers.count(Names().content_length) > 1
+          ? std::optional<BodyFailure>(BodyFailure{
+                400, Status(StatusCode::kInvalidArgument, "more than one Content-Length header")})
+          : CheckBodyFraming(HeaderValue(req, Names().transfer_encoding),
+                             HeaderValue(req, Names().content_encoding),
+                             HeaderValue(req, Names().content_length), match.body_cap, post);
   if (!failure && post) {
     failure = CheckContentType(HeaderValue(req, Names().content_type),
                                match.route == RouteId::kImport);
@@ -283,28 +295,106 @@ void HttpServer::Impl::LogAnswer(const std::string& route, const std::string& me
                bytes_in, bytes_out, seconds * 1e3);
 }
 
-namespace {
+void HttpServer::Impl::OnException(httplib::Response& res) {
+  SendError(res, 500, "internal", "internal error", {});
+  // It may have come before the body was read (PreRoute): never keep a connection whose
+  // request may be left on it.
+  CloseConnectionAfterAnswer();
+}
 
-// cpp-httplib 0.11.4's reason phrases (detail::status_message) of the statuses a route answers.
-const char* ReasonPhrase(int status) {
-  switch (status) {
-    case 200: return "OK";
-    case 201: return "Created";
-    case 400: return "Bad Request";
-    case 401: return "Unauthorized";
-    case 403: return "Forbidden";
-    case 404: return "Not Found";
-    case 409: return "Conflict";
-    case 413: return "Payload Too Large";
-    case 415: return "Unsupported Media Type";
-    case 422: return "Unprocessable Entity";
-    case 500: return "Internal Server Error";
-    case 503: return "Service Unavailable";
-    default: return "Internal Server Error";
+// cpp-httplib's own failures (400 for a malformed request or a body cut off, 413 over the
+// global cap, 414, 416 for a bad Range ...), which PreRoute never saw or whose body cpp-httplib
+// left unread: the security headers too, and the connection ends after the answer (what is left
+// of the request on it must not be parsed as the next request). Every answer of 400 or more
+// comes here; ours (SendError) have a body and keep it.
+void HttpServer::Impl::OnError(const httplib::Request&, httplib::Response& res) {
+  if (res.headers.find("X-Content-Type-Options") == res.headers.end()) {
+    for (const auto& [name, value] : ApiSecurityHeaders()) res.headers.emplace(name, value);
+  }
+  if (!res.body.empty()) return;  // an answer of ours (SendError): the body was read
+  CloseConnectionAfterAnswer();
+  if (stopping.load(std::memory_order_acquire) && res.status == 400) {
+    // Stop shut the connection's reads down while its request was still arriving.
+    res.set_header("Retry-After", "1");
+    SendError(res, 503, "unavailable", "the server is shutting down: send the request again", {});
+    return;
+  }
+  if (res.status == 414) {
+    SendError(res, 414, "bad_request", "the request line is over 8192 bytes", {});
+  } else if (res.status == 416) {
+    SendError(res, 416, "bad_request",
+              "the Range header cannot be parsed (the API serves no byte ranges)",
+              {{"field", "Range"}});
+  } else {
+    SendError(res, res.status, res.status == 413 ? "too_large" : "bad_request",
+              res.status == 413 ? "the body is too large" : "malformed request", {});
   }
 }
 
-}  // namespace
+// cpp-httplib adds "Keep-Alive: timeout, max" to every answer that does not close its
+// connection, and "Connection: close" to those that do (the client asked, keep_alive_max); the
+// answers whose connection ConnectionServer ends say "Connection: close" alone. While
+// connections wait for a worker, one answer per waiting connection ends its connection
+// (PoolPressure); an answer that closes anyway counts as one.
+void HttpServer::Impl::PostRoute(const httplib::Request&, httplib::Response& res) {
+  if (pressure.waiting() > 0) {
+    if (ConnectionClosesAfterAnswer() || res.get_header_value("Connection") == "close") {
+      (void)pressure.TakeClose();  // its worker moves on anyway
+    } else if (pressure.TakeClose()) {
+      CloseConnectionAfterAnswer();
+    }
+  }
+  if (ConnectionClosesAfterAnswer()) {
+    res.headers.erase("Keep-Alive");
+    // Once: cpp-httplib has set it already when the client or keep_alive_max closes.
+    if (res.get_header_value("Connection") != "close") res.set_header("Connection", "close");
+  }
+}
+
+bool HttpServer::Impl::TakesPlain(std::string_view path) {
+  thread_local RouteMatch match;  // the thread's strings, reused
+  router.MatchInto("POST", std::string(path), &match);
+  return match.kind == RouteMatch::Kind::kFound &&
+         (match.route == RouteId::kExperiences || match.route == RouteId::kQuery);
+}
+
+bool HttpServer::Impl::AnswerPlain(httplib::Request& req, httplib::Stream& strm,
+                                   bool close_connection) {
+  // What cpp-httplib's process_request and routing do for such a POST: the pre-routing
+  // handler; unless it answered, the body (here already), then the handler registered for "/"
+  // (PreRoute set the path to "/"); the exception handler for what they throw.
+  httplib::Response res;
+  res.version = "HTTP/1.1";
+  try {
+    if (PreRoute(req, res) == httplib::Server::HandlerResponse::Unhandled) Handle(req, res);
+  } catch (...) {  // cpp-httplib gives only std::exception to the handler; bblib gives all
+    OnException(res);
+  }
+  if (res.status == -1) res.status = 200;
+  // write_response_core (with apply_ranges): the error handler for an error; Content-Length
+  // (no byte ranges: Admit drops them; no compression: the scanner does not take a client that
+  // accepts it); Connection or Keep-Alive; the default Content-Type; the post-routing handler.
+  if (res.status >= 400) OnError(req, res);
+  if (!res.body.empty()) res.set_header("Content-Length", std::to_string(res.body.size()));
+  if (close_connection || HeaderValue(req, Names().connection) == "close") {
+    res.set_header("Connection", "close");
+  } else {
+    res.set_header("Keep-Alive", keep_alive_value);
+  }
+  if (!res.body.empty() && !res.has_header("Content-Type")) {
+    res.set_header("Content-Type", "text/plain");
+  }
+  if (res.body.empty() && !res.has_header("Content-Length")) res.set_header("Content-Length", "0");
+  PostRoute(req, res);
+  bool written = true;
+  if (!CurrentAnswerDeferred()) {  // a deferred answer's placeholder is not written
+    std::string out = AnswerHead(res);
+    out += res.body;
+    written = strm.write(out.data(), out.size()) >= 0;
+  }
+  Log(req, res);
+  return written;
+}
 
 std::string HttpServer::Impl::RenderDeferred(const RouteReply& reply, bool close,
                                              const std::string& route,
@@ -326,16 +416,23 @@ std::string HttpServer::Impl::RenderDeferred(const RouteReply& reply, bool close
   if (close) {
     res.set_header("Connection", "close");
   } else {
-    res.set_header("Keep-Alive", "timeout=" + std::to_string(options.keep_alive_timeout_s) +
-                                     ", max=" + std::to_string(std::max(1, options.keep_alive_max)));
+    res.set_header("Keep-Alive", keep_alive_value);
   }
   res.set_header("Content-Length", std::to_string(res.body.size()));
+  std::string out = AnswerHead(res);
+  out += res.body;
+  LogAnswer(route, "POST", res.status, bytes_in, res.body.size(),
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  return out;
+}
+
+std::string HttpServer::Impl::AnswerHead(const httplib::Response& res) {
   std::string out;
-  out.reserve(res.body.size() + 320);
+  out.reserve(320 + res.body.size());  // the body usually follows in the same string
   out += "HTTP/1.1 ";
   out += std::to_string(res.status);
   out += ' ';
-  out += ReasonPhrase(res.status);
+  out += httplib::detail::status_message(res.status);
   out += "\r\n";
   for (const auto& [name, value] : res.headers) {
     out += name;
@@ -344,9 +441,6 @@ std::string HttpServer::Impl::RenderDeferred(const RouteReply& reply, bool close
     out += "\r\n";
   }
   out += "\r\n";
-  out += res.body;
-  LogAnswer(route, "POST", res.status, bytes_in, res.body.size(),
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return out;
 }
 
