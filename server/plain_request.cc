@@ -108,6 +108,13 @@ std::optional<PlainRequestView> ScanPlainRequest(std::string_view bytes) {
           return std::nullopt;
         }
         break;
+      case Name::kContentType:
+        // cpp-httplib reads these bodies as forms (PreRoute refuses both types anyway).
+        if (value.rfind("multipart/form-data", 0) == 0 ||
+            value.rfind("application/x-www-form-urlencoded", 0) == 0) {
+          return std::nullopt;
+        }
+        break;
       case Name::kAcceptEncoding:
         // cpp-httplib compresses a JSON answer for a value that contains either.
         if (value.find("gzip") != std::string_view::npos ||

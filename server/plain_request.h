@@ -14,6 +14,8 @@
 //   from this list (any case; so at most kPlainHeaderMax lines): Host, Content-Type, Content-Length (digits, at
 //   most 9), Authorization, Connection ("close" or "keep-alive"), User-Agent, Accept, and
 //   Accept-Encoding when it names neither gzip nor br (cpp-httplib would compress the answer);
+//   a Content-Type of a form (multipart/form-data, application/x-www-form-urlencoded: cpp-httplib
+//   parses such bodies) is not taken;
 // - Content-Length present, and the body whole in `bytes`.
 // Not taken, so cpp-httplib decides as before: Transfer-Encoding, Content-Encoding, Expect,
 // Range, HTTP/1.0, obsolete line folding, bare LF, tabs, control or non-ASCII bytes, duplicates.

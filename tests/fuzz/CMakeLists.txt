@@ -46,4 +46,12 @@ bblib_add_fuzzer(NAME fuzz_http_guard
                          ${PROJECT_SOURCE_DIR}/server/http_guard.cc
                  LIBS bblib_core)
 
+# The plain-request scanner against cpp-httplib's own parser (the compiled library from Debian).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FUZZ_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+bblib_add_fuzzer(NAME fuzz_plain_request
+                 SOURCES fuzz_plain_request.cc ${PROJECT_SOURCE_DIR}/server/plain_request.cc
+                         ${PROJECT_SOURCE_DIR}/tests/server/httplib_reference.cc
+                 LIBS bblib_core PkgConfig::FUZZ_HTTPLIB)
+
 add_custom_target(fuzz_targets DEPENDS ${BBLIB_FUZZ_TARGETS})

@@ -66,6 +66,7 @@ class Reference final : public httplib::Server {
     auto handler = [this](const httplib::Request& req, httplib::Response& res) {
       if (pending_) {
         pending_->body = req.body;
+        pending_->params.assign(req.params.begin(), req.params.end());
         parsed_ = std::move(pending_);
       }
       res.status = 200;

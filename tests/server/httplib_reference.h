@@ -19,6 +19,7 @@ struct ParsedRequest {
   // In the map's order, without the four cpp-httplib adds (REMOTE_ADDR, REMOTE_PORT,
   // LOCAL_ADDR, LOCAL_PORT).
   std::vector<std::pair<std::string, std::string>> headers;
+  std::vector<std::pair<std::string, std::string>> params;  // of the query or a form body
   std::string body;
   std::size_t consumed = 0;  // bytes of the input that cpp-httplib read for the request
 };

@@ -42,7 +42,8 @@ std::string Describe(const std::optional<ParsedRequest>& r) {
 
 bool Same(const ParsedRequest& a, const ParsedRequest& b) {
   return a.method == b.method && a.target == b.target && a.path == b.path &&
-         a.version == b.version && a.headers == b.headers && a.body == b.body &&
+         a.version == b.version && a.headers == b.headers && a.params == b.params &&
+         a.body == b.body &&
          a.consumed == b.consumed;
 }
 
@@ -130,6 +131,8 @@ TEST(PlainRequestTest, LeavesEveryOtherFormToCppHttplib) {
       Request("Accept-Encoding: gzip, deflate\r\n" + length),
       Request("Accept-Encoding: br\r\n" + length),
       Request("Connection: Close\r\n" + length),
+      Request("Content-Type: multipart/form-data; boundary=x\r\n" + length),
+      Request("Content-Type: application/x-www-form-urlencoded\r\n" + length),
       Request("Connection: upgrade\r\n" + length),
       Request(length + length),
       Request("Host: a\r\nhost: b\r\n" + length),
