@@ -127,8 +127,8 @@ class Connection final : public httplib::Stream {
   }
   socket_t socket() const override { return sock_; }
 
-  // The plain request at the start of the buffer, if it is all there (ScanPlainRequest); its
-  // views point into the buffer until Consume.
+  // The plain request at the start of the buffer, if its request line and headers are all
+  // there (ScanPlainRequest); its views point into the buffer until the next read.
   std::optional<PlainRequestView> ScanPlain() const {
     return ScanPlainRequest(std::string_view(in_.data() + in_begin_, in_end_ - in_begin_));
   }
@@ -431,12 +431,12 @@ bool ConnectionServer::process_and_close_socket(socket_t sock) {
     if (view && plain.takes(view->path)) {
       httplib::Request req;
       FillPlainRequest(*view, req);
-      connection.Consume(view->size);
+      connection.Consume(view->head_size);  // the body is read through the stream
       connection.get_remote_ip_and_port(req.remote_addr, req.remote_port);
       connection.get_local_ip_and_port(req.local_addr, req.local_port);
       client_closes = view->close;
       g_plain_read.fetch_add(1, std::memory_order_relaxed);
-      ok = plain.answer(req, connection, left == 1);
+      ok = plain.answer(req, view->content_length, connection, left == 1);
     } else {
       ok = process_request(connection, left == 1, client_closes, nullptr);
     }

@@ -142,14 +142,17 @@ class ConnectionServer : public httplib::Server {
   // reads on): the peer's address and port. Set before the server starts.
   std::function<void(const std::string& ip, int port)> on_deferred_sent;
 
-  // Requests the loop reads itself (server/plain_request.h): a request that is whole in the
-  // connection's buffer, that ScanPlainRequest takes and whose path `takes`, is given to
-  // `answer` (which writes its answer to the stream, as process_request would; false when the
-  // write failed) instead of to cpp-httplib's process_request. Both set before the server
-  // starts, or neither (cpp-httplib reads every request).
+  // Requests the loop reads itself (server/plain_request.h): a request whose request line and
+  // headers are in the connection's buffer, that ScanPlainRequest takes and whose path `takes`,
+  // is given to `answer` instead of to cpp-httplib's process_request: the request without its
+  // body, the body's length (the stream reads it, as cpp-httplib would: its first bytes from
+  // the buffer), the stream, and whether the connection ends after this request
+  // (keep_alive_max). `answer` writes the answer to the stream; false when the write failed.
+  // Both set before the server starts, or neither (cpp-httplib reads every request).
   struct PlainRequests {
     std::function<bool(std::string_view path)> takes;
-    std::function<bool(httplib::Request& req, httplib::Stream& strm, bool close_connection)>
+    std::function<bool(httplib::Request& req, std::size_t body_length, httplib::Stream& strm,
+                       bool close_connection)>
         answer;
   };
   PlainRequests plain;

@@ -79,9 +79,9 @@ void HttpServer::Impl::Configure() {
   // The hot routes' plain requests are read by the connection loop (server/plain_request.h).
   if (options.read_plain_requests) {
     server.plain.takes = [this](std::string_view path) { return TakesPlain(path); };
-    server.plain.answer = [this](httplib::Request& req, httplib::Stream& strm,
-                                 bool close_connection) {
-      return AnswerPlain(req, strm, close_connection);
+    server.plain.answer = [this](httplib::Request& req, std::size_t body_length,
+                                 httplib::Stream& strm, bool close_connection) {
+      return AnswerPlain(req, body_length, strm, close_connection);
     };
   }
 }

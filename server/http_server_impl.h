@@ -78,7 +78,11 @@ struct HttpServer::Impl {
   // a POST on `path` (the ingest and query routes only), and its answer, as cpp-httplib's
   // process_request makes and writes it for such a request (the tests compare the bytes).
   bool TakesPlain(std::string_view path);
-  bool AnswerPlain(httplib::Request& req, httplib::Stream& strm, bool close_connection);
+  bool AnswerPlain(httplib::Request& req, std::size_t body_length, httplib::Stream& strm,
+                   bool close_connection);
+  // `length` bytes of body from `strm` (within the read timeout of each wait); false when the
+  // connection ends or times out first.
+  static bool ReadBody(httplib::Stream& strm, std::size_t length, std::string& body);
   // The status line and headers of `res`, as cpp-httplib writes them.
   static std::string AnswerHead(const httplib::Response& res);
   void Log(const httplib::Request& req, const httplib::Response& res);

@@ -6,14 +6,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "core/canonical.h"
 #include "server/dashboard_routes.h"
 #include "server/http_routes.h"
 #include "server/http_server_impl.h"
+#include "server/plain_request.h"
 #include "server/service.h"
 
 // cpp-httplib 0.11.4's reason phrases (the status line it writes), exported by
@@ -28,40 +31,66 @@ namespace bblib {
 namespace {
 
 
+// The request headers the request path reads, found in one pass over the request's map when
+// PreRoute begins. cpp-httplib's map compares names through tolower(3) on every lookup, and a
+// request was looked up about 15 times (2 us of an ingest request). Each value is the first of
+// its name in the map, as Request::get_header_value gives it; the pointers are into the
+// request, which outlives its handlers.
+struct KnownHeaders {
+  enum Name { kHost, kAuthorization, kTransferEncoding, kContentEncoding, kContentLength,
+              kContentType, kConnection, kAcceptEncoding, kCount };
+  std::array<const std::string*, kCount> values{};
+  int content_lengths = 0;  // how many Content-Length headers
+
+  void Find(const httplib::Headers& headers) {
+    values.fill(nullptr);
+    content_lengths = 0;
+    for (const auto& [name, value] : headers) {
+      const std::optional<Name> known = Known(name);
+      if (!known) continue;
+      if (*known == kContentLength) ++content_lengths;
+      if (values[*known] == nullptr) values[*known] = &value;
+    }
+  }
+  const std::string& operator[](Name name) const {
+    static const std::string* const kNone = new std::string();
+    return values[name] != nullptr ? *values[name] : *kNone;
+  }
+
+ private:
+  static bool Same(std::string_view a, std::string_view lower) {
+    if (a.size() != lower.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const char c = a[i] >= 'A' && a[i] <= 'Z' ? static_cast<char>(a[i] - 'A' + 'a') : a[i];
+      if (c != lower[i]) return false;
+    }
+    return true;
+  }
+  static std::optional<Name> Known(std::string_view name) {
+    static constexpr std::array<std::string_view, kCount> kNames = {
+        "host", "authorization", "transfer-encoding", "content-encoding", "content-length",
+        "content-type", "connection", "accept-encoding"};
+    for (std::size_t i = 0; i < kNames.size(); ++i) {
+      if (Same(name, kNames[i])) return static_cast<Name>(i);
+    }
+    return std::nullopt;
+  }
+};
+
 // Per-request state from the pre-routing handler to the handler and the logger. cpp-httplib
 // serves one request at a time on a worker thread, from headers to logging.
 struct RequestState {
   std::chrono::steady_clock::time_point start;
   RouteMatch match;
+  KnownHeaders headers;  // of the request, from PreRoute on
   // Set by Admit, cleared by Log: cpp-httplib's own answers (400 for a request it cannot parse,
   // 414) never reach Admit, and must not be logged with the thread's previous request's route.
   bool admitted = false;
 };
 thread_local RequestState tls_request;
 
-// The names of the request headers read per request, made once (Request::get_header_value
-// takes a std::string key and returns a copy of the value).
-struct HeaderNames {
-  std::string host = "Host";
-  std::string authorization = "Authorization";
-  std::string transfer_encoding = "Transfer-Encoding";
-  std::string content_encoding = "Content-Encoding";
-  std::string content_length = "Content-Length";
-  std::string content_type = "Content-Type";
-  std::string connection = "Connection";
-  std::string accept_encoding = "Accept-Encoding";
-  std::string none;  // the value of an absent header
-};
-const HeaderNames& Names() {
-  static const HeaderNames names;
-  return names;
-}
-
-const std::string& HeaderValue(const httplib::Request& req, const std::string& key) {
-  auto it = req.headers.lower_bound(key);
-  if (it == req.headers.end() || req.headers.key_comp()(key, it->first)) return Names().none;
-  return it->second;
-}
+using H = KnownHeaders;
+const KnownHeaders& Headers() { return tls_request.headers; }
 
 }  // namespace
 
@@ -75,11 +104,12 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
                                                             httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
   RequestHeadersRead();  // what is read from now on is the body (the route's cap bounds it)
+  tls_request.headers.Find(req.headers);
   HR outcome = Admit(req, res);
-  const std::string& length = HeaderValue(req, Names().content_length);
+  const std::string& length = Headers()[H::kContentLength];
   // A POST without a length may still be sending a body (cpp-httplib would read it until the
   // connection closes), so it is treated as one that has a body.
-  const bool no_body = HeaderValue(req, Names().transfer_encoding).empty() &&
+  const bool no_body = Headers()[H::kTransferEncoding].empty() &&
                        (length == "0" || (length.empty() && req.method != "POST"));
   if (no_body) return outcome;  // nothing is left unread
   if (outcome == HR::Handled) {
@@ -107,7 +137,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
   // and to a content provider's declared length rather than to the answer.
   const_cast<httplib::Request&>(req).ranges.clear();
   {
-    const std::string& length = HeaderValue(req, Names().content_length);
+    const std::string& length = Headers()[H::kContentLength];
     const unsigned long long declared = std::strtoull(length.c_str(), nullptr, 10);
     watch.RequestStarted(req.remote_addr, req.remote_port,
                          static_cast<std::size_t>(std::min<unsigned long long>(
@@ -125,7 +155,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
       res.headers.emplace(name, value);
     }
   }
-  if (!HostAllowed(HeaderValue(req, Names().host), options.host, port, options.allowed_hosts)) {
+  if (!HostAllowed(Headers()[H::kHost], options.host, port, options.allowed_hosts)) {
     SendError(res, 403, "forbidden_host",
               "the Host header does not name this server (DNS rebinding protection; "
               "--allow-host adds a name)",
@@ -158,7 +188,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
   }
   if (auto failure = match.public_asset
                          ? std::nullopt
-                         : CheckAuth(auth, match.writes, HeaderValue(req, Names().authorization))) {
+                         : CheckAuth(auth, match.writes, Headers()[H::kAuthorization])) {
     if (failure->http_status == 401) res.set_header("WWW-Authenticate", "Bearer");
     SendError(res, failure->http_status, failure->http_status == 401 ? "unauthorized" : "forbidden",
               failure->status.message(), {});
@@ -167,14 +197,14 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
   const bool post = req.method == "POST";
   // Two lengths: which one frames the body is ambiguous (RFC 9112 6.3), so neither is used.
   auto failure =
-      req.headers.count(Names().content_length) > 1
+      Headers().content_lengths > 1
           ? std::optional<BodyFailure>(BodyFailure{
                 400, Status(StatusCode::kInvalidArgument, "more than one Content-Length header")})
-          : CheckBodyFraming(HeaderValue(req, Names().transfer_encoding),
-                             HeaderValue(req, Names().content_encoding),
-                             HeaderValue(req, Names().content_length), match.body_cap, post);
+          : CheckBodyFraming(Headers()[H::kTransferEncoding],
+                             Headers()[H::kContentEncoding],
+                             Headers()[H::kContentLength], match.body_cap, post);
   if (!failure && post) {
-    failure = CheckContentType(HeaderValue(req, Names().content_type),
+    failure = CheckContentType(Headers()[H::kContentType],
                                match.route == RouteId::kImport);
   }
   if (failure) {
@@ -211,11 +241,12 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
   std::shared_ptr<DeferredAnswer> answer;
   ReplyLater later;
   // Not for a client that accepts a compressed answer: cpp-httplib compresses the answers it
-  // writes (gzip, br), the answer thread writes them as they are.
+  // writes (gzip, br), the answer thread writes them as they are ("identity", bblib's C++
+  // client's, is deferred).
   if (options.answer_ingest_after_commit && match.route == RouteId::kExperiences &&
-      req.method == "POST" && HeaderValue(req, Names().accept_encoding).empty()) {
+      req.method == "POST" && !CompressesFor(Headers()[H::kAcceptEncoding])) {
     answer = std::make_shared<DeferredAnswer>();
-    answer->request_says_close = HeaderValue(req, Names().connection) == "close";
+    answer->request_says_close = Headers()[H::kConnection] == "close";
     // Whatever happens to the callback (it never runs, or it throws before Complete), the
     // worker is not left waiting: the last copy of `later` abandons an answer not completed.
     struct Guard {
@@ -241,7 +272,7 @@ void HttpServer::Impl::Handle(const httplib::Request& req, httplib::Response& re
                                                     req.get_param_value(key.c_str()))
                                               : std::nullopt;
                                  },
-                                 HeaderValue(req, Names().content_type),
+                                 Headers()[H::kContentType],
                                  answer ? &later : nullptr);
   if (reply.deferred) {
     DeferCurrentAnswer(std::move(answer));
@@ -358,15 +389,22 @@ bool HttpServer::Impl::TakesPlain(std::string_view path) {
          (match.route == RouteId::kExperiences || match.route == RouteId::kQuery);
 }
 
-bool HttpServer::Impl::AnswerPlain(httplib::Request& req, httplib::Stream& strm,
-                                   bool close_connection) {
+bool HttpServer::Impl::AnswerPlain(httplib::Request& req, std::size_t body_length,
+                                   httplib::Stream& strm, bool close_connection) {
   // What cpp-httplib's process_request and routing do for such a POST: the pre-routing
-  // handler; unless it answered, the body (here already), then the handler registered for "/"
-  // (PreRoute set the path to "/"); the exception handler for what they throw.
+  // handler; unless it answered, the body by its Content-Length (a body cut off or late is a
+  // 400), then the handler registered for "/" (PreRoute set the path to "/"); the exception
+  // handler for what they throw.
   httplib::Response res;
   res.version = "HTTP/1.1";
   try {
-    if (PreRoute(req, res) == httplib::Server::HandlerResponse::Unhandled) Handle(req, res);
+    if (PreRoute(req, res) == httplib::Server::HandlerResponse::Unhandled) {
+      if (ReadBody(strm, body_length, req.body)) {
+        Handle(req, res);
+      } else {
+        res.status = 400;
+      }
+    }
   } catch (...) {  // cpp-httplib gives only std::exception to the handler; bblib gives all
     OnException(res);
   }
@@ -376,7 +414,7 @@ bool HttpServer::Impl::AnswerPlain(httplib::Request& req, httplib::Stream& strm,
   // accepts it); Connection or Keep-Alive; the default Content-Type; the post-routing handler.
   if (res.status >= 400) OnError(req, res);
   if (!res.body.empty()) res.set_header("Content-Length", std::to_string(res.body.size()));
-  if (close_connection || HeaderValue(req, Names().connection) == "close") {
+  if (close_connection || Headers()[H::kConnection] == "close") {
     res.set_header("Connection", "close");
   } else {
     res.set_header("Keep-Alive", keep_alive_value);
@@ -394,6 +432,19 @@ bool HttpServer::Impl::AnswerPlain(httplib::Request& req, httplib::Stream& strm,
   }
   Log(req, res);
   return written;
+}
+
+bool HttpServer::Impl::ReadBody(httplib::Stream& strm, std::size_t length, std::string& body) {
+  constexpr std::size_t kStep = 64 * 1024;  // the memory grows with what arrives
+  body.clear();
+  std::size_t got = 0;
+  while (got < length) {
+    if (body.size() == got) body.resize(std::min(length, got + kStep));
+    const ssize_t n = strm.read(body.data() + got, body.size() - got);
+    if (n <= 0) return false;
+    got += static_cast<std::size_t>(n);
+  }
+  return true;
 }
 
 std::string HttpServer::Impl::RenderDeferred(const RouteReply& reply, bool close,

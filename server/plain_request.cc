@@ -116,21 +116,23 @@ std::optional<PlainRequestView> ScanPlainRequest(std::string_view bytes) {
         }
         break;
       case Name::kAcceptEncoding:
-        // cpp-httplib compresses a JSON answer for a value that contains either.
-        if (value.find("gzip") != std::string_view::npos ||
-            value.find("br") != std::string_view::npos) {
-          return std::nullopt;
-        }
+        if (CompressesFor(value)) return std::nullopt;
         break;
       default: break;
     }
     view.headers[view.header_count++] = {name, value};
     pos = end + kCrlf.size();
   }
-  if (!length || bytes.size() - pos < *length) return std::nullopt;
-  view.body = bytes.substr(pos, *length);
-  view.size = pos + *length;
+  if (!length) return std::nullopt;
+  view.head_size = pos;
+  view.content_length = *length;
+  view.body = bytes.substr(pos, *length);  // what is here of it
   return view;
+}
+
+bool CompressesFor(std::string_view accept_encoding) {
+  return accept_encoding.find("gzip") != std::string_view::npos ||
+         accept_encoding.find("br") != std::string_view::npos;
 }
 
 void FillPlainRequest(const PlainRequestView& view, httplib::Request& req) {
@@ -141,7 +143,6 @@ void FillPlainRequest(const PlainRequestView& view, httplib::Request& req) {
   for (std::size_t i = 0; i < view.header_count; ++i) {
     req.headers.emplace(std::string(view.headers[i].name), std::string(view.headers[i].value));
   }
-  req.body.assign(view.body);
 }
 
 }  // namespace bblib

@@ -1,8 +1,8 @@
 // libFuzzer target: bblib's plain-request scanner (server/plain_request.h) against cpp-httplib
 // 0.11.4's own parser (tests/server/httplib_reference.h: Server::process_request on a stream in
-// memory). Invariants: every input the scanner takes is parsed by cpp-httplib into the same
-// method, target, path, version, headers and body, with the same number of bytes consumed; the
-// scanner takes only a POST of HTTP/1.1 with a Content-Length that it found whole in the input.
+// memory). Invariants: every input the scanner takes (its body completed when it is cut off) is
+// parsed by cpp-httplib into the same method, target, path, version, headers, params and body,
+// with the same number of bytes consumed; the scanner takes only a POST.
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -15,10 +15,19 @@
 namespace bblib::fuzz {
 namespace {
 
-void Check(std::string_view bytes) {
-  std::optional<PlainRequestView> view = ScanPlainRequest(bytes);
+void Check(std::string_view input) {
+  std::optional<PlainRequestView> view = ScanPlainRequest(input);
   if (!view) return;
-  FUZZ_CHECK(view->size <= bytes.size());
+  FUZZ_CHECK(view->head_size + view->body.size() <= input.size());
+  FUZZ_CHECK(view->body.size() <= view->content_length);
+  // The rest of a body that is not all here, as a client would send it.
+  if (view->content_length > (1u << 16)) return;  // the parsers read bodies alike; keep it fast
+  std::string bytes(input);
+  if (!view->complete()) {
+    bytes.append(view->content_length - view->body.size(), 'x');
+    view = ScanPlainRequest(bytes);
+    FUZZ_CHECK(view.has_value() && view->complete());
+  }
   FUZZ_CHECK(view->header_count <= kPlainHeaderMax);
   FUZZ_CHECK(bytes.substr(0, 5) == "POST ");
   std::optional<testing::ParsedRequest> ours = testing::ParseWithScanner(bytes);

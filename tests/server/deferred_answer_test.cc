@@ -142,7 +142,7 @@ TEST(DeferredAnswerHttpTest, ConnectionRulesAndCorsHeadersAreThoseOfTheWaitingAn
 }
 
 // A client that accepts gzip gets what cpp-httplib writes (compressed): such requests are not
-// deferred (found by the review of session 13).
+// deferred (found by the review of session 13). One that accepts only identity is.
 TEST(DeferredAnswerHttpTest, AClientThatAcceptsGzipGetsTheCompressedAnswer) {
   Pair pair;
   auto answers = ExpectSameAnswers(
@@ -154,6 +154,21 @@ TEST(DeferredAnswerHttpTest, AClientThatAcceptsGzipGetsTheCompressedAnswer) {
       1, false);
   ASSERT_EQ(answers.size(), 1u);
   EXPECT_NE(answers[0].find("Content-Encoding: gzip\r\n"), std::string::npos) << answers[0];
+  // "identity" (what bblib's C++ client sends) is answered from the answer thread.
+  const auto deferred = [] {
+    const DeferredAnswerCounters c = DeferredAnswerStats();
+    return c.sent_by_maker + c.sent_by_worker + c.left_to_worker + c.failed;
+  };
+  const long long before = deferred();
+  auto plain = ExpectSameAnswers(
+      pair,
+      [&](int port) {
+        return PostExperience(port, ExperienceJson("g2", 40.0), "Accept-Encoding: identity\r\n");
+      },
+      1, false);
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_EQ(plain[0].find("Content-Encoding"), std::string::npos) << plain[0];
+  EXPECT_EQ(deferred() - before, 1);  // the deferred server's answer only
 }
 
 // The keep-alive time an answer announces starts when the answer is sent, not when its request

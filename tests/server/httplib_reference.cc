@@ -102,12 +102,12 @@ std::optional<ParsedRequest> ParseWithCppHttplib(std::string_view bytes) {
 
 std::optional<ParsedRequest> ParseWithScanner(std::string_view bytes) {
   std::optional<PlainRequestView> view = ScanPlainRequest(bytes);
-  if (!view) return std::nullopt;
+  if (!view || !view->complete()) return std::nullopt;
   httplib::Request req;
   FillPlainRequest(*view, req);
   ParsedRequest out = Record(req);
-  out.body = req.body;
-  out.consumed = view->size;
+  out.body = std::string(view->body);
+  out.consumed = view->head_size + view->content_length;
   return out;
 }
 

@@ -28,7 +28,8 @@ struct ParsedRequest {
 // handler (a malformed request, a cut-off body).
 std::optional<ParsedRequest> ParseWithCppHttplib(std::string_view bytes);
 
-// The same record from bblib's scanner; nothing when it does not take the bytes.
+// The same record from bblib's scanner (with the body it found after the headers); nothing when
+// it does not take the bytes or the body is not all there.
 std::optional<ParsedRequest> ParseWithScanner(std::string_view bytes);
 
 }  // namespace bblib::testing

@@ -12,6 +12,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "server/http_connection.h"
@@ -94,7 +95,14 @@ TEST(PlainRequestTest, TakesThePlainFormsAsCppHttplibParsesThem) {
     ASSERT_TRUE(view.has_value());
     ExpectAgreement(bytes);
   }
-  EXPECT_EQ(ScanPlainRequest(Typical() + Typical())->size, Typical().size());
+  EXPECT_EQ(ScanPlainRequest(Typical() + Typical())->head_size + kBody.size(), Typical().size());
+  EXPECT_TRUE(ScanPlainRequest(Typical())->complete());
+  // The body may still be arriving: the loop reads it through the stream.
+  const std::string cut = Typical().substr(0, Typical().size() - 5);
+  ASSERT_TRUE(ScanPlainRequest(cut).has_value());
+  EXPECT_FALSE(ScanPlainRequest(cut)->complete());
+  EXPECT_EQ(ScanPlainRequest(cut)->content_length, kBody.size());
+  EXPECT_EQ(ScanPlainRequest(cut)->body, kBody.substr(0, kBody.size() - 5));
   EXPECT_TRUE(ScanPlainRequest(taken[1])->close);
   EXPECT_FALSE(ScanPlainRequest(taken[2])->close);
 }
@@ -141,7 +149,6 @@ TEST(PlainRequestTest, LeavesEveryOtherFormToCppHttplib) {
       Request("Content-Length: 1234567890\r\n"),
       Request("Content-Length: \r\n"),
       Request(""),  // no Content-Length
-      Request(length, kBody.substr(0, kBody.size() - 1)),  // the body not all here
       path + "\r\n" + length,                              // the headers not all here
       path,
       "",
@@ -188,7 +195,13 @@ TEST(PlainRequestTest, EveryMutationTheScannerTakesParsesTheSame) {
         default: bytes.insert(at, bytes.substr(at, next() % 24)); break;
       }
     }
-    if (ScanPlainRequest(bytes)) ++taken;
+    std::optional<PlainRequestView> view = ScanPlainRequest(bytes);
+    if (view && view->content_length > (1u << 16)) continue;  // a long body: nothing new
+    if (view) {
+      ++taken;
+      // The rest of a body that is not all here, as a client would send it.
+      if (!view->complete()) bytes.append(view->content_length - view->body.size(), 'x');
+    }
     ExpectAgreement(bytes);
     if (::testing::Test::HasFailure()) break;
   }
@@ -412,6 +425,61 @@ TEST(PlainRequestHttpTest, ReadOnlyCorsAndTheConnectionRulesAreTheSame) {
       1, true);
   ASSERT_EQ(closing.size(), 1u);
   EXPECT_NE(closing[0].find("Connection: close\r\n"), std::string::npos) << closing[0];
+}
+
+// The body sent 200 ms after the headers (as cpp-httplib's client sends it: headers and body
+// in two writes, often two segments): read through the stream after PreRoute, on both paths
+// alike. A body cut off by the client's close is a 400 on both; a refusal before the body
+// ends the connection without reading it.
+TEST(PlainRequestHttpTest, ABodyThatArrivesAfterItsHeadersIsReadAfterTheChecks) {
+  HttpOptions http;
+  http.token = "write-token";
+  Pair pair(http);
+  const std::string body = ExperienceJson("late1", 40.0);
+  const auto head = [&](int port, const std::string& token, std::size_t length) {
+    return "POST " + kExperiences + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
+           "\r\nContent-Type: application/json\r\nAuthorization: Bearer " + token +
+           "\r\nContent-Length: " + std::to_string(length) + "\r\n\r\n";
+  };
+  struct Case {
+    std::string token;
+    std::size_t length;  // declared
+    std::string late;    // sent after 200 ms
+    bool close_after;    // the client closes its sending side after `late`
+    std::string status;
+  };
+  const std::vector<Case> cases = {
+      {"write-token", body.size(), body, false, "HTTP/1.1 201 Created"},
+      {"write-token", body.size() + 10, body, true, "HTTP/1.1 400 Bad Request"},
+      {"wrong", body.size(), body, false, "HTTP/1.1 403 Forbidden"},
+  };
+  for (const Case& c : cases) {
+    std::string got[2];
+    bool closed[2] = {false, false};
+    long long reads[2] = {0, 0};
+    int i = 0;
+    for (TestServer* s : {&pair.plain, &pair.parsed}) {
+      const long long before = PlainRequestsRead();
+      RawConnection connection(s->port());
+      ASSERT_TRUE(connection.connected());
+      ASSERT_TRUE(connection.Send(head(s->port(), c.token, c.length)));
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      (void)connection.Send(c.late);  // a refused request's connection may be gone
+      if (c.close_after) connection.ShutdownWrites();
+      got[i] = connection.ReadAnswer(&closed[i]);
+      // A refusal's connection ends at once; a kept one only after the keep-alive time (1 s).
+      if (!closed[i]) closed[i] = connection.ClosedWithin(std::chrono::milliseconds(500));
+      reads[i] = PlainRequestsRead() - before;
+      ++i;
+    }
+    EXPECT_EQ(StatusLine(got[0]), c.status) << got[0];
+    EXPECT_EQ(got[0], got[1]);
+    EXPECT_EQ(reads[0], 1);
+    EXPECT_EQ(reads[1], 0);
+    const bool closes = c.status != "HTTP/1.1 201 Created";
+    EXPECT_EQ(closed[0], closes) << c.status;
+    EXPECT_EQ(closed[1], closes) << c.status;
+  }
 }
 
 }  // namespace

@@ -117,6 +117,8 @@ bool RawConnection::Send(const std::string& bytes) {
          static_cast<ssize_t>(bytes.size());
 }
 
+void RawConnection::ShutdownWrites() { (void)::shutdown(fd_, SHUT_WR); }
+
 namespace {
 
 bool Complete(const std::string& answer) {

@@ -57,6 +57,8 @@ class RawConnection {
   bool connected() const { return connected_; }
   // Sends every byte; false when the connection is gone.
   bool Send(const std::string& bytes);
+  // Ends the sending side (the server reads the end of the stream; answers still arrive).
+  void ShutdownWrites();
   // One answer: its headers and Content-Length bytes of body, or what came before the server
   // closed the connection (`closed`), or before `wait` passed.
   std::string ReadAnswer(bool* closed, std::chrono::milliseconds wait = std::chrono::seconds(5));
