@@ -26,6 +26,7 @@ constexpr std::int64_t kNoDeadline = std::numeric_limits<std::int64_t>::max();
 thread_local bool tls_close_after_answer = false;
 thread_local std::shared_ptr<DeferredAnswer> tls_deferred;  // the current answer's, if deferred
 thread_local bool tls_reading_headers = false;  // the current request's headers are not read yet
+thread_local const char* tls_header_fault = nullptr;  // what is wrong with its header section
 
 std::atomic<long long> g_plain_read{0};
 std::atomic<long long> g_sent_by_maker{0}, g_sent_by_worker{0}, g_left_to_worker{0}, g_failed{0};
@@ -96,16 +97,23 @@ class Connection final : public httplib::Stream {
       if (header_bytes_ >= kHeaderCap) return -1;  // an endless header section
       n = std::min(n, kHeaderCap - header_bytes_);
       header_bytes_ += n;
+      CheckHeaderBytes(in_.data() + in_begin_, n);
     }
     std::memcpy(ptr, in_.data() + in_begin_, n);
     in_begin_ += n;
     return static_cast<ssize_t>(n);
   }
 
-  // A new request begins: its request line and headers are counted against kHeaderCap.
+  // A new request begins: its request line and headers are counted against kHeaderCap and
+  // checked for the lines cpp-httplib skips (CheckHeaderBytes).
   void StartRequest() {
     header_bytes_ = 0;
     tls_reading_headers = true;
+    tls_header_fault = nullptr;
+    line_bytes_ = 0;
+    first_line_ = true;
+    colon_ = space_in_name_ = false;
+    previous_ = '\0';
   }
 
   ssize_t write(const char* ptr, std::size_t size) override {
@@ -192,6 +200,44 @@ class Connection final : public httplib::Stream {
   }
 
  private:
+  // The request line and header bytes as cpp-httplib reads them: the lines it skips or
+  // misreads without a word are faults (MalformedHeaderSection), since a length hidden in one
+  // would frame the body differently for cpp-httplib than for any proxy in front of bblib:
+  // a line ended by a bare LF (skipped), a header line without a colon (skipped), white space
+  // in a name or before its colon ("Content-Length : 5" is another name to cpp-httplib), and
+  // a line that begins with white space (obsolete line folding). RFC 9112 5.1 and 5.2.
+  void CheckHeaderBytes(const char* p, std::size_t n) {
+    for (std::size_t i = 0; i < n && tls_header_fault == nullptr; ++i) {
+      const char c = p[i];
+      if (c == '\n') {
+        if (previous_ != '\r') {
+          tls_header_fault = "a line of the header section ends in a bare LF (send CRLF)";
+        } else if (!first_line_ && line_bytes_ > 1 && !colon_) {  // not the blank line
+          tls_header_fault = "a header line has no colon";
+        }
+        first_line_ = false;
+        line_bytes_ = 0;
+        colon_ = space_in_name_ = false;
+      } else {
+        if (!first_line_ && !colon_) {
+          if (c == ':') {
+            colon_ = true;
+            if (space_in_name_ || line_bytes_ == 0) {
+              tls_header_fault = "a header name is empty or holds white space";
+            }
+          } else if (c == ' ' || c == '\t') {
+            if (line_bytes_ == 0) {
+              tls_header_fault = "a header line begins with white space (obsolete line folding)";
+            }
+            space_in_name_ = true;
+          }
+        }
+        ++line_bytes_;
+      }
+      previous_ = c;
+    }
+  }
+
   static constexpr std::size_t kGather = 64 * 1024;
   static constexpr int kSliceMs = 100;  // the keep-alive wait checks for a stop this often
 
@@ -265,6 +311,12 @@ class Connection final : public httplib::Stream {
   std::array<char, 4096> in_{};
   std::size_t in_begin_ = 0, in_end_ = 0;
   std::size_t header_bytes_ = 0;  // of the current request, while its headers are read
+  // CheckHeaderBytes: the current line's bytes so far (CR included), whether it is the request
+  // line, whether its colon came, whether its name held white space, the byte before.
+  std::size_t line_bytes_ = 0;
+  bool first_line_ = true;
+  bool colon_ = false, space_in_name_ = false;
+  char previous_ = '\0';
   mutable std::string out_;  // gathered writes (Flush is called from const reads)
   mutable bool failed_ = false;
 };
@@ -373,6 +425,7 @@ bool CurrentAnswerDeferred() { return tls_deferred != nullptr; }
 void CloseConnectionAfterAnswer() { tls_close_after_answer = true; }
 bool ConnectionClosesAfterAnswer() { return tls_close_after_answer; }
 void RequestHeadersRead() { tls_reading_headers = false; }
+const char* MalformedHeaderSection() { return tls_header_fault; }
 
 ConnectionServer::ConnectionServer(ConnectionLimits limits)
     : limits_(limits), write_deadline_ns_(kNoDeadline) {}

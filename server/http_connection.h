@@ -121,6 +121,12 @@ bool ConnectionClosesAfterAnswer();
 // cpp-httplib bounds a header line but not how many there are, nor a request line's length
 // before it has read all of it.
 void RequestHeadersRead();
+// What is wrong with the current request's header section, as the connection read it for
+// cpp-httplib (a line cpp-httplib skips or misreads: a bare LF, no colon, white space in a name,
+// obsolete line folding), or nullptr. PreRoute refuses such a request with 400 and ends its
+// connection: a Content-Length hidden in such a line would frame the body differently for
+// cpp-httplib and for a proxy in front. (Plain requests have none: ScanPlainRequest takes none.)
+const char* MalformedHeaderSection();
 inline constexpr std::size_t kHeaderCap = 64 * 1024;
 
 struct ConnectionLimits {

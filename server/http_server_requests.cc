@@ -108,8 +108,10 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   HR outcome = Admit(req, res);
   const std::string& length = Headers()[H::kContentLength];
   // A POST without a length may still be sending a body (cpp-httplib would read it until the
-  // connection closes), so it is treated as one that has a body.
+  // connection closes), so it is treated as one that has a body; so is a request whose framing
+  // is in doubt (two lengths, a header line cpp-httplib skipped: Admit refuses both).
   const bool no_body = Headers()[H::kTransferEncoding].empty() &&
+                       Headers().content_lengths <= 1 && MalformedHeaderSection() == nullptr &&
                        (length == "0" || (length.empty() && req.method != "POST"));
   if (no_body) return outcome;  // nothing is left unread
   if (outcome == HR::Handled) {
@@ -154,6 +156,10 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
     for (const auto& [name, value] : document ? SecurityHeaders() : ApiSecurityHeaders()) {
       res.headers.emplace(name, value);
     }
+  }
+  if (const char* fault = MalformedHeaderSection()) {
+    SendError(res, 400, "bad_request", fault, {});
+    return HR::Handled;  // PreRoute ends the connection
   }
   if (!HostAllowed(Headers()[H::kHost], options.host, port, options.allowed_hosts)) {
     SendError(res, 403, "forbidden_host",
@@ -405,7 +411,7 @@ bool HttpServer::Impl::AnswerPlain(httplib::Request& req, std::size_t body_lengt
         res.status = 400;
       }
     }
-  } catch (...) {  // cpp-httplib gives only std::exception to the handler; bblib gives all
+  } catch (...) {  // cpp-httplib 0.11.4 gives every exception to the exception handler
     OnException(res);
   }
   if (res.status == -1) res.status = 200;

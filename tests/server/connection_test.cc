@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <functional>
 #include <string>
 #include <thread>
 
@@ -30,16 +31,18 @@ std::string InnerRequest(int port) {
          std::to_string(body.size()) + "\r\n\r\n" + body;
 }
 
+std::string OneLength(std::size_t n) { return "Content-Length: " + std::to_string(n) + "\r\n"; }
+
 // Sends `head` (a request line and headers without the final CRLF) declaring the inner request
-// as its body, and the body 300 ms later, when the worker has read the headers and answered
-// (bytes that come with the headers would be read with them). Expects the answer `status`
-// saying "Connection: close", the connection closed after it, nothing more answered, and no
-// behavior "smuggled" in the library.
-void ExpectNotSmuggled(TestServer& server, const std::string& head, int status) {
+// as its body (`lengths(n)`: the header lines that declare it), and the body 300 ms later, when
+// the worker has read the headers and answered (bytes that come with the headers would be read
+// with them). Expects the answer `status` saying "Connection: close", the connection closed
+// after it, nothing more answered, and no behavior "smuggled" in the library.
+void ExpectNotSmuggled(TestServer& server, const std::string& head, int status,
+                       const std::function<std::string(std::size_t)>& lengths = OneLength) {
   const std::string inner = InnerRequest(server.port());
   RawConnection connection(server.port());
-  ASSERT_TRUE(connection.Send(head + "Content-Length: " + std::to_string(inner.size()) +
-                              "\r\n\r\n"));
+  ASSERT_TRUE(connection.Send(head + lengths(inner.size()) + "\r\n"));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   (void)connection.Send(inner);  // may fail: the server may have closed the connection
   bool closed = false;
@@ -94,6 +97,55 @@ TEST(ConnectionTest, AGetThatDeclaresABodyIsRefusedAndEndsItsConnection) {
   // cpp-httplib reads no body of a GET: kept alive, the body would be the next request.
   ExpectNotSmuggled(server, "GET /v1/health HTTP/1.1\r\n" + GoodHost(server), 400);
   ExpectNotSmuggled(server, "HEAD /v1/health HTTP/1.1\r\n" + GoodHost(server), 400);
+}
+
+// Framing in doubt: two Content-Length headers (whichever comes first), or a length in a line
+// that cpp-httplib skips or reads as another name (a bare LF, white space before the colon, no
+// colon, obsolete line folding). A proxy in front may frame the body by that length; so each
+// is refused with 400 and the connection ends, whatever else the request gets (found by the
+// review of session 14: "Content-Length: 0" first kept the connection, and the body was run).
+TEST(ConnectionTest, RequestsWhoseFramingIsInDoubtAreRefusedAndEndTheirConnection) {
+  TestServer server;
+  const std::string post = "POST /v1/casebases/hexapod/experiences HTTP/1.1\r\n" +
+                           GoodHost(server) + "Content-Type: application/json\r\n";
+  const std::string get = "GET /v1/casebases HTTP/1.1\r\n" + GoodHost(server);
+  const auto zero_first = [](std::size_t n) { return "Content-Length: 0\r\n" + OneLength(n); };
+  const auto zero_last = [](std::size_t n) { return OneLength(n) + "content-length: 0\r\n"; };
+  ExpectNotSmuggled(server, post, 400, zero_first);
+  ExpectNotSmuggled(server, post, 400, zero_last);
+  ExpectNotSmuggled(server, get, 400, zero_first);
+  // Refused for another reason first (no such route, a foreign Host): it still ends.
+  ExpectNotSmuggled(server, "GET /nope HTTP/1.1\r\n" + GoodHost(server), 404, zero_first);
+  ExpectNotSmuggled(server, "POST /v1/casebases/hexapod/query HTTP/1.1\r\nHost: evil.example\r\n",
+                    403, zero_first);
+  const auto bare_lf = [](std::size_t n) {
+    return "Content-Length: 0\r\nContent-Length: " + std::to_string(n) + "\n";
+  };
+  const auto space_before_colon = [](std::size_t n) {
+    return "Content-Length : " + std::to_string(n) + "\r\n";
+  };
+  const auto no_colon = [](std::size_t n) {
+    return "Content-Length " + std::to_string(n) + "\r\nContent-Length: 0\r\n";
+  };
+  const auto folded = [](std::size_t n) {
+    return "X-Note: a\r\n Content-Length: " + std::to_string(n) + "\r\n";
+  };
+  for (const auto& lengths : {std::function<std::string(std::size_t)>(bare_lf),
+                              std::function<std::string(std::size_t)>(space_before_colon),
+                              std::function<std::string(std::size_t)>(no_colon),
+                              std::function<std::string(std::size_t)>(folded)}) {
+    SCOPED_TRACE(lengths(7));
+    ExpectNotSmuggled(server, get, 400, lengths);
+    ExpectNotSmuggled(server, post, 400, lengths);
+  }
+  // Well-formed lines keep their connection: values with colons and inner spaces, an empty
+  // value.
+  RawConnection connection(server.port());
+  ASSERT_TRUE(connection.Send(get + "User-Agent: probe: 1 (a b)\r\nX-Empty:\r\n\r\n"));
+  bool closed = false;
+  const std::string answer = connection.ReadAnswer(&closed);
+  EXPECT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u) << answer;
+  EXPECT_NE(answer.find("Keep-Alive"), std::string::npos) << answer;
 }
 
 TEST(ConnectionTest, PipelinedRequestsAreEachAnswered) {
