@@ -72,8 +72,7 @@ class Connection final : public httplib::Stream {
     if (::getsockname(sock, reinterpret_cast<sockaddr*>(&addr), &length) == 0) {
       AddressText(addr, length, local_ip_, local_port_);
     }
-    // The keep-alive wait reads in slices of this (WaitForRequest); the other reads do not
-    // wait in recv (MSG_DONTWAIT, then poll).
+    // Every wait for bytes is a recv that blocks for at most a slice (WaitForRequest, Receive).
     timeval slice{0, kSliceMs * 1000};
     (void)::setsockopt(sock, SOL_SOCKET, SO_RCVTIMEO, &slice, sizeof(slice));
   }
@@ -274,14 +273,17 @@ class Connection final : public httplib::Stream {
   }
 
   // One recv of at most `size` bytes: what is there now, else after waiting up to the read
-  // timeout. 0 at the end of the stream, -1 on an error or a timeout.
+  // timeout. 0 at the end of the stream, -1 on an error or a timeout. The wait is the recv
+  // itself, in slices (SO_RCVTIMEO): one system call when the bytes come within a slice (a
+  // body sent after its headers), where MSG_DONTWAIT, poll and recv were three.
   ssize_t Receive(char* ptr, std::size_t size) const {
+    const std::int64_t end = NowNs() + limits_.read_timeout_s * 1'000'000'000LL;
     for (;;) {
-      const ssize_t n = ::recv(sock_, ptr, size, MSG_DONTWAIT);
+      const ssize_t n = ::recv(sock_, ptr, size, 0);
       if (n >= 0) return n;
       if (errno == EINTR) continue;
       if (errno != EAGAIN && errno != EWOULDBLOCK) return -1;
-      if (!Wait(POLLIN, limits_.read_timeout_s * 1000LL)) return -1;
+      if (NowNs() >= end) return -1;  // the read timeout, to within a slice
     }
   }
 

@@ -2,11 +2,13 @@
 // the handler, the logger, and the answers that close their connection.
 #include <httplib.h>
 
+#include <algorithm>
+#include <array>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
-#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -147,16 +149,8 @@ httplib::Server::HandlerResponse HttpServer::Impl::Admit(const httplib::Request&
   }
   router.MatchInto(req.method, req.path, &tls_request.match);  // reuses the thread's strings
   const RouteMatch& match = tls_request.match;
-  // Constant names and values without CR or LF: what Response::set_header adds after checking.
-  // The response has no header yet (cpp-httplib adds its own when it writes the response).
-  const bool document = match.kind == RouteMatch::Kind::kFound && IsDocumentRoute(match.route);
-  if (res.headers.empty()) {
-    res.headers = SecurityHeaderMap(document);
-  } else {
-    for (const auto& [name, value] : document ? SecurityHeaders() : ApiSecurityHeaders()) {
-      res.headers.emplace(name, value);
-    }
-  }
+  // The security headers are added by PostRoute, to every answer written (not to a deferred
+  // answer's placeholder: its renderer writes its own).
   if (const char* fault = MalformedHeaderSection()) {
     SendError(res, 400, "bad_request", fault, {});
     return HR::Handled;  // PreRoute ends the connection
@@ -341,13 +335,10 @@ void HttpServer::Impl::OnException(httplib::Response& res) {
 
 // cpp-httplib's own failures (400 for a malformed request or a body cut off, 413 over the
 // global cap, 414, 416 for a bad Range ...), which PreRoute never saw or whose body cpp-httplib
-// left unread: the security headers too, and the connection ends after the answer (what is left
-// of the request on it must not be parsed as the next request). Every answer of 400 or more
-// comes here; ours (SendError) have a body and keep it.
+// left unread: the connection ends after the answer (what is left of the request on it must not
+// be parsed as the next request). Every answer of 400 or more comes here; ours (SendError) have
+// a body and keep it.
 void HttpServer::Impl::OnError(const httplib::Request&, httplib::Response& res) {
-  if (res.headers.find("X-Content-Type-Options") == res.headers.end()) {
-    for (const auto& [name, value] : ApiSecurityHeaders()) res.headers.emplace(name, value);
-  }
   if (!res.body.empty()) return;  // an answer of ours (SendError): the body was read
   CloseConnectionAfterAnswer();
   if (stopping.load(std::memory_order_acquire) && res.status == 400) {
@@ -374,6 +365,17 @@ void HttpServer::Impl::OnError(const httplib::Request&, httplib::Response& res) 
 // connections wait for a worker, one answer per waiting connection ends its connection
 // (PoolPressure); an answer that closes anyway counts as one.
 void HttpServer::Impl::PostRoute(const httplib::Request&, httplib::Response& res) {
+  // The security headers of every answer written: a document route's, or the API's (also for
+  // cpp-httplib's own errors, which no route was matched for). Constant names and values
+  // without CR or LF: what Response::set_header adds after checking.
+  if (!CurrentAnswerDeferred() && res.headers.find("X-Content-Type-Options") == res.headers.end()) {
+    const RouteMatch& match = tls_request.match;
+    const bool document = tls_request.admitted && match.kind == RouteMatch::Kind::kFound &&
+                          IsDocumentRoute(match.route);
+    for (const auto& [name, value] : document ? SecurityHeaders() : ApiSecurityHeaders()) {
+      res.headers.emplace(name, value);
+    }
+  }
   if (pressure.waiting() > 0) {
     if (ConnectionClosesAfterAnswer() || res.get_header_value("Connection") == "close") {
       (void)pressure.TakeClose();  // its worker moves on anyway
@@ -453,23 +455,71 @@ bool HttpServer::Impl::ReadBody(httplib::Stream& strm, std::size_t length, std::
   return true;
 }
 
+namespace {
+
+// httplib::detail::ci, the order of cpp-httplib's header map: names compared through tolower.
+bool HeaderNameLess(std::string_view a, std::string_view b) {
+  return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end(),
+                                      [](unsigned char x, unsigned char y) {
+                                        return std::tolower(x) < std::tolower(y);
+                                      });
+}
+
+}  // namespace
+
 std::string HttpServer::Impl::RenderDeferred(const RouteReply& reply, bool close,
                                              const std::string& route,
                                              std::chrono::steady_clock::time_point start,
                                              std::size_t bytes_in) {
+  const auto log = [&](int status, std::size_t bytes_out) {
+    LogAnswer(route, "POST", status, bytes_in, bytes_out,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  };
+  if (reply.status.ok()) {
+    // The headers cpp-httplib writes for a route's answer (the API's security headers, CORS,
+    // Content-Type, Content-Length, Connection or Keep-Alive), in its map's order, without
+    // building the map (the answer thread makes one of these per ingest request).
+    const std::string length = std::to_string(reply.body.size());
+    std::array<std::pair<std::string_view, std::string_view>, 16> headers;
+    std::size_t n = 0;
+    for (const auto& [name, value] : ApiSecurityHeaders()) headers[n++] = {name, value};
+    if (!options.cors_origin.empty()) {
+      headers[n++] = {"Access-Control-Allow-Origin", options.cors_origin};
+      headers[n++] = {"Vary", "Origin"};
+    }
+    headers[n++] = {"Content-Type", reply.content_type};
+    headers[n++] = {"Content-Length", length};
+    headers[n++] = close ? std::pair<std::string_view, std::string_view>{"Connection", "close"}
+                         : std::pair<std::string_view, std::string_view>{"Keep-Alive",
+                                                                         keep_alive_value};
+    std::sort(headers.begin(), headers.begin() + static_cast<std::ptrdiff_t>(n),
+              [](const auto& a, const auto& b) { return HeaderNameLess(a.first, b.first); });
+    std::string out;
+    out.reserve(320 + reply.body.size());
+    out += "HTTP/1.1 ";
+    out += std::to_string(reply.http_status);
+    out += ' ';
+    out += httplib::detail::status_message(reply.http_status);
+    out += "\r\n";
+    for (std::size_t i = 0; i < n; ++i) {
+      out += headers[i].first;
+      out += ": ";
+      out += headers[i].second;
+      out += "\r\n";
+    }
+    out += "\r\n";
+    out += reply.body;
+    log(reply.http_status, reply.body.size());
+    return out;
+  }
+  // A refusal (409, 422, 503): its headers through cpp-httplib's map, as SendStatus makes them.
   httplib::Response res;
-  res.headers = SecurityHeaderMap(false);  // what Admit gives an API route
+  res.headers = SecurityHeaderMap(false);  // what PostRoute gives an API route
   if (!options.cors_origin.empty()) {
     res.set_header("Access-Control-Allow-Origin", options.cors_origin);
     res.set_header("Vary", "Origin");
   }
-  if (!reply.status.ok()) {
-    SendStatus(res, reply.status);
-  } else {
-    res.status = reply.http_status;
-    res.body = reply.body;
-    res.set_header("Content-Type", reply.content_type);
-  }
+  SendStatus(res, reply.status);
   if (close) {
     res.set_header("Connection", "close");
   } else {
@@ -478,8 +528,7 @@ std::string HttpServer::Impl::RenderDeferred(const RouteReply& reply, bool close
   res.set_header("Content-Length", std::to_string(res.body.size()));
   std::string out = AnswerHead(res);
   out += res.body;
-  LogAnswer(route, "POST", res.status, bytes_in, res.body.size(),
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  log(res.status, res.body.size());
   return out;
 }
 
