@@ -13,6 +13,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "server/plain_request.h"
 
@@ -111,7 +112,8 @@ class Connection final : public httplib::Stream {
     tls_header_fault = nullptr;
     line_bytes_ = 0;
     first_line_ = true;
-    colon_ = space_in_name_ = false;
+    colon_ = bad_name_ = length_value_ = false;
+    length_match_ = 0;
     previous_ = '\0';
   }
 
@@ -199,16 +201,24 @@ class Connection final : public httplib::Stream {
   }
 
  private:
-  // The request line and header bytes as cpp-httplib reads them: the lines it skips or
-  // misreads without a word are faults (MalformedHeaderSection), since a length hidden in one
-  // would frame the body differently for cpp-httplib than for any proxy in front of bblib:
-  // a line ended by a bare LF (skipped), a header line without a colon (skipped), white space
-  // in a name or before its colon ("Content-Length : 5" is another name to cpp-httplib), and
-  // a line that begins with white space (obsolete line folding). RFC 9112 5.1 and 5.2.
+  // The request line and header bytes as cpp-httplib reads them. What it skips or misreads
+  // without a word is a fault (MalformedHeaderSection), since a length hidden there would frame
+  // the body differently for cpp-httplib than for a proxy in front of bblib (RFC 9112 2.2,
+  // 5.1, 5.2 and 6.3; RFC 9110 5.1 and 8.6):
+  // - a line ended by a bare LF (cpp-httplib skips the line) or a CR not followed by LF;
+  // - a header line without a colon (skipped);
+  // - a name that is empty or holds a byte that is not a token character: white space or a
+  //   control byte before the colon ("Content-Length : 5" is another name to cpp-httplib);
+  // - a line that begins with white space (obsolete line folding);
+  // - a Content-Length value of anything but digits and white space (cpp-httplib
+  //   percent-decodes header values: "1%30" is 10 to it).
   void CheckHeaderBytes(const char* p, std::size_t n) {
+    static constexpr std::string_view kLength = "content-length";
     for (std::size_t i = 0; i < n && tls_header_fault == nullptr; ++i) {
       const char c = p[i];
-      if (c == '\n') {
+      if (previous_ == '\r' && c != '\n') {
+        tls_header_fault = "a CR in the header section is not followed by LF";
+      } else if (c == '\n') {
         if (previous_ != '\r') {
           tls_header_fault = "a line of the header section ends in a bare LF (send CRLF)";
         } else if (!first_line_ && line_bytes_ > 1 && !colon_) {  // not the blank line
@@ -216,25 +226,45 @@ class Connection final : public httplib::Stream {
         }
         first_line_ = false;
         line_bytes_ = 0;
-        colon_ = space_in_name_ = false;
+        colon_ = bad_name_ = length_value_ = false;
+        length_match_ = 0;
+      } else if (c == '\r') {
+        ++line_bytes_;
       } else {
         if (!first_line_ && !colon_) {
           if (c == ':') {
             colon_ = true;
-            if (space_in_name_ || line_bytes_ == 0) {
-              tls_header_fault = "a header name is empty or holds white space";
+            if (line_bytes_ == 0 || bad_name_) {
+              tls_header_fault =
+                  "a header name is empty or holds white space or a byte that is not a token "
+                  "character";
             }
-          } else if (c == ' ' || c == '\t') {
-            if (line_bytes_ == 0) {
+            length_value_ = length_match_ == static_cast<int>(kLength.size());
+          } else {
+            if (line_bytes_ == 0 && (c == ' ' || c == '\t')) {
               tls_header_fault = "a header line begins with white space (obsolete line folding)";
             }
-            space_in_name_ = true;
+            if (!TokenByte(c)) bad_name_ = true;
+            const char lower = c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
+            length_match_ = length_match_ >= 0 &&
+                                    length_match_ < static_cast<int>(kLength.size()) &&
+                                    kLength[static_cast<std::size_t>(length_match_)] == lower
+                                ? length_match_ + 1
+                                : -1;
           }
+        } else if (length_value_ && !(c >= '0' && c <= '9') && c != ' ' && c != '\t') {
+          tls_header_fault = "a Content-Length holds more than digits";
         }
         ++line_bytes_;
       }
       previous_ = c;
     }
+  }
+
+  // RFC 9110 5.6.2 tchar.
+  static bool TokenByte(char c) {
+    if ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9')) return true;
+    return std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
   }
 
   static constexpr std::size_t kGather = 64 * 1024;
@@ -314,10 +344,13 @@ class Connection final : public httplib::Stream {
   std::size_t in_begin_ = 0, in_end_ = 0;
   std::size_t header_bytes_ = 0;  // of the current request, while its headers are read
   // CheckHeaderBytes: the current line's bytes so far (CR included), whether it is the request
-  // line, whether its colon came, whether its name held white space, the byte before.
+  // line, whether its colon came, whether its name held a byte that is not a token character,
+  // how much of "content-length" its name matched so far (-1: not it), whether its value is a
+  // Content-Length's, the byte before.
   std::size_t line_bytes_ = 0;
   bool first_line_ = true;
-  bool colon_ = false, space_in_name_ = false;
+  bool colon_ = false, bad_name_ = false, length_value_ = false;
+  int length_match_ = 0;
   char previous_ = '\0';
   mutable std::string out_;  // gathered writes (Flush is called from const reads)
   mutable bool failed_ = false;

@@ -122,8 +122,9 @@ bool ConnectionClosesAfterAnswer();
 // before it has read all of it.
 void RequestHeadersRead();
 // What is wrong with the current request's header section, as the connection read it for
-// cpp-httplib (a line cpp-httplib skips or misreads: a bare LF, no colon, white space in a name,
-// obsolete line folding), or nullptr. PreRoute refuses such a request with 400 and ends its
+// cpp-httplib (what cpp-httplib skips or misreads: a bare LF or a CR alone, a line without a
+// colon, a name with white space or another byte that is not a token character, obsolete line
+// folding, a Content-Length of more than digits), or nullptr. PreRoute refuses such a request with 400 and ends its
 // connection: a Content-Length hidden in such a line would frame the body differently for
 // cpp-httplib and for a proxy in front. (Plain requests have none: ScanPlainRequest takes none.)
 const char* MalformedHeaderSection();

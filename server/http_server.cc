@@ -101,6 +101,12 @@ Result<int> HttpServer::Bind() {
   }
   if (o.port < 0 || o.port > 65535) return InvalidArgument("port out of range", "--port");
   if (o.body_cap == 0) return InvalidArgument("the body cap must be at least 1 byte", "--max-body");
+  // It is written into answers' headers: no control bytes (a CR LF would add headers).
+  for (char c : o.cors_origin) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      return InvalidArgument("the CORS origin holds a control byte", "--cors-origin");
+    }
+  }
   int port = o.port == 0 ? impl_->server.bind_to_any_port(o.host)
                          : (impl_->server.bind_to_port(o.host, o.port) ? o.port : -1);
   if (port < 0) {

@@ -475,12 +475,13 @@ std::string HttpServer::Impl::RenderDeferred(const RouteReply& reply, bool close
     LogAnswer(route, "POST", status, bytes_in, bytes_out,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   };
-  if (reply.status.ok()) {
+  constexpr std::size_t kMaxHeaders = 16;
+  if (reply.status.ok() && ApiSecurityHeaders().size() + 5 <= kMaxHeaders) {
     // The headers cpp-httplib writes for a route's answer (the API's security headers, CORS,
     // Content-Type, Content-Length, Connection or Keep-Alive), in its map's order, without
     // building the map (the answer thread makes one of these per ingest request).
     const std::string length = std::to_string(reply.body.size());
-    std::array<std::pair<std::string_view, std::string_view>, 16> headers;
+    std::array<std::pair<std::string_view, std::string_view>, kMaxHeaders> headers;
     std::size_t n = 0;
     for (const auto& [name, value] : ApiSecurityHeaders()) headers[n++] = {name, value};
     if (!options.cors_origin.empty()) {
@@ -513,6 +514,7 @@ std::string HttpServer::Impl::RenderDeferred(const RouteReply& reply, bool close
     return out;
   }
   // A refusal (409, 422, 503): its headers through cpp-httplib's map, as SendStatus makes them.
+  // (Also a 2xx if the API's security headers ever outgrow the array above.)
   httplib::Response res;
   res.headers = SecurityHeaderMap(false);  // what PostRoute gives an API route
   if (!options.cors_origin.empty()) {

@@ -130,18 +130,33 @@ TEST(ConnectionTest, RequestsWhoseFramingIsInDoubtAreRefusedAndEndTheirConnectio
   const auto folded = [](std::size_t n) {
     return "X-Note: a\r\n Content-Length: " + std::to_string(n) + "\r\n";
   };
-  for (const auto& lengths : {std::function<std::string(std::size_t)>(bare_lf),
-                              std::function<std::string(std::size_t)>(space_before_colon),
-                              std::function<std::string(std::size_t)>(no_colon),
-                              std::function<std::string(std::size_t)>(folded)}) {
+  // Found by the review of session 14 (its second): control bytes before the colon, a CR
+  // alone, and a percent-encoded digit (cpp-httplib decodes header values).
+  const auto control_before_colon = [](std::size_t n) {
+    return "Content-Length\v: " + std::to_string(n) + "\r\n";
+  };
+  const auto lone_cr = [](std::size_t n) {
+    return "X-A: a\rContent-Length: " + std::to_string(n) + "\r\n";
+  };
+  const auto percent = [](std::size_t n) {
+    std::string digits = std::to_string(n);
+    const char last = digits.back();
+    digits.pop_back();
+    return "Content-Length: " + digits + "%3" + std::string(1, last) + "\r\n";
+  };
+  using Lengths = std::function<std::string(std::size_t)>;
+  for (const Lengths& lengths : {Lengths(bare_lf), Lengths(space_before_colon), Lengths(no_colon),
+                                 Lengths(folded), Lengths(control_before_colon), Lengths(lone_cr),
+                                 Lengths(percent)}) {
     SCOPED_TRACE(lengths(7));
     ExpectNotSmuggled(server, get, 400, lengths);
     ExpectNotSmuggled(server, post, 400, lengths);
   }
-  // Well-formed lines keep their connection: values with colons and inner spaces, an empty
-  // value.
+  // Well-formed lines keep their connection: values with colons, inner spaces and tabs, an
+  // empty value, every token character in a name, a length of 0.
   RawConnection connection(server.port());
-  ASSERT_TRUE(connection.Send(get + "User-Agent: probe: 1 (a b)\r\nX-Empty:\r\n\r\n"));
+  ASSERT_TRUE(connection.Send(get + "User-Agent: probe: 1 (a\tb)\r\nX-Empty:\r\n" +
+                              "X~Token!#$%&'*+-.^_`|: v\r\nContent-Length: 0\r\n\r\n"));
   bool closed = false;
   const std::string answer = connection.ReadAnswer(&closed);
   EXPECT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u) << answer;

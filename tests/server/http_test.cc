@@ -714,6 +714,30 @@ TEST(HttpTest, ANonLoopbackBindWithoutATokenIsRefused) {
   EXPECT_NE(bound.status().message().find("--token"), std::string::npos);
 }
 
+// The CORS origin is written into answers' headers: one with a control byte (a CR LF would add
+// headers to every answer) is refused at the bind (found by the review of session 14: deferred
+// answers wrote it as it was).
+TEST(HttpTest, ACorsOriginWithAControlByteIsRefused) {
+  TestServer server;  // for its service
+  const std::vector<std::string> origins = {"http://a.example\r\nX-Injected: 1", "a\tb", "a\x7f"};
+  for (const std::string& origin : origins) {
+    HttpOptions options;
+    options.port = 0;
+    options.cors_origin = origin;
+    HttpServer refused(&server.service(), nullptr, options);
+    auto bound = refused.Bind();
+    ASSERT_FALSE(bound.ok()) << origin;
+    EXPECT_EQ(bound.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(bound.status().ToString().find("--cors-origin"), std::string::npos)
+        << bound.status().ToString();
+  }
+  HttpOptions fine;
+  fine.port = 0;
+  fine.cors_origin = "http://lab.example:8080";
+  HttpServer bound(&server.service(), nullptr, fine);
+  EXPECT_TRUE(bound.Bind().ok());
+}
+
 // Range headers are ignored: a refused request's answer (a content provider that closes the
 // connection) is its own bytes and no more (cpp-httplib applied the range to the declared
 // length: up to ~100 KB of heap went out), and an ordinary answer is whole (200, not 206).
