@@ -38,22 +38,11 @@ std::string PostExperience(int port, const std::string& body, const std::string&
   return Post(port, "/v1/casebases/hexapod/experiences", body, extra);
 }
 
-// Two servers on new libraries, one answering ingest from the answer thread, one the old way.
-struct Pair {
-  explicit Pair(HttpOptions http = {}) : deferred(With(http, true)), waiting(With(http, false)) {
-    for (TestServer* s : {&deferred, &waiting}) {
-      auto client = s->Client();
-      EXPECT_EQ(client.Post("/v1/casebases/hexapod/behaviors", testing::kPatternJson,
-                            "application/json")->status, 201);
-      EXPECT_EQ(client.Post("/v1/casebases/hexapod/configurations", testing::kWalkJson,
-                            "application/json")->status, 201);
-    }
-  }
-  static HttpOptions With(HttpOptions http, bool after_commit) {
-    http.answer_ingest_after_commit = after_commit;
-    return http;
-  }
-  TestServer deferred, waiting;
+// Two servers on new libraries, one answering ingest from the answer thread (`first`), one the
+// old way (`second`).
+struct Pair : testing::ServerPair {
+  explicit Pair(HttpOptions http = {})
+      : ServerPair(http, [](HttpOptions& o, bool on) { o.answer_ingest_after_commit = on; }) {}
 };
 
 // Sends `requests(port)` on one connection to each server of `pair` and expects the same bytes
@@ -61,28 +50,7 @@ struct Pair {
 std::vector<std::string> ExpectSameAnswers(Pair& pair,
                                            const std::function<std::string(int)>& requests,
                                            std::size_t n, bool expect_close) {
-  std::vector<std::string> got[2];
-  bool closed[2] = {false, false};
-  int i = 0;
-  for (TestServer* s : {&pair.deferred, &pair.waiting}) {
-    RawConnection connection(s->port());
-    EXPECT_TRUE(connection.connected());
-    EXPECT_TRUE(connection.Send(requests(s->port())));
-    got[i] = connection.ReadAnswers(n, std::chrono::seconds(5));
-    if (expect_close) {
-      bool c = false;
-      (void)connection.ReadAnswers(1, std::chrono::seconds(3), &c);
-      closed[i] = c;
-    }
-    ++i;
-  }
-  EXPECT_EQ(got[0].size(), n);
-  EXPECT_EQ(got[0], got[1]);
-  if (expect_close) {
-    EXPECT_TRUE(closed[0]) << "the deferred answer's connection stayed open";
-    EXPECT_TRUE(closed[1]);
-  }
-  return got[0];
+  return testing::ExpectSameAnswers(pair, requests, n, expect_close).answers;
 }
 
 TEST(DeferredAnswerHttpTest, EveryOutcomeHasTheBytesOfTheAnswerWrittenAfterWaiting) {

@@ -208,69 +208,30 @@ TEST(PlainRequestTest, EveryMutationTheScannerTakesParsesTheSame) {
   EXPECT_GT(taken, 1000);  // the mutations reach the scanner's accepting paths
 }
 
-// Two servers on new libraries, one reading plain requests itself, one with cpp-httplib only;
-// `seed`: each gets the pattern behavior and the walk configuration. With `dbs`, on those
-// library files (seeded before) and with `service`.
-struct Pair {
+// Two servers on new libraries, one reading plain requests itself (`first`), one with
+// cpp-httplib only (`second`); see testing::ServerPair for `seed`, `service` and `dbs`.
+struct Pair : testing::ServerPair {
   explicit Pair(HttpOptions http = {}, bool seed = true, ServiceOptions service = {},
                 const std::array<std::string, 2>& dbs = {})
-      : plain(With(http, true), service, dbs[0]), parsed(With(http, false), service, dbs[1]) {
-    if (seed) {
-      for (TestServer* s : {&plain, &parsed}) Seed(*s, http.token);
-    }
-  }
-  static void Seed(TestServer& s, const std::string& token = "") {
-    httplib::Client client = s.Client();
-    if (!token.empty()) client.set_bearer_token_auth(token);
-    EXPECT_EQ(client.Post("/v1/casebases/hexapod/behaviors", testing::kPatternJson,
-                          "application/json")->status, 201);
-    EXPECT_EQ(client.Post("/v1/casebases/hexapod/configurations", testing::kWalkJson,
-                          "application/json")->status, 201);
-  }
-  static HttpOptions With(HttpOptions http, bool plain) {
-    http.read_plain_requests = plain;
-    return http;
-  }
-  TestServer plain, parsed;
+      : ServerPair(http, [](HttpOptions& o, bool on) { o.read_plain_requests = on; }, seed,
+                   service, dbs) {}
 };
 
 // Sends `requests(port)` on one connection to each server of `pair`; expects `n` answers with
 // the same bytes from both, that the plain server read at least `plain_reads` of them itself
 // and the other none, and (`expect_close`) that both ended the connection. Returns the answers.
-// (A request that is not all in the connection's 4 KiB buffer goes to cpp-httplib: pipelined
-// requests over 4 KiB in all are not all read by the loop.)
+// (A request whose headers are not all in the connection's 4 KiB buffer goes to cpp-httplib:
+// pipelined requests over 4 KiB in all are not all read by the loop.)
 std::vector<std::string> ExpectSameAnswers(Pair& pair,
                                            const std::function<std::string(int)>& requests,
                                            std::size_t n, long long plain_reads,
                                            bool expect_close = false) {
-  std::vector<std::string> got[2];
-  bool closed[2] = {false, false};
-  long long reads[2] = {0, 0};
-  int i = 0;
-  for (TestServer* s : {&pair.plain, &pair.parsed}) {
-    const long long before = PlainRequestsRead();
-    RawConnection connection(s->port());
-    EXPECT_TRUE(connection.connected());
-    EXPECT_TRUE(connection.Send(requests(s->port())));
-    got[i] = connection.ReadAnswers(n, std::chrono::seconds(5));
-    if (expect_close) {
-      bool c = false;
-      (void)connection.ReadAnswers(1, std::chrono::seconds(3), &c);
-      closed[i] = c;
-    }
-    reads[i] = PlainRequestsRead() - before;
-    ++i;
-  }
-  EXPECT_EQ(got[0].size(), n);
-  EXPECT_EQ(got[0], got[1]);
-  EXPECT_GE(reads[0], plain_reads) << "requests the plain server read itself";
-  EXPECT_LE(reads[0], static_cast<long long>(n));
-  EXPECT_EQ(reads[1], 0);
-  if (expect_close) {
-    EXPECT_TRUE(closed[0]) << "the plain server kept the connection";
-    EXPECT_TRUE(closed[1]);
-  }
-  return got[0];
+  testing::PairAnswers got =
+      testing::ExpectSameAnswers(pair, requests, n, expect_close, PlainRequestsRead);
+  EXPECT_GE(got.counted[0], plain_reads) << "requests the plain server read itself";
+  EXPECT_LE(got.counted[0], static_cast<long long>(n));
+  EXPECT_EQ(got.counted[1], 0);
+  return got.answers;
 }
 
 std::string Post(int port, const std::string& path, const std::string& body,
@@ -388,7 +349,7 @@ TEST(PlainRequestHttpTest, ReadOnlyCorsAndTheConnectionRulesAreTheSame) {
   const std::array<std::string, 2> dbs = {dir.File("plain.db"), dir.File("parsed.db")};
   for (const std::string& db : dbs) {
     TestServer writable({}, {}, db);
-    Pair::Seed(writable);
+    testing::SeedPatternAndWalk(writable);
   }
   ServiceOptions read_only;
   read_only.read_only = true;
@@ -458,7 +419,7 @@ TEST(PlainRequestHttpTest, ABodyThatArrivesAfterItsHeadersIsReadAfterTheChecks) 
     bool closed[2] = {false, false};
     long long reads[2] = {0, 0};
     int i = 0;
-    for (TestServer* s : {&pair.plain, &pair.parsed}) {
+    for (TestServer* s : {&pair.first, &pair.second}) {
       const long long before = PlainRequestsRead();
       RawConnection connection(s->port());
       ASSERT_TRUE(connection.connected());

@@ -6,7 +6,10 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+
 #include <chrono>
+#include <utility>
 
 #include "core/check.h"
 
@@ -239,6 +242,56 @@ std::pair<httplib::Result, std::chrono::steady_clock::duration> TimedGet(const T
   const auto start = std::chrono::steady_clock::now();
   auto response = newcomer.Get(path);
   return {std::move(response), std::chrono::steady_clock::now() - start};
+}
+
+void SeedPatternAndWalk(const TestServer& server, const std::string& token) {
+  httplib::Client client = server.Client();
+  if (!token.empty()) client.set_bearer_token_auth(token);
+  auto behavior = client.Post("/v1/casebases/hexapod/behaviors", kPatternJson, "application/json");
+  EXPECT_TRUE(behavior && behavior->status == 201);
+  auto walk = client.Post("/v1/casebases/hexapod/configurations", kWalkJson, "application/json");
+  EXPECT_TRUE(walk && walk->status == 201);
+}
+
+ServerPair::ServerPair(HttpOptions http, const std::function<void(HttpOptions&, bool)>& vary,
+                       bool seed, ServiceOptions service, const std::array<std::string, 2>& dbs)
+    : first(Varied(http, vary, true), service, dbs[0]),
+      second(Varied(http, vary, false), service, dbs[1]) {
+  if (!seed) return;
+  for (const TestServer* s : {&first, &second}) SeedPatternAndWalk(*s, http.token);
+}
+
+HttpOptions ServerPair::Varied(HttpOptions http,
+                               const std::function<void(HttpOptions&, bool)>& vary, bool first) {
+  vary(http, first);
+  return http;
+}
+
+PairAnswers ExpectSameAnswers(ServerPair& pair, const std::function<std::string(int)>& requests,
+                              std::size_t n, bool expect_close,
+                              const std::function<long long()>& count) {
+  PairAnswers out;
+  std::vector<std::string> got[2];
+  bool closed[2] = {false, false};
+  std::size_t i = 0;
+  for (TestServer* s : {&pair.first, &pair.second}) {
+    const long long before = count ? count() : 0;
+    RawConnection connection(s->port());
+    EXPECT_TRUE(connection.connected());
+    EXPECT_TRUE(connection.Send(requests(s->port())));
+    got[i] = connection.ReadAnswers(n, std::chrono::seconds(5));
+    if (expect_close) (void)connection.ReadAnswers(1, std::chrono::seconds(3), &closed[i]);
+    out.counted[i] = count ? count() - before : 0;
+    ++i;
+  }
+  EXPECT_EQ(got[0].size(), n);
+  EXPECT_EQ(got[0], got[1]);
+  if (expect_close) {
+    EXPECT_TRUE(closed[0]) << "the first server kept the connection";
+    EXPECT_TRUE(closed[1]) << "the second server kept the connection";
+  }
+  out.answers = std::move(got[0]);
+  return out;
 }
 
 }  // namespace bblib::testing

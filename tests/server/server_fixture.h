@@ -4,7 +4,9 @@
 
 #include <httplib.h>
 
+#include <array>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -99,6 +101,35 @@ std::string ExperienceJson(const std::string& id, double velocity_x,
 
 // A newcomer's GET of `path` on `server` (a new connection, up to 10 s) and how long its answer
 // took.
+// Posts the behavior "pattern" and the configuration "walk" (kPatternJson, kWalkJson) with
+// `token` (when not empty), expecting 201 for each.
+void SeedPatternAndWalk(const TestServer& server, const std::string& token = "");
+
+// Two servers on new libraries that differ in one option, for tests that compare their answers
+// byte for byte: `vary(options, true)` for `first`, `vary(options, false)` for `second`.
+// `seed`: each gets SeedPatternAndWalk (with http.token). With `dbs`, on those library files
+// (seeded before) and with `service`.
+struct ServerPair {
+  ServerPair(HttpOptions http, const std::function<void(HttpOptions&, bool)>& vary,
+             bool seed = true, ServiceOptions service = {},
+             const std::array<std::string, 2>& dbs = {});
+  static HttpOptions Varied(HttpOptions http, const std::function<void(HttpOptions&, bool)>& vary,
+                            bool first);
+  TestServer first, second;
+};
+
+// What both servers of a pair answered on one connection each (ExpectSameAnswers).
+struct PairAnswers {
+  std::vector<std::string> answers;  // the first server's
+  std::array<long long, 2> counted{};  // how much `count` grew during each server's exchange
+};
+
+// Sends `requests(port)` on one connection to each server of `pair` and expects `n` answers
+// with the same bytes from both and (`expect_close`) that both ended the connection after them.
+PairAnswers ExpectSameAnswers(ServerPair& pair, const std::function<std::string(int)>& requests,
+                              std::size_t n, bool expect_close,
+                              const std::function<long long()>& count = nullptr);
+
 std::pair<httplib::Result, std::chrono::steady_clock::duration> TimedGet(const TestServer& server,
                                                                          const std::string& path);
 
