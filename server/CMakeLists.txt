@@ -42,6 +42,7 @@ add_library(bblib_http
   http_routes.cc
   http_server.cc
   http_server_requests.cc
+  header_check.cc
   http_connection.cc
   plain_request.cc
   serve.cc

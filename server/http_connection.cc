@@ -15,6 +15,7 @@
 #include <string>
 #include <string_view>
 
+#include "server/header_check.h"
 #include "server/plain_request.h"
 
 namespace bblib {
@@ -27,7 +28,8 @@ constexpr std::int64_t kNoDeadline = std::numeric_limits<std::int64_t>::max();
 thread_local bool tls_close_after_answer = false;
 thread_local std::shared_ptr<DeferredAnswer> tls_deferred;  // the current answer's, if deferred
 thread_local bool tls_reading_headers = false;  // the current request's headers are not read yet
-thread_local const char* tls_header_fault = nullptr;  // what is wrong with its header section
+// The current request's HeaderSectionCheck (its connection's), for MalformedHeaderSection.
+thread_local const HeaderSectionCheck* tls_header_check = nullptr;
 
 std::atomic<long long> g_plain_read{0};
 std::atomic<long long> g_sent_by_maker{0}, g_sent_by_worker{0}, g_left_to_worker{0}, g_failed{0};
@@ -97,7 +99,7 @@ class Connection final : public httplib::Stream {
       if (header_bytes_ >= kHeaderCap) return -1;  // an endless header section
       n = std::min(n, kHeaderCap - header_bytes_);
       header_bytes_ += n;
-      CheckHeaderBytes(in_.data() + in_begin_, n);
+      header_check_.Feed(in_.data() + in_begin_, n);
     }
     std::memcpy(ptr, in_.data() + in_begin_, n);
     in_begin_ += n;
@@ -105,16 +107,12 @@ class Connection final : public httplib::Stream {
   }
 
   // A new request begins: its request line and headers are counted against kHeaderCap and
-  // checked for the lines cpp-httplib skips (CheckHeaderBytes).
+  // checked for what cpp-httplib skips or misreads (HeaderSectionCheck).
   void StartRequest() {
     header_bytes_ = 0;
     tls_reading_headers = true;
-    tls_header_fault = nullptr;
-    line_bytes_ = 0;
-    first_line_ = true;
-    colon_ = bad_name_ = length_value_ = false;
-    length_match_ = 0;
-    previous_ = '\0';
+    header_check_.Start();
+    tls_header_check = &header_check_;
   }
 
   ssize_t write(const char* ptr, std::size_t size) override {
@@ -201,72 +199,6 @@ class Connection final : public httplib::Stream {
   }
 
  private:
-  // The request line and header bytes as cpp-httplib reads them. What it skips or misreads
-  // without a word is a fault (MalformedHeaderSection), since a length hidden there would frame
-  // the body differently for cpp-httplib than for a proxy in front of bblib (RFC 9112 2.2,
-  // 5.1, 5.2 and 6.3; RFC 9110 5.1 and 8.6):
-  // - a line ended by a bare LF (cpp-httplib skips the line) or a CR not followed by LF;
-  // - a header line without a colon (skipped);
-  // - a name that is empty or holds a byte that is not a token character: white space or a
-  //   control byte before the colon ("Content-Length : 5" is another name to cpp-httplib);
-  // - a line that begins with white space (obsolete line folding);
-  // - a Content-Length value of anything but digits and white space (cpp-httplib
-  //   percent-decodes header values: "1%30" is 10 to it).
-  void CheckHeaderBytes(const char* p, std::size_t n) {
-    static constexpr std::string_view kLength = "content-length";
-    for (std::size_t i = 0; i < n && tls_header_fault == nullptr; ++i) {
-      const char c = p[i];
-      if (previous_ == '\r' && c != '\n') {
-        tls_header_fault = "a CR in the header section is not followed by LF";
-      } else if (c == '\n') {
-        if (previous_ != '\r') {
-          tls_header_fault = "a line of the header section ends in a bare LF (send CRLF)";
-        } else if (!first_line_ && line_bytes_ > 1 && !colon_) {  // not the blank line
-          tls_header_fault = "a header line has no colon";
-        }
-        first_line_ = false;
-        line_bytes_ = 0;
-        colon_ = bad_name_ = length_value_ = false;
-        length_match_ = 0;
-      } else if (c == '\r') {
-        ++line_bytes_;
-      } else {
-        if (!first_line_ && !colon_) {
-          if (c == ':') {
-            colon_ = true;
-            if (line_bytes_ == 0 || bad_name_) {
-              tls_header_fault =
-                  "a header name is empty or holds white space or a byte that is not a token "
-                  "character";
-            }
-            length_value_ = length_match_ == static_cast<int>(kLength.size());
-          } else {
-            if (line_bytes_ == 0 && (c == ' ' || c == '\t')) {
-              tls_header_fault = "a header line begins with white space (obsolete line folding)";
-            }
-            if (!TokenByte(c)) bad_name_ = true;
-            const char lower = c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
-            length_match_ = length_match_ >= 0 &&
-                                    length_match_ < static_cast<int>(kLength.size()) &&
-                                    kLength[static_cast<std::size_t>(length_match_)] == lower
-                                ? length_match_ + 1
-                                : -1;
-          }
-        } else if (length_value_ && !(c >= '0' && c <= '9') && c != ' ' && c != '\t') {
-          tls_header_fault = "a Content-Length holds more than digits";
-        }
-        ++line_bytes_;
-      }
-      previous_ = c;
-    }
-  }
-
-  // RFC 9110 5.6.2 tchar.
-  static bool TokenByte(char c) {
-    if ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9')) return true;
-    return std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
-  }
-
   static constexpr std::size_t kGather = 64 * 1024;
   static constexpr int kSliceMs = 100;  // the keep-alive wait checks for a stop this often
 
@@ -343,15 +275,7 @@ class Connection final : public httplib::Stream {
   std::array<char, 4096> in_{};
   std::size_t in_begin_ = 0, in_end_ = 0;
   std::size_t header_bytes_ = 0;  // of the current request, while its headers are read
-  // CheckHeaderBytes: the current line's bytes so far (CR included), whether it is the request
-  // line, whether its colon came, whether its name held a byte that is not a token character,
-  // how much of "content-length" its name matched so far (-1: not it), whether its value is a
-  // Content-Length's, the byte before.
-  std::size_t line_bytes_ = 0;
-  bool first_line_ = true;
-  bool colon_ = false, bad_name_ = false, length_value_ = false;
-  int length_match_ = 0;
-  char previous_ = '\0';
+  HeaderSectionCheck header_check_;  // of the current request, while its headers are read
   mutable std::string out_;  // gathered writes (Flush is called from const reads)
   mutable bool failed_ = false;
 };
@@ -460,7 +384,9 @@ bool CurrentAnswerDeferred() { return tls_deferred != nullptr; }
 void CloseConnectionAfterAnswer() { tls_close_after_answer = true; }
 bool ConnectionClosesAfterAnswer() { return tls_close_after_answer; }
 void RequestHeadersRead() { tls_reading_headers = false; }
-const char* MalformedHeaderSection() { return tls_header_fault; }
+const char* MalformedHeaderSection() {
+  return tls_header_check != nullptr ? tls_header_check->fault() : nullptr;
+}
 
 ConnectionServer::ConnectionServer(ConnectionLimits limits)
     : limits_(limits), write_deadline_ns_(kNoDeadline) {}
@@ -547,6 +473,7 @@ bool ConnectionServer::process_and_close_socket(socket_t sock) {
   (void)finish();
   tls_close_after_answer = false;
   tls_reading_headers = false;
+  tls_header_check = nullptr;  // the connection's, gone with it
   tls_deferred.reset();
   ::shutdown(sock, SHUT_RDWR);
   ::close(sock);

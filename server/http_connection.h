@@ -122,11 +122,9 @@ bool ConnectionClosesAfterAnswer();
 // before it has read all of it.
 void RequestHeadersRead();
 // What is wrong with the current request's header section, as the connection read it for
-// cpp-httplib (what cpp-httplib skips or misreads: a bare LF or a CR alone, a line without a
-// colon, a name with white space or another byte that is not a token character, obsolete line
-// folding, a Content-Length of more than digits), or nullptr. PreRoute refuses such a request with 400 and ends its
-// connection: a Content-Length hidden in such a line would frame the body differently for
-// cpp-httplib and for a proxy in front. (Plain requests have none: ScanPlainRequest takes none.)
+// cpp-httplib (HeaderSectionCheck, server/header_check.h), or nullptr. PreRoute refuses such a
+// request with 400 and ends its connection. (Plain requests have none: ScanPlainRequest takes
+// only well-formed lines.)
 const char* MalformedHeaderSection();
 inline constexpr std::size_t kHeaderCap = 64 * 1024;
 

@@ -51,6 +51,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FUZZ_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 bblib_add_fuzzer(NAME fuzz_plain_request
                  SOURCES fuzz_plain_request.cc ${PROJECT_SOURCE_DIR}/server/plain_request.cc
+                         ${PROJECT_SOURCE_DIR}/server/header_check.cc
                          ${PROJECT_SOURCE_DIR}/tests/server/httplib_reference.cc
                  LIBS bblib_core PkgConfig::FUZZ_HTTPLIB)
 

@@ -2,12 +2,14 @@
 // 0.11.4's own parser (tests/server/httplib_reference.h: Server::process_request on a stream in
 // memory). Invariants: every input the scanner takes (its body completed when it is cut off) is
 // parsed by cpp-httplib into the same method, target, path, version, headers, params and body,
-// with the same number of bytes consumed; the scanner takes only a POST.
+// with the same number of bytes consumed; the scanner takes only a POST, and only header
+// sections that HeaderSectionCheck (server/header_check.h) finds no fault in.
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
 
+#include "server/header_check.h"
 #include "server/plain_request.h"
 #include "tests/fuzz/fuzz_check.h"
 #include "tests/server/httplib_reference.h"
@@ -20,6 +22,10 @@ void Check(std::string_view input) {
   if (!view) return;
   FUZZ_CHECK(view->head_size + view->body.size() <= input.size());
   FUZZ_CHECK(view->body.size() <= view->content_length);
+  // What the scanner takes is well-formed to the connection's check of cpp-httplib's reads.
+  HeaderSectionCheck check;
+  check.Feed(input.data(), view->head_size);
+  FUZZ_CHECK(check.fault() == nullptr);
   // The rest of a body that is not all here, as a client would send it.
   if (view->content_length > (1u << 16)) return;  // the parsers read bodies alike; keep it fast
   std::string bytes(input);

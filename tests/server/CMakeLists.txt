@@ -12,7 +12,7 @@ if(TARGET bblib_http)
   bblib_add_test(NAME server_test
     SOURCES http_test.cc http_guard_test.cc http_router_test.cc openapi_test.cc concurrency_test.cc keep_alive_test.cc
     slow_client_test.cc health_test.cc metrics_test.cc pool_pressure_test.cc answer_text_test.cc
-    deferred_answer_test.cc plain_request_test.cc httplib_reference.cc
+    deferred_answer_test.cc plain_request_test.cc httplib_reference.cc header_check_test.cc
     server_fixture.cc
     LIBS bblib_http bblib_service bblib_testing_store PkgConfig::HTTPLIB_TEST PkgConfig::YAMLCPP
     nlohmann_json::nlohmann_json)

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "server/header_check.h"
 #include "server/http_connection.h"
 #include "server/http_server.h"
 #include "server/plain_request.h"
@@ -199,6 +200,9 @@ TEST(PlainRequestTest, EveryMutationTheScannerTakesParsesTheSame) {
     if (view && view->content_length > (1u << 16)) continue;  // a long body: nothing new
     if (view) {
       ++taken;
+      HeaderSectionCheck check;  // what the scanner takes, the connection's check passes
+      check.Feed(bytes.data(), view->head_size);
+      EXPECT_EQ(check.fault(), nullptr) << ::testing::PrintToString(bytes);
       // The rest of a body that is not all here, as a client would send it.
       if (!view->complete()) bytes.append(view->content_length - view->body.size(), 'x');
     }
