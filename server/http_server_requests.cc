@@ -392,7 +392,7 @@ void HttpServer::Impl::PostRoute(const httplib::Request&, httplib::Response& res
 
 bool HttpServer::Impl::TakesPlain(std::string_view path) {
   thread_local RouteMatch match;  // the thread's strings, reused
-  router.MatchInto("POST", std::string(path), &match);
+  router.MatchInto("POST", path, &match);
   return match.kind == RouteMatch::Kind::kFound &&
          (match.route == RouteId::kExperiences || match.route == RouteId::kQuery);
 }
